@@ -1,0 +1,150 @@
+"""Networks with a leading member axis: one module holds M independent copies.
+
+Every multi-copy network in primacy (the dynamics ensemble, the twin critics) is built
+from :class:`EnsembleLinear`, whose weight has shape ``[M, in, out]``, so a forward pass
+is one batched matmul and never a Python loop over members (DESIGN.md, "Vectorised by
+construction").
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import torch
+from torch import nn
+
+__all__ = ["EnsembleLinear", "EnsembleMLP", "activation"]
+
+
+def activation(name: str) -> nn.Module:
+    """The activation module for ``name`` (``relu``, ``swish``/``silu``, ``tanh``, ``elu``)."""
+    table = {"relu": nn.ReLU, "swish": nn.SiLU, "silu": nn.SiLU, "tanh": nn.Tanh, "elu": nn.ELU}
+    if name not in table:
+        raise ValueError(f"unknown activation {name!r}; choose one of {sorted(table)}")
+    return table[name]()
+
+
+class EnsembleLinear(nn.Module):
+    """``M`` independent affine maps applied with one batched matmul.
+
+    Args:
+        members: number of members ``M``.
+        in_features: input width.
+        out_features: output width.
+        init: ``"trunc_normal"`` (official MBPO: weights ~ N(0, 1/(2·sqrt(in))²) truncated
+            at two standard deviations, zero bias) or ``"uniform"`` (PyTorch's ``nn.Linear``
+            default: weights and bias ~ U(±1/sqrt(in))).
+
+    Shapes:
+        ``weight`` is ``[M, in, out]`` and ``bias`` ``[M, 1, out]``; ``forward`` maps
+        ``[M, B, in]`` to ``[M, B, out]``. Passing ``members`` (a long tensor of ``E``
+        indices) uses only those members: ``[E, B, in]`` → ``[E, B, out]``.
+
+    Example:
+        >>> layer = EnsembleLinear(7, 5, 3)
+        >>> layer(torch.zeros(7, 10, 5)).shape
+        torch.Size([7, 10, 3])
+    """
+
+    def __init__(self, members: int, in_features: int, out_features: int, init: str = "trunc_normal"):
+        super().__init__()
+        if init not in ("trunc_normal", "uniform"):
+            raise ValueError(f"unknown init {init!r}; choose 'trunc_normal' or 'uniform'")
+        self.members, self.in_features, self.out_features, self.init = members, in_features, out_features, init
+        self.weight = nn.Parameter(torch.empty(members, in_features, out_features))
+        self.bias = nn.Parameter(torch.empty(members, 1, out_features))
+        self.reset_parameters()
+
+    def sample_init(self, generator: torch.Generator | None = None) -> dict[str, torch.Tensor]:
+        """Fresh parameters drawn from this layer's initialiser, for all members.
+
+        Returns:
+            ``{"weight": [M, in, out], "bias": [M, 1, out]}`` on the layer's device and dtype.
+            The layer itself is not modified.
+        """
+        w = self.weight
+        shape_w, shape_b = w.shape, self.bias.shape
+        # Draw on the CPU when the generator lives there, so a seed gives the same values
+        # whatever the device.
+        dev = generator.device if generator is not None else w.device
+        if self.init == "trunc_normal":
+            std = 1.0 / (2.0 * math.sqrt(self.in_features))
+            weight = torch.empty(shape_w, device=dev, dtype=w.dtype)
+            nn.init.trunc_normal_(weight, std=std, a=-2 * std, b=2 * std, generator=generator)
+            bias = torch.zeros(shape_b, device=dev, dtype=w.dtype)
+        else:
+            bound = 1.0 / math.sqrt(self.in_features)
+            weight = torch.empty(shape_w, device=dev, dtype=w.dtype).uniform_(-bound, bound, generator=generator)
+            bias = torch.empty(shape_b, device=dev, dtype=w.dtype).uniform_(-bound, bound, generator=generator)
+        return {"weight": weight.to(w.device), "bias": bias.to(w.device)}
+
+    @torch.no_grad()
+    def reset_parameters(self, generator: torch.Generator | None = None) -> None:
+        """Re-initialise every member in place from :meth:`sample_init`."""
+        fresh = self.sample_init(generator)
+        self.weight.copy_(fresh["weight"])
+        self.bias.copy_(fresh["bias"])
+
+    def forward(self, x: torch.Tensor, members: torch.Tensor | None = None) -> torch.Tensor:
+        if members is None:
+            return torch.baddbmm(self.bias, x, self.weight)
+        return torch.baddbmm(self.bias[members], x, self.weight[members])
+
+    def extra_repr(self) -> str:
+        return f"members={self.members}, in={self.in_features}, out={self.out_features}, init={self.init}"
+
+
+class EnsembleMLP(nn.Module):
+    """An MLP with a member axis: ``hidden`` layers then a linear ``head``.
+
+    Args:
+        members: number of members ``M``.
+        in_features: input width.
+        hidden: widths of the hidden layers, e.g. ``(400, 400, 400, 400)``.
+        out_features: output width.
+        act: activation name (see :func:`activation`).
+        init: initialiser of every layer (see :class:`EnsembleLinear`).
+
+    The layers are named ``hidden.0`` … ``hidden.{H-1}`` and ``head``. :meth:`reset_layers`
+    lists the hidden layers in input-to-output order: they are what ``ResetSpec(layers=
+    "last:2")`` counts (the paper's "last 2 hidden layers").
+
+    Shapes:
+        ``[M, B, in]`` → ``[M, B, out]``; with ``members`` (``E`` indices), ``[E, B, in]`` →
+        ``[E, B, out]``. A 2-D input ``[B, in]`` is broadcast to every member.
+    """
+
+    def __init__(
+        self,
+        members: int,
+        in_features: int,
+        hidden: Sequence[int],
+        out_features: int,
+        act: str = "relu",
+        init: str = "trunc_normal",
+    ):
+        super().__init__()
+        self.members = members
+        widths = [in_features, *hidden]
+        self.hidden = nn.ModuleList(
+            EnsembleLinear(members, a, b, init=init) for a, b in zip(widths[:-1], widths[1:], strict=True)
+        )
+        self.head = EnsembleLinear(members, widths[-1], out_features, init=init)
+        self.act = activation(act)
+
+    def reset_layers(self) -> list[tuple[str, EnsembleLinear]]:
+        """The hidden layers, input to output, with their names (the head is not listed)."""
+        return [(f"hidden.{i}", layer) for i, layer in enumerate(self.hidden)]
+
+    def features(self, x: torch.Tensor, members: torch.Tensor | None = None) -> torch.Tensor:
+        """Activations of the last hidden layer, ``[M or E, B, hidden[-1]]``."""
+        if x.dim() == 2:
+            m = self.members if members is None else members.numel()
+            x = x.unsqueeze(0).expand(m, *x.shape)
+        for layer in self.hidden:
+            x = self.act(layer(x, members))
+        return x
+
+    def forward(self, x: torch.Tensor, members: torch.Tensor | None = None) -> torch.Tensor:
+        return self.head(self.features(x, members), members)
