@@ -1,0 +1,237 @@
+"""Soft actor-critic with fused twin critics and an agent reset.
+
+SAC as in Haarnoja et al. 2018 ("Soft Actor-Critic Algorithms and Applications"): a
+tanh-squashed Gaussian actor, clipped double-Q targets with the entropy term, and automatic
+entropy tuning of a learned temperature. The two critics are one :class:`EnsembleMLP` with
+``members=2`` and their targets a second one, so each critic pass is one batched matmul
+per layer (DESIGN.md, "Vectorised by construction").
+
+Choices and deviations:
+    * log-std is clamped to ``[-20, 2]`` (as in softlearning, official MBPO's SAC).
+    * Layers use PyTorch's default ``nn.Linear`` init (``init="uniform"``), not the Keras
+      Glorot-uniform default of the TF code.
+    * Critic loss is ``0.5 * sum over critics of MSE``; the temperature loss is written in
+      ``log_alpha`` (``-log_alpha * (log_pi + target_entropy)``), as in softlearning.
+    * One :meth:`SAC.update` steps the critics first, then the actor and temperature
+      (against the freshly updated critics and the pre-update temperature), then the
+      targets (the order of SpinUp/SB3; softlearning steps all from one graph).
+    * :meth:`SAC.reset_agent` (Nikishin et al. 2022) also sets ``log_alpha`` back to
+      ``log(init_alpha)``.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+
+import torch
+import torch.nn.functional as F
+from torch import Tensor
+
+from primacy.config import SACConfig
+from primacy.nn.ensemble import EnsembleLinear, EnsembleMLP
+
+__all__ = ["SAC", "tanh_gaussian_log_prob"]
+
+LOG_STD_MIN, LOG_STD_MAX = -20.0, 2.0
+_HALF_LOG_2PI = 0.5 * math.log(2.0 * math.pi)
+_LOG_2 = math.log(2.0)
+
+
+def tanh_gaussian_log_prob(eps: Tensor, log_std: Tensor, pre_tanh: Tensor) -> Tensor:
+    """Log-density of ``tanh(u)`` for ``u = mean + exp(log_std) * eps``, summed over the last axis.
+
+    Uses ``log(1 - tanh(u)^2) = 2 * (log 2 - u - softplus(-2u))``, which stays finite where
+    ``tanh(u)`` rounds to ±1.
+
+    Args:
+        eps: standard-normal noise ``[..., a]``.
+        log_std: log standard deviation ``[..., a]``.
+        pre_tanh: the Gaussian sample ``u`` ``[..., a]``.
+
+    Returns:
+        ``[...]``: log-density of the squashed action.
+    """
+    gauss = -0.5 * eps.square() - log_std - _HALF_LOG_2PI
+    log_det = 2.0 * (_LOG_2 - pre_tanh - F.softplus(-2.0 * pre_tanh))
+    return (gauss - log_det).sum(-1)
+
+
+def _adam(params: list[Tensor], lr: float) -> torch.optim.Adam:
+    """Adam, fused when the parameters' device supports it."""
+    try:
+        return torch.optim.Adam(params, lr=lr, fused=True)
+    except RuntimeError:
+        return torch.optim.Adam(params, lr=lr)
+
+
+class SAC:
+    """Soft actor-critic on flat observations with actions in ``[-1, 1]``.
+
+    Args:
+        obs_dim: observation width ``o``.
+        act_dim: action width ``a``; the caller rescales actions to the env's bounds.
+        cfg: hyper-parameters (hidden widths, activation, lr, gamma, tau, init_alpha).
+        target_entropy: entropy the temperature is tuned towards (e.g. ``-act_dim``).
+        device: where networks and optimizer states live.
+
+    Example:
+        >>> agent = SAC(11, 3, SACConfig(hidden=[32, 32]), target_entropy=-1.0)
+        >>> agent.act(torch.zeros(5, 11)).shape
+        torch.Size([5, 3])
+    """
+
+    def __init__(
+        self, obs_dim: int, act_dim: int, cfg: SACConfig, target_entropy: float, device: torch.device | str = "cpu"
+    ):
+        self.obs_dim, self.act_dim, self.cfg = obs_dim, act_dim, cfg
+        self.target_entropy = float(target_entropy)
+        self.device = torch.device(device)
+        with self.device:
+            self.actor = EnsembleMLP(1, obs_dim, cfg.hidden, 2 * act_dim, cfg.act, init="uniform")
+            self.critic = EnsembleMLP(2, obs_dim + act_dim, cfg.hidden, 1, cfg.act, init="uniform")
+            self.critic_target = EnsembleMLP(2, obs_dim + act_dim, cfg.hidden, 1, cfg.act, init="uniform")
+            self.log_alpha = torch.tensor(math.log(cfg.init_alpha), requires_grad=True)
+        self.critic_target.load_state_dict(self.critic.state_dict())
+        self.critic_target.requires_grad_(False)
+        self._critic_params = list(self.critic.parameters())
+        self._target_params = list(self.critic_target.parameters())
+        self._make_optimizers()
+
+    def _make_optimizers(self) -> None:
+        self.actor_optim = _adam(list(self.actor.parameters()), self.cfg.lr)
+        self.critic_optim = _adam(self._critic_params, self.cfg.lr)
+        self.alpha_optim = _adam([self.log_alpha], self.cfg.lr)
+
+    @property
+    def alpha(self) -> Tensor:
+        """The temperature ``exp(log_alpha)``, detached (0-dim)."""
+        return self.log_alpha.detach().exp()
+
+    def _policy(self, obs: Tensor, deterministic: bool = False) -> tuple[Tensor, Tensor | None]:
+        """A squashed action ``[B, a]`` and its log-prob ``[B]`` (None when deterministic)."""
+        mean, log_std = self.actor(obs).squeeze(0).chunk(2, dim=-1)
+        if deterministic:
+            return torch.tanh(mean), None
+        log_std = log_std.clamp(LOG_STD_MIN, LOG_STD_MAX)
+        eps = torch.randn_like(mean)
+        pre_tanh = mean + log_std.exp() * eps
+        return torch.tanh(pre_tanh), tanh_gaussian_log_prob(eps, log_std, pre_tanh)
+
+    @torch.no_grad()
+    def act(self, obs: Tensor, deterministic: bool = False) -> Tensor:
+        """Actions in ``[-1, 1]`` for ``obs`` ``[B, o]`` (→ ``[B, a]``) or ``[o]`` (→ ``[a]``)."""
+        obs = obs.to(device=self.device, dtype=self.actor.head.weight.dtype)
+        single = obs.dim() == 1
+        action, _ = self._policy(obs.unsqueeze(0) if single else obs, deterministic)
+        return action.squeeze(0) if single else action
+
+    @torch.no_grad()
+    def q_value(self, obs: Tensor, act: Tensor) -> Tensor:
+        """Both online critics' values ``[2, B]`` for ``obs [B, o]`` and ``act [B, a]`` (no grad)."""
+        return self.critic(torch.cat([obs, act], -1)).squeeze(-1)
+
+    @torch.no_grad()
+    def min_q(self, obs: Tensor, act: Tensor) -> Tensor:
+        """The clipped double-Q value ``min(Q1, Q2)`` ``[B]`` (no grad)."""
+        return self.q_value(obs, act).amin(0)
+
+    def update(self, batch: dict[str, Tensor]) -> dict[str, Tensor]:
+        """One gradient step: critics, then actor and temperature, then Polyak targets.
+
+        Args:
+            batch: ``obs [B, o]``, ``act [B, a]``, ``rew [B]``, ``next_obs [B, o]``,
+                ``done [B]`` (float or bool; 1 stops the bootstrap).
+
+        Returns:
+            Detached 0-dim tensors ``critic_loss``, ``actor_loss``, ``alpha`` (used in this
+            step), ``entropy`` (``-mean log_pi`` of the actor's sample) and ``q_mean``.
+        """
+        obs, rew, done = batch["obs"], batch["rew"], batch["done"]
+        alpha = self.alpha
+        with torch.no_grad():
+            next_obs = batch["next_obs"]
+            next_act, next_logp = self._policy(next_obs)
+            q_next = self.critic_target(torch.cat([next_obs, next_act], -1)).squeeze(-1).amin(0)
+            not_done = 1.0 - done.to(rew.dtype)
+            target = rew + self.cfg.gamma * not_done * (q_next - alpha * next_logp)
+
+        q = self.critic(torch.cat([obs, batch["act"]], -1)).squeeze(-1)
+        critic_loss = 0.5 * (q - target).square().mean(-1).sum()
+        self.critic_optim.zero_grad(set_to_none=True)
+        critic_loss.backward()
+        self.critic_optim.step()
+
+        # The critics only pass the action gradient through: no weight gradients are built.
+        self.critic.requires_grad_(False)
+        action, logp = self._policy(obs)
+        q_pi = self.critic(torch.cat([obs, action], -1)).squeeze(-1).amin(0)
+        self.critic.requires_grad_(True)
+        actor_loss = (alpha * logp - q_pi).mean()
+        alpha_loss = -(self.log_alpha * (logp.detach() + self.target_entropy)).mean()
+        self.actor_optim.zero_grad(set_to_none=True)
+        self.alpha_optim.zero_grad(set_to_none=True)
+        (actor_loss + alpha_loss).backward()
+        self.actor_optim.step()
+        self.alpha_optim.step()
+
+        self.update_target()
+        return {
+            "critic_loss": critic_loss.detach(),
+            "actor_loss": actor_loss.detach(),
+            "alpha": alpha,
+            "entropy": -logp.detach().mean(),
+            "q_mean": q.detach().mean(),
+        }
+
+    @torch.no_grad()
+    def update_target(self) -> None:
+        """Polyak step ``target ← (1 - tau) · target + tau · critic``, one foreach call."""
+        torch._foreach_lerp_(self._target_params, self._critic_params, self.cfg.tau)
+
+    @torch.no_grad()
+    def reset_agent(self, generator: torch.Generator | None = None) -> None:
+        """Full agent reset (Nikishin et al. 2022): fresh actor, critics, targets, temperature, optimizers.
+
+        Every layer of actor and critics is re-drawn from its initialiser (with ``generator``
+        or the global RNG), targets are copied from the fresh critics, ``log_alpha`` returns to
+        ``log(cfg.init_alpha)`` and the three optimizers are rebuilt, so no Adam moment or
+        step count survives. The config and target entropy are kept.
+        """
+        for net in (self.actor, self.critic):
+            for layer in net.modules():
+                if isinstance(layer, EnsembleLinear):
+                    layer.reset_parameters(generator)
+        torch._foreach_copy_(self._target_params, self._critic_params)
+        self.log_alpha.fill_(math.log(self.cfg.init_alpha))
+        self._make_optimizers()
+
+    def state_dict(self) -> dict[str, object]:
+        """A snapshot (deep copy) of networks, targets, ``log_alpha`` and the three optimizer states."""
+        return copy.deepcopy(
+            {
+                "actor": self.actor.state_dict(),
+                "critic": self.critic.state_dict(),
+                "critic_target": self.critic_target.state_dict(),
+                "log_alpha": self.log_alpha.detach(),
+                "actor_optim": self.actor_optim.state_dict(),
+                "critic_optim": self.critic_optim.state_dict(),
+                "alpha_optim": self.alpha_optim.state_dict(),
+            }
+        )
+
+    def load_state_dict(self, state: dict[str, object]) -> None:
+        """Restore what :meth:`state_dict` returned; the next update continues bit-identically."""
+        missing = {"actor", "critic", "critic_target", "log_alpha", "actor_optim", "critic_optim", "alpha_optim"}
+        missing -= state.keys()
+        if missing:
+            raise KeyError(f"SAC state is missing {sorted(missing)}")
+        state = copy.deepcopy(state)  # optimizers would otherwise share tensors with `state`
+        self.actor.load_state_dict(state["actor"])
+        self.critic.load_state_dict(state["critic"])
+        self.critic_target.load_state_dict(state["critic_target"])
+        with torch.no_grad():
+            self.log_alpha.copy_(state["log_alpha"])
+        self.actor_optim.load_state_dict(state["actor_optim"])
+        self.critic_optim.load_state_dict(state["critic_optim"])
+        self.alpha_optim.load_state_dict(state["alpha_optim"])

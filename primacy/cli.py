@@ -1,0 +1,154 @@
+"""The ``primacy`` command: train, resume, config, bench.
+
+Bad input (unknown key, wrong type, unknown env, impossible value) prints one line on
+stderr and exits with status 2 before anything is written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+from primacy.config import ALGOS, ConfigError, build_config, describe, to_yaml
+
+__all__ = ["main"]
+
+RESUME_KEYS = ("total_steps", "device", "run.threads", "run.progress", "run.checkpoint_every")
+
+
+def _fail(msg: str) -> None:
+    print(f"primacy: error: {msg}", file=sys.stderr)
+    raise SystemExit(2)
+
+
+def _default_run_dir(algo: str, cfg) -> Path:
+    stamp = time.strftime("%Y%m%d-%H%M%S")
+    return Path("runs") / f"{algo}-{cfg.env}-s{cfg.seed}-{stamp}"
+
+
+def _start(algo: str, run_dir: Path, cfg, resume: bool) -> Path:
+    from primacy.mbpo.build import resolve_device
+    from primacy.mbpo.loop import MBPORun, train
+    from primacy.run.checkpoint import atomic_write_text
+
+    try:
+        resolve_device(cfg.device)
+    except RuntimeError as exc:
+        _fail(str(exc))
+    run_dir.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(run_dir / "config.yaml", to_yaml(cfg))
+    if not resume:
+        meta = {"algo": algo, "argv": sys.argv[1:], "created": time.strftime("%Y-%m-%dT%H:%M:%S")}
+        atomic_write_text(run_dir / "meta.json", json.dumps(meta, indent=1))
+    run = MBPORun(cfg, run_dir, resume=resume)
+    try:
+        run.log.print(f"run directory: {run_dir}")
+        train(run)
+    finally:
+        run.log.close()
+    return run_dir
+
+
+def _summary(run_dir: Path) -> None:
+    from primacy.run.plot import plot_learning_curve
+
+    png = plot_learning_curve(run_dir)
+    print(f"metrics:     {run_dir / 'metrics.csv'}")
+    print(f"tensorboard: tensorboard --logdir {run_dir / 'events'}")
+    print(f"curve:       {png}")
+    print(f"resume:      primacy resume {run_dir}")
+
+
+def cmd_train(args: argparse.Namespace) -> None:
+    try:
+        cfg = build_config(args.algo, args.settings)
+    except ConfigError as exc:
+        _fail(str(exc))
+    run_dir = Path(cfg.run.dir) if cfg.run.dir else _default_run_dir(args.algo, cfg)
+    if (run_dir / "checkpoints").exists():
+        _fail(f"{run_dir} already holds a run; continue it with `primacy resume {run_dir}` or pick another run.dir")
+    _summary(_start(args.algo, run_dir, cfg, resume=False))
+
+
+def cmd_resume(args: argparse.Namespace) -> None:
+    import yaml
+
+    run_dir = Path(args.run_dir)
+    meta_path, cfg_path = run_dir / "meta.json", run_dir / "config.yaml"
+    if not (meta_path.exists() and cfg_path.exists() and (run_dir / "checkpoints" / "latest.pt").exists()):
+        _fail(f"{run_dir} is not a resumable run directory (needs meta.json, config.yaml, checkpoints/latest.pt)")
+    for item in args.settings:
+        if item.split("=", 1)[0] not in RESUME_KEYS:
+            _fail(f"cannot change {item.split('=', 1)[0]!r} on resume; allowed: {', '.join(RESUME_KEYS)}")
+    algo = json.loads(meta_path.read_text())["algo"]
+    try:
+        cfg = build_config(algo, args.settings, base=yaml.safe_load(cfg_path.read_text()))
+    except ConfigError as exc:
+        _fail(str(exc))
+    _summary(_start(algo, run_dir, cfg, resume=True))
+
+
+def cmd_config(args: argparse.Namespace) -> None:
+    try:
+        cfg = build_config(args.algo, args.settings)
+    except ConfigError as exc:
+        _fail(str(exc))
+    if args.yaml:
+        print(to_yaml(cfg), end="")
+        return
+    rows = describe(cfg)
+    width = max(len(k) + len(repr(v)) for k, v, _ in rows) + 3
+    for key, value, help in rows:
+        text = f"{key}={json.dumps(value)}"
+        print(f"{text:<{width}} # {help}")
+
+
+def cmd_bench(args: argparse.Namespace) -> None:
+    from primacy.bench import run_benchmarks
+
+    run_benchmarks(args.only, threads=args.threads, device=args.device, seconds=args.seconds)
+
+
+class _OneLineParser(argparse.ArgumentParser):
+    """argparse that reports a usage error on one line (status 2)."""
+
+    def error(self, message: str):  # noqa: D102
+        _fail(f"{message} (see `{self.prog} --help`)")
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = _OneLineParser(prog="primacy", description="Model-based RL with world model resetting.")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_OneLineParser)
+    t = sub.add_parser("train", help="train an agent: primacy train mbpo env=Hopper-v5 reset.target=model")
+    t.add_argument("algo", choices=sorted(ALGOS))
+    t.add_argument("settings", nargs="*", help="key=value overrides (see `primacy config ALGO`)")
+    t.set_defaults(func=cmd_train)
+    r = sub.add_parser("resume", help="continue a run from its last checkpoint")
+    r.add_argument("run_dir")
+    r.add_argument("settings", nargs="*", help=f"allowed: {', '.join(RESUME_KEYS)}")
+    r.set_defaults(func=cmd_resume)
+    c = sub.add_parser("config", help="print the fully resolved config with each key's meaning")
+    c.add_argument("algo", choices=sorted(ALGOS))
+    c.add_argument("settings", nargs="*")
+    c.add_argument("--yaml", action="store_true", help="print plain YAML")
+    c.set_defaults(func=cmd_config)
+    b = sub.add_parser("bench", help="throughput benchmarks (SAC, model training, rollouts, full loop)")
+    b.add_argument("--only", nargs="*", default=None, help="subset: sac model rollout loop")
+    b.add_argument("--threads", type=int, default=0, help="torch threads (0 = all cores)")
+    b.add_argument("--device", default="cpu")
+    b.add_argument("--seconds", type=float, default=5.0, help="time per benchmark")
+    b.set_defaults(func=cmd_bench)
+    return p
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = _parser()
+    args = parser.parse_args(argv)
+    args.func(args)
+
+
+if __name__ == "__main__":
+    main()

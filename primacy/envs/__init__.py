@@ -1,0 +1,16 @@
+"""Environments: construction with MBPO conventions and batched termination functions."""
+
+from primacy.envs.make import MBPO_ENV_KWARGS, MBPO_TARGET_ENTROPY, known_env, make_env, obs_act_dims, target_entropy
+from primacy.envs.termination import TerminationFn, has_termination_fn, termination_fn
+
+__all__ = [
+    "MBPO_ENV_KWARGS",
+    "MBPO_TARGET_ENTROPY",
+    "TerminationFn",
+    "has_termination_fn",
+    "known_env",
+    "make_env",
+    "obs_act_dims",
+    "target_entropy",
+    "termination_fn",
+]

@@ -1,0 +1,112 @@
+"""Environment construction with the MBPO observation conventions, and per-env SAC settings.
+
+MBPO (Janner et al., 2019) trains on 27-D Ant and 45-D Humanoid observations: positions and velocities only, without
+the contact-force and centre-of-mass terms. On gymnasium's v5 envs these are constructor flags, set here by
+:func:`make_env`; every other registered id is built with gymnasium's defaults.
+"""
+
+from __future__ import annotations
+
+import difflib
+from functools import cache
+from typing import Any
+
+import gymnasium
+from gymnasium import spaces
+
+__all__ = ["known_env", "make_env", "obs_act_dims", "target_entropy"]
+
+# Constructor arguments giving the MBPO observations (gymnasium ant_v5.py / humanoid_v5.py flags).
+MBPO_ENV_KWARGS: dict[str, dict[str, Any]] = {
+    "Ant-v5": {"include_cfrc_ext_in_observation": False},
+    "Humanoid-v5": {
+        "include_cinert_in_observation": False,
+        "include_cvel_in_observation": False,
+        "include_qfrc_actuator_in_observation": False,
+        "include_cfrc_ext_in_observation": False,
+    },
+}
+
+# SAC entropy targets of the official MBPO configs, by env family (any version).
+MBPO_TARGET_ENTROPY: dict[str, float] = {
+    "Hopper": -1.0,
+    "Walker2d": -3.0,
+    "HalfCheetah": -3.0,
+    "Ant": -4.0,
+    "Humanoid": -2.0,
+}
+
+
+class _SeedFirstReset(gymnasium.Wrapper):
+    """Makes the first ``reset()`` that passes no seed behave as ``reset(seed=seed)``."""
+
+    def __init__(self, env: gymnasium.Env, seed: int):
+        super().__init__(env)
+        self._pending_seed: int | None = seed
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[Any, dict[str, Any]]:
+        if seed is None:
+            seed = self._pending_seed
+        self._pending_seed = None
+        return self.env.reset(seed=seed, options=options)
+
+
+def known_env(env_id: str) -> bool:
+    """Whether ``env_id`` is registered in gymnasium (a registry look-up; nothing is constructed)."""
+    return env_id in gymnasium.registry
+
+
+def make_env(
+    env_id: str, seed: int | None = None, max_episode_steps: int | None = None, **kwargs: Any
+) -> gymnasium.Env:
+    """Build ``env_id`` with the MBPO observation conventions.
+
+    Args:
+        env_id: a registered gymnasium id. ``Ant-v5`` gets 27-D and ``Humanoid-v5`` 45-D observations
+            (:data:`MBPO_ENV_KWARGS`); other ids use gymnasium's defaults.
+        seed: if given, the first ``reset()`` without a seed is ``reset(seed=seed)``, and the action and
+            observation spaces are seeded with it, so one seed reproduces resets, dynamics noise and
+            ``action_space.sample()``.
+        max_episode_steps: overrides the registered time limit when given.
+        **kwargs: further constructor arguments; they override :data:`MBPO_ENV_KWARGS`.
+
+    Returns:
+        The environment, wrapped as ``gymnasium.make`` wraps it.
+
+    Raises:
+        ValueError: if ``env_id`` is not registered.
+    """
+    if not known_env(env_id):
+        close = difflib.get_close_matches(env_id, list(gymnasium.registry), n=3)
+        hint = f"; did you mean {', '.join(close)}?" if close else ""
+        raise ValueError(f"unknown environment id {env_id!r} (not registered in gymnasium){hint}")
+    env_kwargs = {**MBPO_ENV_KWARGS.get(env_id, {}), **kwargs}
+    env = gymnasium.make(env_id, max_episode_steps=max_episode_steps, **env_kwargs)
+    if seed is not None:
+        env.action_space.seed(seed)
+        env.observation_space.seed(seed)
+        env = _SeedFirstReset(env, seed)
+    return env
+
+
+def target_entropy(env_id: str, act_dim: int) -> float:
+    """SAC target entropy: the official MBPO per-env value, otherwise ``-act_dim``.
+
+    Official MBPO: Hopper −1, Walker2d −3, HalfCheetah −3, Ant −4, Humanoid −2 (matched on the id's family, so
+    ``"Hopper-v5"`` and ``"Hopper-v4"`` agree; ``"HumanoidStandup-v5"`` is not Humanoid).
+    """
+    family = env_id.split("/")[-1].rsplit("-v", 1)[0]
+    return MBPO_TARGET_ENTROPY.get(family, -float(act_dim))
+
+
+@cache
+def obs_act_dims(env_id: str) -> tuple[int, int]:
+    """Flat observation and action sizes of ``make_env(env_id)`` (builds the env once; cached).
+
+    A ``Discrete(n)`` action space counts as ``n`` (its one-hot size, ``gymnasium.spaces.flatdim``).
+    """
+    env = make_env(env_id)
+    try:
+        return spaces.flatdim(env.observation_space), spaces.flatdim(env.action_space)
+    finally:
+        env.close()

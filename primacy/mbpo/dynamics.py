@@ -1,0 +1,355 @@
+"""The probabilistic dynamics ensemble of MBPO and its trainer.
+
+Follows the official MBPO (jannerm/mbpo, REFERENCE.md §2): ``M`` Gaussian members predict
+the mean and log-variance of ``[reward, Δobs]`` from standardised ``obs‖act``; the
+log-variance is soft-clamped between learned bounds; each training refits the input
+scaler, splits off a holdout, trains every member on its own bootstrap resample until no
+member improves its holdout MSE, restores each member's best weights and picks the elites.
+Everything runs with the member axis of :class:`~primacy.nn.ensemble.EnsembleMLP`: no
+Python loop over members anywhere (DESIGN.md, "Vectorised by construction").
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Sequence
+
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from primacy.config import DynamicsConfig
+from primacy.nn.ensemble import EnsembleLinear, EnsembleMLP
+
+__all__ = [
+    "ProbabilisticEnsemble",
+    "bootstrap_indices",
+    "gaussian_nll",
+    "layer_decays",
+    "make_optimizer",
+    "train_ensemble",
+    "weight_decay_loss",
+]
+
+
+class ProbabilisticEnsemble(nn.Module):
+    """``M`` Gaussian dynamics models ``p(r, Δs | s, a)`` with a member axis.
+
+    Args:
+        obs_dim: observation width.
+        act_dim: action width.
+        cfg: ``members``, ``elites``, ``hidden``, ``act``, ``init``, ``logvar_max_init`` and
+            ``logvar_min_init`` are read here; the rest by :func:`train_ensemble`.
+
+    Attributes:
+        net: the :class:`EnsembleMLP`, standardised ``obs‖act`` → ``[mean ‖ raw logvar]``.
+        max_logvar, min_logvar: learned log-variance bounds, ``[1+obs_dim]``, shared by the
+            members (official MBPO).
+        input_mean, input_std: the input standardiser (buffers, set by :meth:`fit_scaler`).
+        elites: long buffer ``[cfg.elites]`` of the members used by :meth:`step`, best
+            first once :func:`train_ensemble` has run.
+
+    Shapes:
+        :meth:`forward` maps ``obs [M, B, obs_dim]`` (or ``[B, obs_dim]``, broadcast to every
+        member) and ``act`` likewise to ``mean, logvar`` of ``[M or E, B, 1+obs_dim]``;
+        index 0 of the last axis is the reward, the rest is ``Δobs``.
+
+    Example:
+        >>> model = ProbabilisticEnsemble(11, 3, DynamicsConfig(members=7, hidden=[32]))
+        >>> model(torch.zeros(10, 11), torch.zeros(10, 3))[0].shape
+        torch.Size([7, 10, 12])
+    """
+
+    def __init__(self, obs_dim: int, act_dim: int, cfg: DynamicsConfig):
+        super().__init__()
+        if not 1 <= cfg.elites <= cfg.members:
+            raise ValueError(f"need 1 <= elites <= members, got elites={cfg.elites}, members={cfg.members}")
+        self.obs_dim, self.act_dim, self.members = obs_dim, act_dim, cfg.members
+        self.target_dim = 1 + obs_dim
+        in_dim = obs_dim + act_dim
+        self.net = EnsembleMLP(cfg.members, in_dim, cfg.hidden, 2 * self.target_dim, act=cfg.act, init=cfg.init)
+        self.max_logvar = nn.Parameter(torch.full((self.target_dim,), float(cfg.logvar_max_init)))
+        self.min_logvar = nn.Parameter(torch.full((self.target_dim,), float(cfg.logvar_min_init)))
+        self.register_buffer("input_mean", torch.zeros(in_dim))
+        self.register_buffer("input_std", torch.ones(in_dim))
+        self.register_buffer("elites", torch.arange(cfg.elites))
+
+    def reset_layers(self) -> list[tuple[str, EnsembleLinear]]:
+        """The hidden layers of :attr:`net` (what the reset operator counts), input to output."""
+        return self.net.reset_layers()
+
+    @torch.no_grad()
+    def fit_scaler(self, inputs: torch.Tensor) -> None:
+        """Set the standardiser to the mean/std of ``inputs [N, obs_dim+act_dim]`` (``obs‖act``).
+
+        Population std with the official MBPO floor: a std below 1e-12 becomes 1.
+        """
+        std = inputs.std(0, correction=0)
+        self.input_mean.copy_(inputs.mean(0))
+        self.input_std.copy_(torch.where(std < 1e-12, torch.ones_like(std), std))
+
+    def standardise(self, obs: torch.Tensor, act: torch.Tensor) -> torch.Tensor:
+        """``(obs‖act − mean) / std``; a 2-D input is broadcast against a 3-D one."""
+        if obs.dim() != act.dim():
+            lead = obs.shape[:-1] if obs.dim() > act.dim() else act.shape[:-1]
+            obs, act = obs.expand(*lead, obs.shape[-1]), act.expand(*lead, act.shape[-1])
+        return (torch.cat([obs, act], dim=-1) - self.input_mean) / self.input_std
+
+    def predict(self, x: torch.Tensor, members: torch.Tensor | None = None) -> tuple[torch.Tensor, torch.Tensor]:
+        """``mean, logvar`` from already standardised inputs ``x [M or E, B, in]`` (or ``[B, in]``).
+
+        The log-variance is soft-clamped as in official MBPO:
+        ``max − softplus(max − l)``, then ``min + softplus(l − min)``.
+        """
+        mean, logvar = self.net(x, members).split(self.target_dim, dim=-1)
+        logvar = self.max_logvar - F.softplus(self.max_logvar - logvar)
+        logvar = self.min_logvar + F.softplus(logvar - self.min_logvar)
+        return mean, logvar
+
+    def forward(
+        self, obs: torch.Tensor, act: torch.Tensor, members: torch.Tensor | None = None
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        return self.predict(self.standardise(obs, act), members)
+
+    @torch.no_grad()
+    def step(
+        self, obs: torch.Tensor, act: torch.Tensor, generator: torch.Generator | None = None
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """One stochastic model step for a batch of states: the rollout transition.
+
+        Each state goes through one elite only (REFERENCE §5: 7-11x faster than running
+        every member and picking one). The assignment is *balanced-random*: the ``N``
+        states are randomly permuted and dealt round-robin to the ``E`` elites, so every
+        state is served by a uniformly random elite (exactly uniform when ``E`` divides
+        ``N``) and the group sizes differ by at most one. Official MBPO draws each state's
+        elite independently, which gives the same marginal with unequal group sizes. The
+        ``E·⌈N/E⌉ − N < E`` padding slots repeat real states and are discarded.
+
+        Args:
+            obs: ``[N, obs_dim]``.
+            act: ``[N, act_dim]``.
+            generator: draws the assignment and the Gaussian noise (on its own device).
+
+        Returns:
+            ``next_obs [N, obs_dim]`` (``obs + Δ``) and ``reward [N]``, both sampled from
+            ``N(mean, exp(logvar))`` of the serving elite.
+        """
+        n, e = obs.shape[0], self.elites.numel()
+        groups = -(-n // e)
+        rng_device = generator.device if generator is not None else obs.device
+        perm = torch.randperm(n, generator=generator, device=rng_device).to(obs.device)
+        padded = torch.cat([perm, perm[: groups * e - n]])
+        slots = padded.view(groups, e).t()  # slots[j] = the states of elite j
+        mean, logvar = self.predict(self.standardise(obs[slots], act[slots]), self.elites)
+        noise = torch.randn(mean.shape, generator=generator, device=rng_device, dtype=mean.dtype)
+        sample = torch.addcmul(mean, noise.to(mean.device), (0.5 * logvar).exp())
+        out = torch.empty(n, self.target_dim, device=obs.device, dtype=sample.dtype)
+        out.index_copy_(0, perm, sample.transpose(0, 1).reshape(groups * e, -1)[:n])
+        return obs + out[:, 1:], out[:, 0]
+
+
+def gaussian_nll(mean: torch.Tensor, logvar: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
+    """Official MBPO's training loss: per member the mean over batch and dims of
+    ``(mean − y)²·exp(−logvar) + logvar``, summed over members (a scalar; inputs ``[M, B, D]``)."""
+    return ((mean - target).square() * torch.exp(-logvar) + logvar).mean(dim=(1, 2)).sum()
+
+
+def layer_decays(weight_decay: Sequence[float], layers: int) -> list[float]:
+    """Per-layer L2 coefficients (hidden..., head); the last value repeats when the list is short."""
+    if not weight_decay:
+        return [0.0] * layers
+    return [float(weight_decay[min(i, len(weight_decay) - 1)]) for i in range(layers)]
+
+
+def _decayed_layers(model: ProbabilisticEnsemble) -> list[EnsembleLinear]:
+    return [*model.net.hidden, model.net.head]
+
+
+def weight_decay_loss(model: ProbabilisticEnsemble, weight_decay: Sequence[float]) -> torch.Tensor:
+    """``Σ_layers c_l · ½Σw²`` over the weights (not biases) of every layer, all members
+    (official MBPO: 2.5e-5, 5e-5, 7.5e-5, 7.5e-5, 1e-4 for hidden..., head; REFERENCE §2)."""
+    layers = _decayed_layers(model)
+    coefs = layer_decays(weight_decay, len(layers))
+    return sum(0.5 * c * layer.weight.square().sum() for c, layer in zip(coefs, layers, strict=True))
+
+
+def make_optimizer(model: ProbabilisticEnsemble, cfg: DynamicsConfig) -> torch.optim.Adam:
+    """Adam over all of ``model``'s parameters with ``lr=cfg.lr``; fused where the device supports it.
+
+    Weight decay is not the optimizer's: :func:`train_ensemble` adds it to the loss.
+    """
+    params = list(model.parameters())
+    try:
+        return torch.optim.Adam(params, lr=cfg.lr, fused=True)
+    except (RuntimeError, ValueError):
+        return torch.optim.Adam(params, lr=cfg.lr)
+
+
+def bootstrap_indices(n: int, members: int, bootstrap: bool, generator: torch.Generator) -> torch.Tensor:
+    """Each member's training indices ``[members, n]`` into a set of ``n`` samples.
+
+    ``bootstrap=True``: each member its own resample with replacement (official MBPO);
+    ``False``: each member its own permutation of the whole set.
+    """
+    if bootstrap:
+        return torch.randint(n, (members, n), generator=generator, device=generator.device)
+    return _shuffle_rows(torch.arange(n, device=generator.device).expand(members, n), generator)
+
+
+def _shuffle_rows(idx: torch.Tensor, generator: torch.Generator) -> torch.Tensor:
+    keys = torch.rand(idx.shape, generator=generator, device=generator.device)
+    return idx.gather(1, keys.argsort(dim=1).to(idx.device))
+
+
+@torch.no_grad()
+def _holdout_mse(model: ProbabilisticEnsemble, x: torch.Tensor, y: torch.Tensor) -> torch.Tensor:
+    """Per-member MSE of the predicted mean on standardised inputs ``x [B, in]``: ``[M]``."""
+    mean, _ = model.predict(x)
+    return (mean - y).square().mean(dim=(1, 2))
+
+
+def _split_and_standardise(
+    model: ProbabilisticEnsemble,
+    obs: torch.Tensor,
+    act: torch.Tensor,
+    rew: torch.Tensor,
+    next_obs: torch.Tensor,
+    cfg: DynamicsConfig,
+    generator: torch.Generator,
+) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:
+    """Random holdout split, scaler refit on the training part, standardised inputs and targets."""
+    inputs = torch.cat([obs, act], dim=-1)
+    targets = torch.cat([rew.reshape(-1, 1), next_obs - obs], dim=-1)
+    n = inputs.shape[0]
+    n_hold = max(0, min(int(n * cfg.holdout_ratio), cfg.holdout_cap, n - 1))
+    perm = torch.randperm(n, generator=generator, device=generator.device).to(inputs.device)
+    hold, train = perm[:n_hold], perm[n_hold:]
+    model.fit_scaler(inputs[train])
+    with torch.no_grad():
+        x = (inputs - model.input_mean) / model.input_std
+    x_train, y_train = x[train], targets[train]
+    if n_hold == 0:
+        return x_train, y_train, x_train, y_train
+    return x_train, y_train, x[hold], targets[hold]
+
+
+def _train_epoch(
+    model: ProbabilisticEnsemble,
+    optimizer: torch.optim.Optimizer,
+    x: torch.Tensor,
+    y: torch.Tensor,
+    order: torch.Tensor,
+    cfg: DynamicsConfig,
+    budget: int,
+) -> tuple[torch.Tensor, torch.Tensor, int]:
+    """One pass over ``order [M, N]`` (each member's own index order), at most ``budget``
+    updates (-1: no cap). Returns the mean loss and NLL (tensors, no host sync) and the updates."""
+    loss_sum = nll_sum = torch.zeros((), device=x.device)
+    done = 0
+    for start in range(0, order.shape[1], cfg.batch_size):
+        if done == budget:
+            break
+        rows = order[:, start : start + cfg.batch_size]
+        mean, logvar = model.predict(x[rows])
+        nll = gaussian_nll(mean, logvar, y[rows])
+        bounds = model.max_logvar.sum() - model.min_logvar.sum()
+        loss = nll + weight_decay_loss(model, cfg.weight_decay) + cfg.logvar_bound_coef * bounds
+        optimizer.zero_grad(set_to_none=True)
+        loss.backward()
+        optimizer.step()
+        loss_sum, nll_sum, done = loss_sum + loss.detach(), nll_sum + nll.detach(), done + 1
+    return loss_sum / done, nll_sum / done, done
+
+
+def train_ensemble(
+    model: ProbabilisticEnsemble,
+    optimizer: torch.optim.Optimizer,
+    obs: torch.Tensor,
+    act: torch.Tensor,
+    rew: torch.Tensor,
+    next_obs: torch.Tensor,
+    cfg: DynamicsConfig,
+    generator: torch.Generator,
+    on_epoch: Callable[[int, torch.Tensor], None] | None = None,
+) -> dict[str, float]:
+    """Train ``model`` on the env buffer as official MBPO does at each model-training event.
+
+    1. Split off a random holdout of ``min(int(N·holdout_ratio), holdout_cap)`` samples and
+       refit the scaler on the training part (official MBPO fits it after the split).
+    2. Give each member its own bootstrap resample (:func:`bootstrap_indices`), reshuffled
+       per member every epoch; each minibatch has ``batch_size`` own indices per member and
+       all members take one vectorised Adam step on ``gaussian_nll + weight_decay_loss +
+       logvar_bound_coef·(Σmax_logvar − Σmin_logvar)``.
+    3. After each epoch, compute the holdout MSE per member; a member whose MSE drops by
+       more than ``improvement`` (relative) snapshots its weights. Stop after ``patience``
+       consecutive epochs in which no member improved (official MBPO's check is ``>5``,
+       i.e. one epoch later), or at the ``max_epochs`` / ``max_updates`` caps when nonzero.
+    4. Restore every member's snapshot (the member slice of every parameter of ``net``;
+       the shared log-variance bounds stay as trained, as in official MBPO) and set
+       ``model.elites`` to the ``cfg.elites`` members with the lowest holdout MSE.
+
+    With ``holdout_ratio`` 0 (or a buffer too small for one holdout sample), the training
+    set stands in for the holdout.
+
+    Args:
+        obs, act, rew, next_obs: the env buffer, ``[N, obs_dim]``, ``[N, act_dim]``, ``[N]``
+            and ``[N, obs_dim]``, on the model's device.
+        optimizer: from :func:`make_optimizer` (its state carries over between calls).
+        generator: draws the split, the bootstrap and the minibatches.
+        on_epoch: test hook, called as ``on_epoch(epoch, holdout_mse [M])`` after each epoch.
+
+    Returns:
+        ``train_loss`` (mean loss of the last epoch), ``train_nll``, ``holdout_mse`` (mean
+        over the elites), ``holdout_mse_all`` (mean over members), ``epochs``, ``updates``,
+        ``best_epoch_mean`` (members' mean snapshot epoch), ``max_logvar``/``min_logvar``
+        (means), ``train_size``, ``holdout_size`` and ``seconds``.
+    """
+    start = time.perf_counter()
+    x_train, y_train, x_hold, y_hold = _split_and_standardise(model, obs, act, rew, next_obs, cfg, generator)
+    m, device = model.members, x_train.device
+    idx = bootstrap_indices(x_train.shape[0], m, cfg.bootstrap, generator)
+    params = dict(model.net.named_parameters())
+    best_params = {k: p.detach().clone() for k, p in params.items()}
+    best_mse = torch.full((m,), math.inf, device=device)
+    best_epoch = torch.zeros(m, device=device)
+    epoch = updates = stale = 0
+    train_loss = train_nll = torch.zeros((), device=device)
+    while (cfg.max_epochs == 0 or epoch < cfg.max_epochs) and stale < cfg.patience:
+        budget = cfg.max_updates - updates if cfg.max_updates else -1
+        if budget == 0:
+            break
+        order = _shuffle_rows(idx, generator).to(device)
+        train_loss, train_nll, done = _train_epoch(model, optimizer, x_train, y_train, order, cfg, budget)
+        updates += done
+        mse = _holdout_mse(model, x_hold, y_hold)
+        if on_epoch is not None:
+            on_epoch(epoch, mse)
+        improved = mse < best_mse * (1.0 - cfg.improvement)
+        with torch.no_grad():  # snapshot the improved members' slices of every parameter
+            for k, p in params.items():
+                best_params[k].copy_(torch.where(improved.view(-1, *[1] * (p.dim() - 1)), p, best_params[k]))
+        best_mse = torch.where(improved, mse, best_mse)
+        best_epoch = torch.where(improved, float(epoch), best_epoch)
+        stale = 0 if bool(improved.any()) else stale + 1  # the one host sync per epoch
+        epoch += 1
+
+    with torch.no_grad():
+        for k, p in params.items():
+            p.copy_(best_params[k])
+    mse = _holdout_mse(model, x_hold, y_hold)
+    model.elites.copy_(mse.argsort()[: model.elites.numel()])
+    return {
+        "train_loss": float(train_loss),
+        "train_nll": float(train_nll),
+        "holdout_mse": float(mse[model.elites].mean()),
+        "holdout_mse_all": float(mse.mean()),
+        "epochs": float(epoch),
+        "updates": float(updates),
+        "best_epoch_mean": float(best_epoch.mean()),
+        "max_logvar": float(model.max_logvar.detach().mean()),
+        "min_logvar": float(model.min_logvar.detach().mean()),
+        "train_size": float(x_train.shape[0]),
+        "holdout_size": float(x_hold.shape[0] if x_hold is not x_train else 0),
+        "seconds": time.perf_counter() - start,
+    }

@@ -1,0 +1,322 @@
+"""World model resetting: :class:`ResetSpec` says what to reset, :func:`reset_` does it.
+
+The paper's operator (Sec. "Reset the world model instead of the agent", Algorithm 1)
+re-initialises the last 2 hidden layers of all 7 dynamics-ensemble members. The general form
+here also covers the first/random-layer and member-subset variants of Appendix C ("When and
+how to apply model reset") and the EMA reset used for DreamerV2 (α = 0.8).
+"""
+
+from __future__ import annotations
+
+import math
+import operator
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import torch
+from torch import nn
+
+from primacy.nn.ensemble import EnsembleLinear
+
+__all__ = ["ResetReport", "ResetSpec", "reset_"]
+
+_SELECTORS = ("last", "first", "random")
+_MOMENTS = ("exp_avg", "exp_avg_sq", "max_exp_avg_sq")  # Adam/AdamW; step counters are left alone
+_LAYER_TYPES = (EnsembleLinear, nn.Linear)
+_LAYERS_HELP = "use last:K, first:K, random:K, all or module names"
+
+
+def _as_int(x: object, msg: str) -> int:
+    if isinstance(x, bool):
+        raise ValueError(msg)
+    try:
+        return int(x.strip()) if isinstance(x, str) else operator.index(x)
+    except (TypeError, ValueError):
+        raise ValueError(msg) from None
+
+
+def _parse_layers(layers: str | Sequence[str]) -> tuple[str, int, tuple[str, ...]]:
+    """``(kind, K, names)``: kind is last/first/random (with K), ``all`` or ``names``."""
+    if isinstance(layers, str):
+        text = layers.strip()
+        if text == "all":
+            return "all", 0, ()
+        if ":" in text:
+            kind, _, count = text.partition(":")
+            if kind.strip() not in _SELECTORS:
+                raise ValueError(f"layers={layers!r}: unknown selector {kind.strip()!r}; {_LAYERS_HELP}")
+            bad_k = f"layers={layers!r}: K must be a positive integer"
+            if (k := _as_int(count, bad_k)) < 1:
+                raise ValueError(bad_k)
+            return kind.strip(), k, ()
+        names = tuple(n.strip() for n in text.split(",") if n.strip())
+    else:
+        names = tuple(layers) if isinstance(layers, Sequence) else ()
+    if not names or not all(isinstance(n, str) and n for n in names):
+        raise ValueError(f"layers={layers!r}: {_LAYERS_HELP}")
+    return "names", 0, names
+
+
+def _parse_members(members: str | int | Sequence[int]) -> tuple[str, int, tuple[int, ...]]:
+    """``(kind, K, indices)``: kind is ``all``, ``count`` (with K) or ``indices``."""
+    msg = f"members={members!r}: use 'all', a count of members, or indices like '0,3,5'"
+    if isinstance(members, str) and members.strip() == "all":
+        return "all", 0, ()
+    if not isinstance(members, Sequence) or (isinstance(members, str) and "," not in members):
+        count = _as_int(members, msg)
+        if count < 1:
+            raise ValueError(f"members={members!r}: the count must be >= 1 (alpha=0 is the no-op)")
+        return "count", count, ()
+    pieces = [p for p in members.split(",") if p.strip()] if isinstance(members, str) else list(members)
+    idx = tuple(_as_int(p, msg) for p in pieces)
+    if not idx or min(idx) < 0 or len(set(idx)) != len(idx):
+        raise ValueError(f"members={members!r}: indices must be distinct, >= 0, and at least one")
+    return "indices", 0, idx
+
+
+@dataclass(frozen=True)
+class ResetSpec:
+    """What :func:`reset_` resets, and how (the ``reset.*`` config fields).
+
+    Args:
+        layers: ``last:K`` / ``first:K`` (the K hidden layers nearest the output / input),
+            ``random:K`` (K distinct hidden layers drawn with the generator), ``all`` (every
+            layer, the head included: a whole fresh network), or module names as a list or a
+            comma-separated string (``"hidden.0,head"``, resolved with ``get_submodule``; a
+            name that holds several layers stands for all of them).
+        members: ``"all"``, a count K (K distinct members drawn with the generator; ``3`` or
+            ``"3"``), or explicit indices (``[0, 3, 5]`` or ``"0,3,5"``; ``"3,"`` is index 3).
+        alpha: new = (1 − alpha)·old + alpha·fresh, in [0, 1]: 1 is a hard reset, 0 a no-op.
+        optimizer: ``"reset"`` zeroes the optimizer moments of exactly the reset entries,
+            ``"keep"`` leaves them.
+
+    Raises:
+        ValueError: on bad syntax or ranges; :meth:`check` adds the model's sizes.
+    """
+
+    layers: str | Sequence[str] = "last:2"
+    members: str | int | Sequence[int] = "all"
+    alpha: float = 1.0
+    optimizer: str = "reset"
+
+    def __post_init__(self) -> None:
+        # Tuples keep the frozen spec hashable whatever sequence the caller passed.
+        for name in ("layers", "members"):
+            value = getattr(self, name)
+            if isinstance(value, Sequence) and not isinstance(value, str):
+                object.__setattr__(self, name, tuple(value))
+        _parse_layers(self.layers)
+        _parse_members(self.members)
+        a = self.alpha
+        if isinstance(a, bool) or not isinstance(a, int | float) or not 0.0 <= a <= 1.0:
+            raise ValueError(f"alpha must be in [0, 1], got {a!r}")
+        object.__setattr__(self, "alpha", float(a))
+        if self.optimizer not in ("reset", "keep"):
+            raise ValueError(f"optimizer must be 'reset' or 'keep', got {self.optimizer!r}")
+
+    def check(self, num_layers: int, num_members: int) -> None:
+        """Raise ``ValueError`` if the spec asks for more layers or members than the model has.
+
+        Args:
+            num_layers: hidden layers the model has (what ``last:K`` and friends count).
+            num_members: ensemble members ``M``.
+        """
+        self._check_layers(num_layers, "hidden layers")
+        self._check_members(num_members)
+
+    def _check_layers(self, n: int, noun: str) -> None:
+        kind, k, _ = _parse_layers(self.layers)
+        if kind in _SELECTORS and k > n:
+            text = self.layers if isinstance(self.layers, str) else ",".join(self.layers)
+            raise ValueError(f"layers={text} asks for {k} layers but the model has {n} {noun}")
+
+    def _check_members(self, m: int) -> None:
+        kind, k, idx = _parse_members(self.members)
+        text = ",".join(map(str, self.members)) if isinstance(self.members, tuple) else self.members
+        if kind == "count" and k > m:
+            raise ValueError(f"members={text} asks for {k} members but the model has {m}")
+        if kind == "indices" and max(idx) >= m:
+            raise ValueError(f"members={text} names member {max(idx)} but the model has {m} members (0-{m - 1})")
+
+
+def _ranges(xs: tuple[int, ...]) -> str:
+    """``(0, 1, 2, 5)`` → ``"0-2,5"``."""
+    runs: list[list[int]] = []
+    for x in xs:
+        if runs and x == runs[-1][1] + 1:
+            runs[-1][1] = x
+        else:
+            runs.append([x, x])
+    return ",".join(str(a) if a == b else f"{a}-{b}" for a, b in runs)
+
+
+@dataclass(frozen=True)
+class ResetReport:
+    """What one :func:`reset_` call did.
+
+    Args:
+        layers: names of the reset layers, in the order their fresh values were drawn.
+        members: reset member indices (empty for layers without a member axis).
+        alpha: the blend weight applied.
+        optimizer_reset: whether optimizer moments of the reset entries were zeroed.
+        numel: number of parameter entries written (0 when alpha = 0).
+    """
+
+    layers: tuple[str, ...]
+    members: tuple[int, ...]
+    alpha: float
+    optimizer_reset: bool
+    numel: int
+
+    def describe(self) -> str:
+        """One line for logs."""
+        target = ",".join(self.layers) + (f" of members {_ranges(self.members)}" if self.members else "")
+        if self.numel == 0:
+            return f"reset nothing: {target} with alpha={self.alpha}"
+        moments = "optimizer moments zeroed" if self.optimizer_reset else "optimizer moments untouched"
+        return f"reset {target} (alpha={self.alpha}, {moments}, {self.numel} entries)"
+
+
+def _all_layers(module: nn.Module) -> list[tuple[str, nn.Module]]:
+    return [(n, m) for n, m in module.named_modules() if isinstance(m, _LAYER_TYPES)]
+
+
+def _randperm(n: int, generator: torch.Generator | None) -> torch.Tensor:
+    return torch.randperm(n, generator=generator, device=generator.device if generator is not None else "cpu")
+
+
+def _by_name(module: nn.Module, names: tuple[str, ...]) -> list[tuple[str, nn.Module]]:
+    out: list[tuple[str, nn.Module]] = []
+    for name in names:
+        try:
+            sub = module.get_submodule(name)
+        except AttributeError:
+            raise ValueError(f"layers: {type(module).__name__} has no submodule {name!r}") from None
+        found = [(name, sub)] if isinstance(sub, _LAYER_TYPES) else [(f"{name}.{n}", m) for n, m in _all_layers(sub)]
+        if not found:
+            raise ValueError(f"layers: {name!r} holds no EnsembleLinear or nn.Linear layer")
+        out += [(n, m) for n, m in found if all(m is not seen for _, seen in out)]
+    return out
+
+
+def _choose_layers(module: nn.Module, spec: ResetSpec, g: torch.Generator | None) -> list[tuple[str, nn.Module]]:
+    kind, k, names = _parse_layers(spec.layers)
+    if kind in ("all", "names"):
+        found = _all_layers(module) if kind == "all" else _by_name(module, names)
+        if not found:
+            raise ValueError(f"layers=all: {type(module).__name__} has no EnsembleLinear or nn.Linear layer")
+        return found
+    listed = callable(getattr(module, "reset_layers", None))
+    pool = list(module.reset_layers()) if listed else _all_layers(module)
+    spec._check_layers(len(pool), "hidden layers" if listed else "linear layers")
+    if kind == "first":
+        return pool[:k]
+    if kind == "last":
+        return pool[-k:]
+    return [pool[i] for i in sorted(_randperm(len(pool), g)[:k].tolist())]
+
+
+def _choose_members(spec: ResetSpec, layers: list[tuple[str, nn.Module]], g: torch.Generator | None) -> tuple[int, ...]:
+    kind, k, idx = _parse_members(spec.members)
+    sizes = {m.members for _, m in layers if isinstance(m, EnsembleLinear)}
+    if kind == "all":
+        return tuple(range(next(iter(sizes)))) if len(sizes) == 1 else ()
+    plain = [n for n, m in layers if not isinstance(m, EnsembleLinear)]
+    if plain:
+        raise ValueError(f"members={spec.members!r} needs a member axis but {plain[0]!r} is an nn.Linear (use all)")
+    if len(sizes) != 1:
+        raise ValueError(f"members={spec.members!r}: the chosen layers have different member counts {sorted(sizes)}")
+    n = sizes.pop()
+    spec._check_members(n)
+    chosen = idx if kind == "indices" else _randperm(n, g)[:k].tolist()
+    return tuple(sorted(chosen))
+
+
+def _fresh(layer: nn.Module, g: torch.Generator | None) -> dict[str, torch.Tensor]:
+    """Draws from the layer's own initialiser; ``nn.Linear`` gets PyTorch's default U(±1/sqrt(in))."""
+    if isinstance(layer, EnsembleLinear):
+        return layer.sample_init(g)
+    w = layer.weight
+    bound = 1.0 / math.sqrt(w.shape[1]) if w.shape[1] > 0 else 0.0
+    dev = g.device if g is not None else w.device  # draw where the generator lives, as sample_init does
+    params = {"weight": w} if layer.bias is None else {"weight": w, "bias": layer.bias}
+    return {
+        k: torch.empty(p.shape, device=dev, dtype=p.dtype).uniform_(-bound, bound, generator=g).to(w.device)
+        for k, p in params.items()
+    }
+
+
+def _blend_(p: torch.Tensor, fresh: torch.Tensor, rows: torch.Tensor | None, alpha: float) -> int:
+    new = fresh if rows is None else fresh.index_select(0, rows)
+    if alpha < 1.0:  # alpha = 1 copies, so a hard reset also clears non-finite weights
+        new = torch.lerp(p if rows is None else p.index_select(0, rows), new, alpha)
+    if rows is None:
+        p.copy_(new)
+    else:
+        p.index_copy_(0, rows, new)
+    return new.numel()
+
+
+def _zero_moments_(state: dict, rows: torch.Tensor | None) -> None:
+    for key in _MOMENTS:
+        t = state.get(key)
+        if not isinstance(t, torch.Tensor) or t.dim() == 0:
+            continue
+        if rows is None:
+            t.zero_()
+        else:
+            t.index_fill_(0, rows.to(t.device), 0)
+
+
+@torch.no_grad()
+def reset_(
+    module: nn.Module,
+    spec: ResetSpec,
+    generator: torch.Generator | None = None,
+    optimizer: torch.optim.Optimizer | None = None,
+) -> ResetReport:
+    """Reset part of ``module`` in place: the paper's world model resetting, general form.
+
+    Implements "Reset the world model" of Algorithm 1 (Sec. "Reset the world model instead of
+    the agent"; MBPO: ``ResetSpec("last:2")`` on all members). With ``alpha < 1`` it is the EMA
+    reset φ ← (1 − α)·φ + α·φ_random the paper uses for DreamerV2 with α = 0.8 (Sec. "Overall
+    performance of model reset"). The layer pool is ``module.reset_layers()`` when the module
+    has it, else every ``EnsembleLinear``/``nn.Linear`` in registration order; ``all`` and
+    names look at every layer. Fresh values come from each layer's own initialiser
+    (``EnsembleLinear.sample_init``; PyTorch's default init for ``nn.Linear``). The generator is
+    drawn from in this order: layers (``random:K``), members (a count), then each reset layer's
+    full-shape init, so one seed gives one reset on any device.
+
+    Not touched: layers outside the target, the head unless named or ``all``, members that are
+    not selected, parameters that are not layer weights or biases (e.g. learned log-variance
+    bounds), buffers (e.g. input scalers), and the optimizer's step counters and other state.
+
+    Args:
+        module: the network, e.g. an ``EnsembleMLP`` (weights ``[M, in, out]``).
+        spec: what to reset.
+        generator: source of the random choices and fresh values (None: the global RNG).
+        optimizer: whose moments (``exp_avg``, ``exp_avg_sq``, ``max_exp_avg_sq``) of exactly
+            the reset entries are zeroed when ``spec.optimizer == "reset"``.
+
+    Returns:
+        A :class:`ResetReport`. With ``alpha = 0`` nothing is written (``numel == 0``).
+
+    Raises:
+        ValueError: if the spec asks for layers or members the module lacks; nothing is written.
+    """
+    layers = _choose_layers(module, spec, generator)
+    members = _choose_members(spec, layers, generator)
+    names = tuple(n for n, _ in layers)
+    if spec.alpha == 0.0:
+        return ResetReport(names, members, 0.0, False, 0)
+    zero = spec.optimizer == "reset" and optimizer is not None
+    numel = 0
+    for _, layer in layers:
+        full = not isinstance(layer, EnsembleLinear) or len(members) == layer.members
+        rows = None if full else torch.tensor(members, device=layer.weight.device)
+        for pname, fresh in _fresh(layer, generator).items():
+            p = getattr(layer, pname)
+            numel += _blend_(p, fresh, rows, spec.alpha)
+            if zero:
+                _zero_moments_(optimizer.state.get(p, {}), rows)
+    return ResetReport(names, members, spec.alpha, zero, numel)

@@ -1,0 +1,225 @@
+import io
+import math
+
+import pytest
+import torch
+from torch import nn
+from torch.distributions import Normal, TanhTransform, TransformedDistribution
+
+from primacy.agents.sac import SAC, tanh_gaussian_log_prob
+from primacy.config import SACConfig
+
+OBS, ACT, B = 5, 2, 32
+
+
+def make_agent(seed: int = 0, **cfg) -> SAC:
+    torch.manual_seed(seed)
+    return SAC(OBS, ACT, SACConfig(hidden=[32, 32], **cfg), target_entropy=-float(ACT))
+
+
+def make_batch(seed: int = 0, n: int = B) -> dict[str, torch.Tensor]:
+    g = torch.Generator().manual_seed(seed)
+    return {
+        "obs": torch.randn(n, OBS, generator=g),
+        "act": torch.rand(n, ACT, generator=g) * 2 - 1,
+        "rew": torch.randn(n, generator=g),
+        "next_obs": torch.randn(n, OBS, generator=g),
+        "done": torch.rand(n, generator=g) < 0.3,
+    }
+
+
+def params(agent: SAC) -> list[torch.Tensor]:
+    nets = (agent.actor, agent.critic, agent.critic_target)
+    return [p.detach().clone() for net in nets for p in net.parameters()] + [agent.log_alpha.detach().clone()]
+
+
+def test_fused_critics_equal_two_separate_mlps():
+    agent = make_agent()
+    obs, act = torch.randn(7, OBS), torch.rand(7, ACT) * 2 - 1
+    fused = agent.q_value(obs, act)
+    assert fused.shape == (2, 7)
+    layers = [*agent.critic.hidden, agent.critic.head]
+    for m in range(2):
+        mods: list[nn.Module] = []
+        for i, layer in enumerate(layers):
+            lin = nn.Linear(layer.in_features, layer.out_features)
+            with torch.no_grad():
+                lin.weight.copy_(layer.weight[m].T)
+                lin.bias.copy_(layer.bias[m, 0])
+            mods += [lin] if i == len(layers) - 1 else [lin, nn.ReLU()]
+        separate = nn.Sequential(*mods)(torch.cat([obs, act], -1)).squeeze(-1)
+        torch.testing.assert_close(fused[m], separate.detach())
+    assert not torch.allclose(fused[0], fused[1])
+    torch.testing.assert_close(agent.min_q(obs, act), fused.amin(0))
+
+
+def test_tanh_gaussian_log_prob_matches_torch_distributions():
+    mean = torch.tensor([[0.3, -1.0], [1.5, 0.0], [-0.2, 0.7]], dtype=torch.float64)
+    log_std = torch.tensor([[-0.5, 0.2], [-1.0, 0.0], [0.4, -2.0]], dtype=torch.float64)
+    eps = torch.tensor([[0.1, -0.7], [1.2, 0.3], [-0.4, 2.0]], dtype=torch.float64)
+    u = mean + log_std.exp() * eps
+    dist = TransformedDistribution(Normal(mean, log_std.exp()), [TanhTransform()])
+    expected = dist.log_prob(torch.tanh(u)).sum(-1)
+    torch.testing.assert_close(tanh_gaussian_log_prob(eps, log_std, u), expected)
+    # The stable form stays finite and exact where tanh(u) rounds to 1 in float32.
+    big = torch.tensor([[12.0]])
+    exact = -0.5 * math.log(2 * math.pi) + 2 * math.log(math.cosh(12.0))  # log(1 - tanh²) = -2 log cosh
+    val = tanh_gaussian_log_prob(torch.zeros(1, 1), torch.zeros(1, 1), big)
+    assert torch.isfinite(val).all()
+    assert val.item() == pytest.approx(exact, rel=1e-5)
+
+
+def test_policy_sample_log_prob_is_its_density():
+    agent = make_agent()
+    obs = torch.randn(6, OBS)
+    torch.manual_seed(3)
+    action, logp = agent._policy(obs)
+    torch.manual_seed(3)
+    mean, log_std = agent.actor(obs).squeeze(0).detach().chunk(2, -1)
+    eps = torch.randn_like(mean)
+    std = log_std.clamp(-20, 2).exp()
+    dist = TransformedDistribution(Normal(mean.double(), std.double()), [TanhTransform(cache_size=1)])
+    u = (mean + std * eps).double()
+    y = dist.transforms[0](u)
+    torch.testing.assert_close(action.detach().double(), y)
+    torch.testing.assert_close(logp.detach().double(), dist.log_prob(y).sum(-1), rtol=1e-4, atol=1e-4)
+    assert action.abs().max() <= 1
+    torch.testing.assert_close(agent.act(obs, deterministic=True), torch.tanh(mean))
+    assert agent.act(obs[0]).shape == (ACT,)
+
+
+def test_log_std_is_clamped():
+    agent = make_agent()
+    with torch.no_grad():
+        agent.actor.head.bias[0, 0, ACT:] = torch.tensor([50.0, -50.0])  # log-std far out of range
+        agent.actor.head.weight[0, :, ACT:] = 0.0
+    torch.manual_seed(0)
+    _, logp = agent._policy(torch.zeros(1, OBS))
+    torch.manual_seed(0)
+    eps = torch.randn(1, ACT)
+    mean = agent.actor(torch.zeros(1, OBS))[0, :, :ACT].detach()
+    log_std = torch.tensor([[2.0, -20.0]])
+    torch.testing.assert_close(logp.detach(), tanh_gaussian_log_prob(eps, log_std, mean + log_std.exp() * eps))
+
+
+def test_critic_loss_uses_clipped_double_q_soft_target_masked_by_done():
+    agent = make_agent()
+    agent.update(make_batch(1))  # targets and critics differ, alpha != 1
+    batch = make_batch(2)
+    done = batch["done"].float()
+    q = agent.q_value(batch["obs"], batch["act"])
+    torch.manual_seed(4)
+    next_act, next_logp = agent._policy(batch["next_obs"])
+    q_next = agent.critic_target(torch.cat([batch["next_obs"], next_act], -1)).squeeze(-1)
+    soft_v = torch.minimum(q_next[0], q_next[1]) - agent.alpha * next_logp
+    target = (batch["rew"] + agent.cfg.gamma * (1 - done) * soft_v).detach()
+    expected = 0.5 * ((q[0] - target) ** 2).mean() + 0.5 * ((q[1] - target) ** 2).mean()
+    torch.manual_seed(4)
+    out = agent.update(batch)
+    torch.testing.assert_close(out["critic_loss"], expected)
+    torch.testing.assert_close(out["q_mean"], q.mean())
+
+
+def test_polyak_update_and_targets_get_no_gradient():
+    agent = make_agent(tau=0.1)
+    with torch.no_grad():
+        for p in agent.critic.parameters():
+            p.add_(torch.randn_like(p))
+    old = [p.clone().double() for p in agent.critic_target.parameters()]
+    agent.update_target()
+    for o, new, t in zip(old, agent.critic.parameters(), agent.critic_target.parameters(), strict=True):
+        torch.testing.assert_close(t.double(), 0.9 * o + 0.1 * new.double(), rtol=1e-6, atol=1e-6)
+    # Inside update the targets move only by the Polyak step: no gradient, no optimizer.
+    old = [p.clone().double() for p in agent.critic_target.parameters()]
+    agent.update(make_batch())
+    for o, new, t in zip(old, agent.critic.parameters(), agent.critic_target.parameters(), strict=True):
+        assert t.grad is None and not t.requires_grad
+        torch.testing.assert_close(t.double(), 0.9 * o + 0.1 * new.double(), rtol=1e-6, atol=1e-6)
+    assert all(p.requires_grad for p in agent.critic.parameters())
+
+
+@pytest.mark.parametrize(("target_entropy", "sign"), [(-10.0, -1), (10.0, 1)])
+def test_alpha_moves_towards_target_entropy(target_entropy: float, sign: int):
+    agent = make_agent()
+    agent.target_entropy = target_entropy  # entropy above (-10) or below (+10) the target
+    before = agent.alpha.item()
+    for i in range(3):
+        out = agent.update(make_batch(i))
+    assert sign * (agent.alpha.item() - before) > 0
+    assert out["alpha"].item() != before
+
+
+def test_learns_one_step_bandit():
+    torch.manual_seed(0)
+    agent = SAC(1, 1, SACConfig(hidden=[64, 64], lr=3e-3, init_alpha=0.1), target_entropy=-1.0)
+    obs = torch.zeros(128, 1)
+    for _ in range(300):
+        act = torch.rand(128, 1) * 2 - 1
+        batch = {"obs": obs, "act": act, "rew": -((act[:, 0] - 0.5) ** 2), "next_obs": obs, "done": torch.ones(128)}
+        out = agent.update(batch)
+    assert agent.act(obs[:1], deterministic=True).item() == pytest.approx(0.5, abs=0.05)
+    assert out["critic_loss"].item() < 0.01
+
+
+def test_reset_agent_is_full_and_reproducible():
+    agent = make_agent()
+    for i in range(3):
+        agent.update(make_batch(i))
+    before = params(agent)
+    agent.reset_agent(torch.Generator().manual_seed(1))
+    after = params(agent)
+    for old, new in zip(before, after, strict=True):
+        assert not torch.equal(old, new)
+    assert agent.log_alpha.item() == pytest.approx(math.log(agent.cfg.init_alpha))
+    for a, b in zip(agent.critic.parameters(), agent.critic_target.parameters(), strict=True):
+        assert torch.equal(a, b)
+    for opt in (agent.actor_optim, agent.critic_optim, agent.alpha_optim):
+        assert len(opt.state) == 0
+    other = make_agent(seed=7)
+    other.update(make_batch(9))
+    other.reset_agent(torch.Generator().manual_seed(1))
+    for a, b in zip(after, params(other), strict=True):
+        assert torch.equal(a, b)
+    agent.update(make_batch())  # the fresh optimizers drive the fresh parameters
+    assert not torch.equal(params(agent)[0], after[0])
+
+
+def test_state_dict_round_trip_continues_bit_identically():
+    agent = make_agent()
+    for i in range(3):
+        agent.update(make_batch(i))
+    buf = io.BytesIO()
+    torch.save(agent.state_dict(), buf)
+    buf.seek(0)
+    clone = make_agent(seed=5)
+    clone.load_state_dict(torch.load(buf, weights_only=True))
+    outs = []
+    for a in (agent, clone):
+        torch.manual_seed(11)
+        outs.append([a.update(make_batch(i)) for i in range(2)])
+    for left, right in zip(*outs, strict=True):
+        for k in left:
+            assert torch.equal(left[k], right[k]), k
+    for p, q in zip(params(agent), params(clone), strict=True):
+        assert torch.equal(p, q)
+    with pytest.raises(KeyError, match="critic_optim"):
+        clone.load_state_dict({k: v for k, v in agent.state_dict().items() if k != "critic_optim"})
+
+
+@pytest.mark.gpu
+@pytest.mark.skipif(not torch.cuda.is_available(), reason="needs CUDA")
+def test_runs_on_cuda():
+    torch.manual_seed(0)
+    agent = SAC(OBS, ACT, SACConfig(hidden=[32, 32]), target_entropy=-float(ACT), device="cuda")
+    batch = {k: v.cuda() for k, v in make_batch().items()}
+    out = agent.update(batch)
+    assert all(v.device.type == "cuda" for v in out.values())
+    assert agent.act(batch["obs"]).device.type == "cuda"
+    agent.reset_agent(torch.Generator().manual_seed(0))
+    clone = SAC(OBS, ACT, SACConfig(hidden=[32, 32]), target_entropy=-float(ACT), device="cuda")
+    clone.load_state_dict(agent.state_dict())
+    torch.manual_seed(1)
+    a = agent.update(batch)
+    torch.manual_seed(1)
+    b = clone.update(batch)
+    assert all(torch.equal(a[k], b[k]) for k in a)

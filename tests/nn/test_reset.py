@@ -1,0 +1,296 @@
+import math
+
+import pytest
+import torch
+from torch import nn
+
+from primacy.nn.ensemble import EnsembleLinear, EnsembleMLP
+from primacy.nn.reset import ResetReport, ResetSpec, reset_
+
+M, IN, OUT, HIDDEN = 7, 5, 3, (16, 16, 16, 16)
+
+
+class Dynamics(nn.Module):
+    """An ensemble with a non-layer parameter and a buffer, like the dynamics model."""
+
+    def __init__(self, init: str = "trunc_normal"):
+        super().__init__()
+        self.net = EnsembleMLP(M, IN, HIDDEN, OUT, init=init)
+        self.max_logvar = nn.Parameter(torch.full((1, OUT), 0.5))
+        self.register_buffer("obs_mean", torch.randn(IN))
+
+    def reset_layers(self) -> list[tuple[str, nn.Module]]:
+        return [(f"net.{n}", layer) for n, layer in self.net.reset_layers()]
+
+
+def perturbed(module: nn.Module) -> nn.Module:
+    """Move every parameter away from its init, as training would."""
+    with torch.no_grad():
+        for p in module.parameters():
+            p.add_(torch.randn_like(p))
+    return module
+
+
+def snapshot(module: nn.Module) -> dict[str, torch.Tensor]:
+    return {k: v.clone() for k, v in module.state_dict().items()}
+
+
+def clone(g: torch.Generator) -> torch.Generator:
+    return torch.Generator().set_state(g.get_state())
+
+
+def changed(before: dict[str, torch.Tensor], module: nn.Module) -> set[str]:
+    return {k for k, v in module.state_dict().items() if not torch.equal(v, before[k])}
+
+
+def test_outside_target_is_bit_identical(generator):
+    model = perturbed(Dynamics())
+    before = snapshot(model)
+    report = reset_(model, ResetSpec("last:2", members=[1, 4]), generator)
+    after = model.state_dict()
+    for k in ("net.hidden.0.weight", "net.hidden.1.bias", "net.head.weight", "net.head.bias", "max_logvar", "obs_mean"):
+        assert torch.equal(after[k], before[k]), k
+    keep = [i for i in range(M) if i not in (1, 4)]
+    for layer in ("net.hidden.2", "net.hidden.3"):
+        for p in ("weight", "bias"):
+            k = f"{layer}.{p}"
+            assert torch.equal(after[k][keep], before[k][keep]), k
+            assert not torch.equal(after[k][[1, 4]], before[k][[1, 4]]), k
+    assert report.layers == ("net.hidden.2", "net.hidden.3") and report.members == (1, 4)
+    assert report.numel == 2 * 2 * (16 * 16 + 16)  # layers × members × (weight + bias)
+
+
+@pytest.mark.parametrize("members", ["all", [0, 5]])
+def test_fresh_values_are_the_layers_own_init(generator, members):
+    net = perturbed(EnsembleMLP(M, IN, HIDDEN, OUT))
+    g = clone(generator)
+    expected = [net.hidden[i].sample_init(g) for i in (2, 3)]
+    reset_(net, ResetSpec("last:2", members=members), generator)
+    rows = list(range(M)) if members == "all" else members
+    for i, exp in zip((2, 3), expected, strict=True):
+        assert torch.equal(net.hidden[i].weight[rows], exp["weight"][rows])
+        assert torch.equal(net.hidden[i].bias[rows], exp["bias"][rows])
+
+
+def test_fresh_values_have_the_init_distribution(generator):
+    width = 256
+    trunc = EnsembleLinear(4, width, width, init="trunc_normal")
+    unif = EnsembleLinear(4, width, width, init="uniform")
+    for layer in (trunc, unif):
+        with torch.no_grad():
+            layer.weight.fill_(3.0)
+            layer.bias.fill_(3.0)
+        reset_(layer, ResetSpec("all"), generator)
+    std = 1 / (2 * math.sqrt(width))
+    # A normal truncated at ±2σ keeps this fraction of its standard deviation.
+    pdf2, mass = math.exp(-2) / math.sqrt(2 * math.pi), math.erf(2 / math.sqrt(2))
+    kept = math.sqrt(1 - 4 * pdf2 / mass)
+    assert trunc.weight.std().item() == pytest.approx(std * kept, rel=0.02)
+    assert trunc.weight.abs().max().item() <= 2 * std and torch.equal(trunc.bias, torch.zeros_like(trunc.bias))
+    bound = 1 / math.sqrt(width)
+    assert unif.weight.abs().max().item() <= bound and unif.bias.abs().max().item() <= bound
+    assert unif.weight.std().item() == pytest.approx(bound / math.sqrt(3), rel=0.02)
+
+
+def test_alpha_blends_old_and_fresh(generator):
+    net = perturbed(EnsembleMLP(M, IN, HIDDEN, OUT))
+    before = snapshot(net)
+    report = reset_(net, ResetSpec("all", alpha=0.0), clone(generator))
+    assert changed(before, net) == set() and report.numel == 0
+    assert report.describe().startswith("reset nothing")
+
+    fresh = net.hidden[3].sample_init(clone(generator))
+    reset_(net, ResetSpec("hidden.3", alpha=1.0), clone(generator))
+    assert torch.equal(net.hidden[3].weight, fresh["weight"]) and torch.equal(net.hidden[3].bias, fresh["bias"])
+
+    net.load_state_dict(before)
+    reset_(net, ResetSpec("hidden.3", alpha=0.8), clone(generator))
+    blend = 0.2 * before["hidden.3.weight"] + 0.8 * fresh["weight"]
+    torch.testing.assert_close(net.hidden[3].weight, blend)
+    torch.testing.assert_close(net.hidden[3].bias, 0.2 * before["hidden.3.bias"])  # trunc_normal: fresh bias is 0
+    assert changed(before, net) == {"hidden.3.weight", "hidden.3.bias"}
+
+
+def test_member_count_is_reproducible_from_the_seed():
+    def pick(seed: int) -> tuple[int, ...]:
+        net = perturbed(EnsembleMLP(M, IN, HIDDEN, OUT))
+        before = snapshot(net)
+        report = reset_(net, ResetSpec("last:1", members=3), torch.Generator().manual_seed(seed))
+        rows = [i for i in range(M) if not torch.equal(net.hidden[3].weight[i], before["hidden.3.weight"][i])]
+        assert tuple(rows) == report.members
+        return report.members
+
+    picks = [pick(s) for s in range(4)]
+    assert all(len(set(p)) == 3 and all(0 <= i < M for i in p) for p in picks)
+    assert picks[0] == pick(0) and len(set(picks)) > 1
+    net = EnsembleMLP(M, IN, HIDDEN, OUT)
+    assert reset_(net, ResetSpec("last:1", members="3"), torch.Generator().manual_seed(0)).members == picks[0]
+    assert reset_(net, ResetSpec("last:1", members="3,")).members == (3,)
+
+
+@pytest.mark.parametrize(
+    "layers, expected",
+    [
+        ("first:2", ["hidden.0", "hidden.1"]),
+        ("last:2", ["hidden.2", "hidden.3"]),
+        ("hidden.0,head", ["hidden.0", "head"]),
+        (["head", "hidden.1"], ["head", "hidden.1"]),
+        ("hidden", ["hidden.0", "hidden.1", "hidden.2", "hidden.3"]),
+        ("all", ["hidden.0", "hidden.1", "hidden.2", "hidden.3", "head"]),
+    ],
+)
+def test_layer_selection(generator, layers, expected):
+    net = perturbed(EnsembleMLP(M, IN, HIDDEN, OUT))
+    before = snapshot(net)
+    report = reset_(net, ResetSpec(layers), generator)
+    assert list(report.layers) == expected
+    assert changed(before, net) == {f"{n}.weight" for n in expected} | {f"{n}.bias" for n in expected}
+
+
+def test_random_layers_are_distinct_and_seeded():
+    def pick(seed: int) -> tuple[str, ...]:
+        net = EnsembleMLP(M, IN, HIDDEN, OUT)
+        before = snapshot(net)
+        report = reset_(net, ResetSpec("random:2"), torch.Generator().manual_seed(seed))
+        assert changed(before, net) == {f"{n}.weight" for n in report.layers}  # trunc_normal bias stays 0
+        return report.layers
+
+    picks = [pick(s) for s in range(5)]
+    assert all(len(set(p)) == 2 and "head" not in p and list(p) == sorted(p) for p in picks)
+    assert picks[1] == pick(1) and len(set(picks)) > 1
+
+
+def _fused_ok() -> bool:
+    try:
+        torch.optim.Adam([nn.Parameter(torch.zeros(1))], fused=True)
+    except (RuntimeError, ValueError):
+        return False
+    return True
+
+
+@pytest.mark.parametrize(
+    "fused, amsgrad",
+    [
+        (False, False),
+        (False, True),
+        pytest.param(True, True, marks=pytest.mark.skipif(not _fused_ok(), reason="no fused")),
+    ],
+)
+def test_optimizer_moments_of_reset_entries(generator, fused, amsgrad):
+    model = Dynamics()
+    opt = torch.optim.Adam(model.parameters(), lr=1e-3, amsgrad=amsgrad, fused=fused)
+    for _ in range(3):
+        opt.zero_grad()
+        model.net(torch.randn(M, 8, IN)).square().mean().add(model.max_logvar.sum()).backward()
+        opt.step()
+    before = {p: {k: v.clone() for k, v in s.items()} for p, s in opt.state.items()}
+    keys = ["exp_avg", "exp_avg_sq"] + (["max_exp_avg_sq"] if amsgrad else [])
+    report = reset_(model, ResetSpec("last:2", members=[2, 6]), generator, optimizer=opt)
+    assert report.optimizer_reset and "moments zeroed" in report.describe()
+    target = {model.net.hidden[i].weight for i in (2, 3)} | {model.net.hidden[i].bias for i in (2, 3)}
+    keep = [i for i in range(M) if i not in (2, 6)]
+    for p, state in opt.state.items():
+        assert torch.equal(state["step"], before[p]["step"])
+        for k in keys:
+            if p in target:
+                assert not state[k][[2, 6]].any() and torch.equal(state[k][keep], before[p][k][keep])
+            else:
+                assert torch.equal(state[k], before[p][k])
+    opt.step()  # still a valid optimizer
+
+    kept = reset_(model, ResetSpec("all", optimizer="keep"), generator, optimizer=opt)
+    assert not kept.optimizer_reset and "moments untouched" in kept.describe()
+    for p in target:
+        assert opt.state[p]["exp_avg"][[2, 6]].any()
+
+
+def test_check_rejects_impossible_specs():
+    with pytest.raises(ValueError, match="layers=last:9 asks for 9 layers but the model has 4 hidden layers"):
+        ResetSpec("last:9").check(num_layers=4, num_members=7)
+    with pytest.raises(ValueError, match="asks for 8 members but the model has 7"):
+        ResetSpec(members=8).check(num_layers=4, num_members=7)
+    with pytest.raises(ValueError, match="names member 9 but the model has 7 members"):
+        ResetSpec(members="0,9").check(num_layers=4, num_members=7)
+    ResetSpec("random:4", members=[0, 6]).check(num_layers=4, num_members=7)
+
+
+@pytest.mark.parametrize(
+    "spec, match",
+    [
+        (ResetSpec("first:5"), "asks for 5 layers but the model has 4 hidden layers"),
+        (ResetSpec(members=8), "asks for 8 members"),
+        (ResetSpec(members=[7]), "names member 7"),
+        (ResetSpec("hidden.0,nope"), "no submodule 'nope'"),
+        (ResetSpec("act"), "holds no EnsembleLinear"),
+    ],
+)
+def test_reset_rejects_impossible_specs_and_writes_nothing(generator, spec, match):
+    net = EnsembleMLP(M, IN, HIDDEN, OUT)
+    before = snapshot(net)
+    with pytest.raises(ValueError, match=match):
+        reset_(net, spec, generator)
+    assert changed(before, net) == set()
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"layers": "last:x"}, "K must be a positive integer"),
+        ({"layers": "last:0"}, "K must be a positive integer"),
+        ({"layers": "middle:2"}, "unknown selector 'middle'"),
+        ({"layers": []}, "use last:K"),
+        ({"members": "a,b"}, "members="),
+        ({"members": 0}, "count must be >= 1"),
+        ({"members": [1, 1]}, "distinct"),
+        ({"alpha": 1.5}, r"alpha must be in \[0, 1\]"),
+        ({"alpha": float("nan")}, "alpha"),
+        ({"optimizer": "zero"}, "optimizer must be 'reset' or 'keep'"),
+    ],
+)
+def test_bad_syntax_is_rejected(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        ResetSpec(**kwargs)
+
+
+def test_plain_sequential_of_linear(generator):
+    net = perturbed(nn.Sequential(nn.Linear(4, 64), nn.ReLU(), nn.Linear(64, 64), nn.ReLU(), nn.Linear(64, 2)))
+    opt = torch.optim.Adam(net.parameters())
+    net(torch.randn(8, 4)).sum().backward()
+    opt.step()
+    before = snapshot(net)
+    g = clone(generator)
+    bound = 1 / math.sqrt(64)
+    expected = [torch.empty(s).uniform_(-bound, bound, generator=g) for s in [(64, 64), (64,), (2, 64), (2,)]]
+    report = reset_(net, ResetSpec("last:2"), generator, optimizer=opt)
+    assert report.layers == ("2", "4") and report.members == ()
+    assert changed(before, net) == {"2.weight", "2.bias", "4.weight", "4.bias"}
+    for p, exp in zip([net[2].weight, net[2].bias, net[4].weight, net[4].bias], expected, strict=True):
+        assert torch.equal(p, exp) and not opt.state[p]["exp_avg"].any()
+    assert opt.state[net[0].weight]["exp_avg"].any()
+    assert reset_(net, ResetSpec("all"), generator).layers == ("0", "2", "4")
+    with pytest.raises(ValueError, match="needs a member axis"):
+        reset_(net, ResetSpec("last:1", members=1), generator)
+    with pytest.raises(ValueError, match="asks for 4 layers but the model has 3 linear layers"):
+        reset_(net, ResetSpec("last:4"), generator)
+
+
+def test_report_describe():
+    report = ResetReport(("hidden.2", "hidden.3"), tuple(range(7)), 1.0, True, 123456)
+    assert report.describe() == (
+        "reset hidden.2,hidden.3 of members 0-6 (alpha=1.0, optimizer moments zeroed, 123456 entries)"
+    )
+    assert "members 0-2,5" in ResetReport(("head",), (0, 1, 2, 5), 0.8, False, 10).describe()
+
+
+@pytest.mark.gpu
+@pytest.mark.skipif(not torch.cuda.is_available(), reason="needs CUDA")
+def test_cuda_matches_cpu():
+    cpu = perturbed(EnsembleMLP(M, IN, HIDDEN, OUT))
+    gpu = EnsembleMLP(M, IN, HIDDEN, OUT).cuda()
+    gpu.load_state_dict(cpu.state_dict())
+    spec = ResetSpec("random:2", members=3, alpha=0.8)
+    a = reset_(cpu, spec, torch.Generator().manual_seed(1))
+    b = reset_(gpu, spec, torch.Generator().manual_seed(1))
+    assert a == b
+    for k, v in cpu.state_dict().items():
+        torch.testing.assert_close(gpu.state_dict()[k].cpu(), v)
