@@ -64,7 +64,8 @@ class ReplayBuffer:
             n = self.capacity
         idx = (self.ptr + torch.arange(n, device=self.device)) % self.capacity
         for k in FIELDS:
-            self.data[k].index_copy_(0, idx, batch[k].to(self.device, torch.float32).reshape(n, *self.data[k].shape[1:]))
+            value = batch[k].to(self.device, torch.float32).reshape(n, *self.data[k].shape[1:])
+            self.data[k].index_copy_(0, idx, value)
         self.ptr = (self.ptr + n) % self.capacity
         self.size = min(self.size + n, self.capacity)
 

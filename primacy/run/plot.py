@@ -24,8 +24,9 @@ def plot_learning_curve(run_dir: str | Path, out: str | Path | None = None) -> P
     std = [float(r["eval_return_std"] or 0) for r in rows]
     fig, ax = plt.subplots(figsize=(6, 3.6), dpi=120)
     ax.plot(steps, ret, color="C0", lw=1.6, label="eval return")
-    ax.fill_between(steps, [m - s for m, s in zip(ret, std, strict=True)],
-                    [m + s for m, s in zip(ret, std, strict=True)], color="C0", alpha=0.2, lw=0, label="± std (episodes)")
+    lo = [m - s for m, s in zip(ret, std, strict=True)]
+    hi = [m + s for m, s in zip(ret, std, strict=True)]
+    ax.fill_between(steps, lo, hi, color="C0", alpha=0.2, lw=0, label="± std over episodes")
     resets = [s for s, r in zip(steps, rows, strict=True) if r.get("reset_events")]
     for i, s in enumerate(resets):
         ax.axvline(s, color="C3", ls="--", lw=0.8, label="reset" if i == 0 else None)
