@@ -17,7 +17,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/primacy train mbpo env=InvertedPendulum-v5 overlay=demo reset.target=model run.dir=runs/demo-$$(date +%Y%m%d-%H%M%S)
+	$(BIN)/primacy train mbpo env=InvertedPendulum-v5 overlay=ci reset.target=model run.progress=true run.checkpoint_every=1000 run.dir=runs/demo-$$(date +%Y%m%d-%H%M%S)
 
 test: $(STAMP)
 	$(BIN)/ruff check primacy tests benchmarks

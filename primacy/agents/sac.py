@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import copy
 import math
+from typing import Any
 
 import torch
 import torch.nn.functional as F
@@ -206,7 +207,7 @@ class SAC:
         self.log_alpha.fill_(math.log(self.cfg.init_alpha))
         self._make_optimizers()
 
-    def state_dict(self) -> dict[str, object]:
+    def state_dict(self) -> dict[str, Any]:
         """A snapshot (deep copy) of networks, targets, ``log_alpha`` and the three optimizer states."""
         return copy.deepcopy(
             {
@@ -220,7 +221,7 @@ class SAC:
             }
         )
 
-    def load_state_dict(self, state: dict[str, object]) -> None:
+    def load_state_dict(self, state: dict[str, Any]) -> None:
         """Restore what :meth:`state_dict` returned; the next update continues bit-identically."""
         missing = {"actor", "critic", "critic_target", "log_alpha", "actor_optim", "critic_optim", "alpha_optim"}
         missing -= state.keys()

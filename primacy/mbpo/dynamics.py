@@ -7,6 +7,10 @@ scaler, splits off a holdout, trains every member on its own bootstrap resample 
 member improves its holdout MSE, restores each member's best weights and picks the elites.
 Everything runs with the member axis of :class:`~primacy.nn.ensemble.EnsembleMLP`: no
 Python loop over members anywhere (DESIGN.md, "Vectorised by construction").
+
+One deviation in form, not in effect: the per-layer weight decay ``c_l·½Σw²`` is not
+differentiated through the loss; :func:`make_optimizer` gives each layer's weight Adam's
+coupled ``weight_decay=c_l``, which adds the same gradient ``c_l·w`` inside the fused step.
 """
 
 from __future__ import annotations
@@ -23,6 +27,7 @@ from primacy.config import DynamicsConfig
 from primacy.nn.ensemble import EnsembleLinear, EnsembleMLP
 
 __all__ = [
+    "STEP_CHUNK",
     "ProbabilisticEnsemble",
     "bootstrap_indices",
     "gaussian_nll",
@@ -31,6 +36,9 @@ __all__ = [
     "train_ensemble",
     "weight_decay_loss",
 ]
+
+STEP_CHUNK = 1024
+"""States per elite in one batched forward call of :meth:`ProbabilisticEnsemble.step`."""
 
 
 class ProbabilisticEnsemble(nn.Module):
@@ -124,7 +132,9 @@ class ProbabilisticEnsemble(nn.Module):
         state is served by a uniformly random elite (exactly uniform when ``E`` divides
         ``N``) and the group sizes differ by at most one. Official MBPO draws each state's
         elite independently, which gives the same marginal with unequal group sizes. The
-        ``E·⌈N/E⌉ − N < E`` padding slots repeat real states and are discarded.
+        ``E·⌈N/E⌉ − N < E`` padding slots repeat real states and are discarded. States go
+        through the network in chunks of :data:`STEP_CHUNK` per elite: 100,000 states at
+        once allocate 80 MB activations whose page faults cost more than the matmuls.
 
         Args:
             obs: ``[N, obs_dim]``.
@@ -141,9 +151,13 @@ class ProbabilisticEnsemble(nn.Module):
         perm = torch.randperm(n, generator=generator, device=rng_device).to(obs.device)
         padded = torch.cat([perm, perm[: groups * e - n]])
         slots = padded.view(groups, e).t()  # slots[j] = the states of elite j
-        mean, logvar = self.predict(self.standardise(obs[slots], act[slots]), self.elites)
-        noise = torch.randn(mean.shape, generator=generator, device=rng_device, dtype=mean.dtype)
-        sample = torch.addcmul(mean, noise.to(mean.device), (0.5 * logvar).exp())
+        noise = torch.randn(e, groups, self.target_dim, generator=generator, device=rng_device, dtype=obs.dtype)
+        sample = noise.to(obs.device)
+        for j in range(0, groups, STEP_CHUNK):  # chunks of states; all elites in each call
+            cols = slots[:, j : j + STEP_CHUNK]
+            mean, logvar = self.predict(self.standardise(obs[cols], act[cols]), self.elites)
+            part = sample[:, j : j + STEP_CHUNK]
+            part.copy_(torch.addcmul(mean, part, (0.5 * logvar).exp()))
         out = torch.empty(n, self.target_dim, device=obs.device, dtype=sample.dtype)
         out.index_copy_(0, perm, sample.transpose(0, 1).reshape(groups * e, -1)[:n])
         return obs + out[:, 1:], out[:, 0]
@@ -175,15 +189,36 @@ def weight_decay_loss(model: ProbabilisticEnsemble, weight_decay: Sequence[float
 
 
 def make_optimizer(model: ProbabilisticEnsemble, cfg: DynamicsConfig) -> torch.optim.Adam:
-    """Adam over all of ``model``'s parameters with ``lr=cfg.lr``; fused where the device supports it.
+    """Adam over all of ``model``'s parameters with ``lr=cfg.lr``, fused where the device allows.
 
-    Weight decay is not the optimizer's: :func:`train_ensemble` adds it to the loss.
+    The per-layer weight decay lives here. Each layer's weight sits in a parameter group
+    whose (coupled, L2) ``weight_decay`` is its coefficient ``c_l``. Adam then adds ``c_l·w``
+    to the gradient, exactly the gradient of the ``c_l·½Σw²`` term that official MBPO adds to
+    its loss (:func:`weight_decay_loss`), but inside the fused kernel: about 10% more train
+    steps/s than autograd through the term (7×4×200, 2 threads). Biases and the log-variance
+    bounds are not decayed.
     """
-    params = list(model.parameters())
+    layers = _decayed_layers(model)
+    by_coef: dict[float, list[nn.Parameter]] = {}
+    for c, layer in zip(layer_decays(cfg.weight_decay, len(layers)), layers, strict=True):
+        by_coef.setdefault(c, []).append(layer.weight)
+    decayed = {id(layer.weight) for layer in layers}
+    rest = [p for p in model.parameters() if id(p) not in decayed]
+    groups = [{"params": ps, "weight_decay": c} for c, ps in by_coef.items()] + [{"params": rest, "weight_decay": 0.0}]
     try:
-        return torch.optim.Adam(params, lr=cfg.lr, fused=True)
+        return torch.optim.Adam(groups, lr=cfg.lr, fused=True)
     except (RuntimeError, ValueError):
-        return torch.optim.Adam(params, lr=cfg.lr)
+        return torch.optim.Adam(groups, lr=cfg.lr)
+
+
+def _check_decay(optimizer: torch.optim.Optimizer, model: ProbabilisticEnsemble, cfg: DynamicsConfig) -> None:
+    """Refuse an optimizer that would silently drop (or decouple) the per-layer weight decay."""
+    group_of = {id(p): g for g in optimizer.param_groups for p in g["params"]}
+    layers = _decayed_layers(model)
+    for c, layer in zip(layer_decays(cfg.weight_decay, len(layers)), layers, strict=True):
+        g = group_of.get(id(layer.weight))
+        if g is None or g.get("weight_decay") != c or g.get("decoupled_weight_decay", False):
+            raise ValueError("the optimizer does not apply model.weight_decay per layer: build it with make_optimizer")
 
 
 def bootstrap_indices(n: int, members: int, bootstrap: bool, generator: torch.Generator) -> torch.Tensor:
@@ -244,7 +279,8 @@ def _train_epoch(
     budget: int,
 ) -> tuple[torch.Tensor, torch.Tensor, int]:
     """One pass over ``order [M, N]`` (each member's own index order), at most ``budget``
-    updates (-1: no cap). Returns the mean loss and NLL (tensors, no host sync) and the updates."""
+    updates (-1: no cap). Returns the mean loss without the weight decay and the mean NLL
+    (tensors, no host sync) and the number of updates."""
     loss_sum = nll_sum = torch.zeros((), device=x.device)
     done = 0
     for start in range(0, order.shape[1], cfg.batch_size):
@@ -254,7 +290,7 @@ def _train_epoch(
         mean, logvar = model.predict(x[rows])
         nll = gaussian_nll(mean, logvar, y[rows])
         bounds = model.max_logvar.sum() - model.min_logvar.sum()
-        loss = nll + weight_decay_loss(model, cfg.weight_decay) + cfg.logvar_bound_coef * bounds
+        loss = nll + cfg.logvar_bound_coef * bounds  # + the weight decay, applied by the optimizer
         optimizer.zero_grad(set_to_none=True)
         loss.backward()
         optimizer.step()
@@ -280,7 +316,8 @@ def train_ensemble(
     2. Give each member its own bootstrap resample (:func:`bootstrap_indices`), reshuffled
        per member every epoch; each minibatch has ``batch_size`` own indices per member and
        all members take one vectorised Adam step on ``gaussian_nll + weight_decay_loss +
-       logvar_bound_coef·(Σmax_logvar − Σmin_logvar)``.
+       logvar_bound_coef·(Σmax_logvar − Σmin_logvar)`` (the decay's gradient is added by
+       the optimizer's per-layer groups, see :func:`make_optimizer`).
     3. After each epoch, compute the holdout MSE per member; a member whose MSE drops by
        more than ``improvement`` (relative) snapshots its weights. Stop after ``patience``
        consecutive epochs in which no member improved (official MBPO's check is ``>5``,
@@ -296,16 +333,19 @@ def train_ensemble(
         obs, act, rew, next_obs: the env buffer, ``[N, obs_dim]``, ``[N, act_dim]``, ``[N]``
             and ``[N, obs_dim]``, on the model's device.
         optimizer: from :func:`make_optimizer` (its state carries over between calls).
+            One whose groups do not carry the per-layer decay raises ``ValueError``.
         generator: draws the split, the bootstrap and the minibatches.
         on_epoch: test hook, called as ``on_epoch(epoch, holdout_mse [M])`` after each epoch.
 
     Returns:
-        ``train_loss`` (mean loss of the last epoch), ``train_nll``, ``holdout_mse`` (mean
+        ``train_loss`` (mean loss of the last epoch, its decay term taken at the epoch's
+        end), ``train_nll``, ``holdout_mse`` (mean
         over the elites), ``holdout_mse_all`` (mean over members), ``epochs``, ``updates``,
         ``best_epoch_mean`` (members' mean snapshot epoch), ``max_logvar``/``min_logvar``
         (means), ``train_size``, ``holdout_size`` and ``seconds``.
     """
     start = time.perf_counter()
+    _check_decay(optimizer, model, cfg)
     x_train, y_train, x_hold, y_hold = _split_and_standardise(model, obs, act, rew, next_obs, cfg, generator)
     m, device = model.members, x_train.device
     idx = bootstrap_indices(x_train.shape[0], m, cfg.bootstrap, generator)
@@ -321,6 +361,8 @@ def train_ensemble(
             break
         order = _shuffle_rows(idx, generator).to(device)
         train_loss, train_nll, done = _train_epoch(model, optimizer, x_train, y_train, order, cfg, budget)
+        with torch.no_grad():
+            train_loss = train_loss + weight_decay_loss(model, cfg.weight_decay)
         updates += done
         mse = _holdout_mse(model, x_hold, y_hold)
         if on_epoch is not None:

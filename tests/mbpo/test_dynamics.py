@@ -10,9 +10,11 @@ import torch.nn.functional as F
 from torch import nn
 
 from primacy.config import DynamicsConfig
+from primacy.mbpo import dynamics
 from primacy.mbpo.dynamics import (
     ProbabilisticEnsemble,
     bootstrap_indices,
+    gaussian_nll,
     layer_decays,
     make_optimizer,
     train_ensemble,
@@ -108,6 +110,18 @@ def test_step_routes_each_state_through_one_elite(generator, n):
     torch.testing.assert_close(next_obs - obs, expected[:, 1:], atol=1e-4, rtol=0)
 
 
+def test_step_in_chunks_routes_the_same(generator, monkeypatch):
+    model = _distinguishable(generator)
+    obs, act = torch.randn(101, OBS, generator=generator), torch.randn(101, ACT, generator=generator)
+    whole = model.step(obs, act, torch.Generator().manual_seed(3))
+    monkeypatch.setattr(dynamics, "STEP_CHUNK", 4)  # 34 states per elite: 9 chunks
+    chunked = model.step(obs, act, torch.Generator().manual_seed(3))
+    torch.testing.assert_close(chunked, whole)
+    member = (chunked[1] / 1000).round().long()
+    mean, _ = model(obs.unsqueeze(0).expand(5, -1, -1), act.unsqueeze(0).expand(5, -1, -1))
+    torch.testing.assert_close(chunked[0] - obs, mean[member, torch.arange(101), 1:], atol=1e-4, rtol=0)
+
+
 def test_step_reproducible_and_stochastic(generator):
     model = ProbabilisticEnsemble(OBS, ACT, small_cfg(members=5, elites=3))
     obs, act = torch.randn(64, OBS, generator=generator), torch.randn(64, ACT, generator=generator)
@@ -116,6 +130,7 @@ def test_step_reproducible_and_stochastic(generator):
     c = model.step(obs, act, torch.Generator().manual_seed(8))
     torch.testing.assert_close(a, b, rtol=0, atol=0)
     assert not torch.equal(a[0], c[0])
+    assert not a[0].requires_grad
 
 
 def test_bootstrap_indices_differ_between_members(generator):
@@ -228,3 +243,33 @@ def test_training_loss_contains_decay_and_bounds(generator):
         extra = weight_decay_loss(model, cfg.weight_decay) + 0.25 * (model.max_logvar.sum() - model.min_logvar.sum())
     assert stats["updates"] == 1
     assert stats["train_loss"] - stats["train_nll"] == pytest.approx(extra.item(), rel=1e-4)
+
+
+def test_optimizer_applies_the_per_layer_decay_gradient(generator):
+    """make_optimizer's step on the NLL equals plain Adam on NLL + weight_decay_loss."""
+    cfg = small_cfg(members=2, hidden=[8, 8], weight_decay=[0.1, 0.2, 0.3], lr=0.01)
+    fused = ProbabilisticEnsemble(OBS, ACT, cfg)
+    plain = ProbabilisticEnsemble(OBS, ACT, cfg)
+    plain.load_state_dict(fused.state_dict())
+    groups = {id(p): g["weight_decay"] for g in make_optimizer(fused, cfg).param_groups for p in g["params"]}
+    layers = [*fused.net.hidden, fused.net.head]
+    assert [groups[id(layer.weight)] for layer in layers] == [0.1, 0.2, 0.3]
+    assert all(groups[id(layer.bias)] == 0.0 for layer in layers) and groups[id(fused.max_logvar)] == 0.0
+    opt_f, opt_p = make_optimizer(fused, cfg), torch.optim.Adam(plain.parameters(), lr=cfg.lr)
+    x, y = torch.randn(2, 16, OBS + ACT, generator=generator), torch.randn(2, 16, 1 + OBS, generator=generator)
+    for _ in range(3):
+        for model, opt, decay in ((fused, opt_f, False), (plain, opt_p, True)):
+            loss = gaussian_nll(*model.predict(x), y)
+            loss = loss + weight_decay_loss(model, cfg.weight_decay) if decay else loss
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+    for (name, a), b in zip(fused.named_parameters(), plain.parameters(), strict=True):
+        torch.testing.assert_close(a, b, msg=name)
+
+
+def test_train_refuses_an_optimizer_without_the_decay(generator):
+    cfg = small_cfg(max_epochs=1)
+    model = ProbabilisticEnsemble(OBS, ACT, cfg)
+    with pytest.raises(ValueError, match="make_optimizer"):
+        train_ensemble(model, torch.optim.Adam(model.parameters()), *linear_system(50, generator), cfg, generator)

@@ -1,0 +1,173 @@
+"""``primacy bench``: throughput of the parts of MBPO and of the full loop.
+
+Measures (Hopper sizes: obs 11, act 3, batch 256), each for about ``seconds``:
+- ``sac``: SAC updates/s (3×256 actor, fused twin 3×256 critics);
+- ``model``: ensemble training steps/s, 7×(4×400) ReLU (paper) and 7×(4×200) swish (official);
+- ``rollout``: model rollout states/s (100,000 states, one elite each, 7×(4×400));
+- ``loop``: full-loop env steps/s of the Hopper preset after warm-up (model training,
+  rollouts and 20 SAC updates per step), with where the time goes;
+- ``memory``: peak RSS of the Hopper and Humanoid presets once their buffers are allocated
+  and the model buffer is filled to capacity.
+
+Throughput is measured here, never asserted by tests (DESIGN.md). Numbers depend on the
+machine and on what else runs on it: bench on an otherwise idle machine.
+"""
+
+from __future__ import annotations
+
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+
+import torch
+
+from primacy.agents.sac import SAC
+from primacy.config import DynamicsConfig, SACConfig, build_config
+from primacy.mbpo.dynamics import ProbabilisticEnsemble, make_optimizer, train_step
+
+__all__ = ["run_benchmarks"]
+
+OBS, ACT, BATCH = 11, 3, 256
+
+
+def _rate(fn: Callable[[], int], seconds: float, device: torch.device) -> float:
+    """Items per second of ``fn`` (returns items done) over about ``seconds``, after a warm-up."""
+    fn()
+    _sync(device)
+    done, start = 0, time.perf_counter()
+    while time.perf_counter() - start < seconds:
+        done += fn()
+    _sync(device)
+    return done / (time.perf_counter() - start)
+
+
+def _sync(device: torch.device) -> None:
+    if device.type == "cuda":
+        torch.cuda.synchronize(device)
+
+
+def bench_sac(device: torch.device, seconds: float) -> float:
+    agent = SAC(OBS, ACT, SACConfig(), target_entropy=-1.0, device=device)
+    pool = [{"obs": torch.randn(BATCH, OBS, device=device), "act": torch.rand(BATCH, ACT, device=device) * 2 - 1,
+             "rew": torch.randn(BATCH, device=device), "next_obs": torch.randn(BATCH, OBS, device=device),
+             "done": torch.zeros(BATCH, device=device)} for _ in range(4)]
+
+    def ten() -> int:
+        for i in range(10):
+            agent.update(pool[i % 4])
+        return 10
+
+    return _rate(ten, seconds, device)
+
+
+def bench_model(device: torch.device, seconds: float, width: int, act: str) -> float:
+    cfg = DynamicsConfig(hidden=[width] * 4, act=act)
+    model = ProbabilisticEnsemble(OBS, ACT, cfg).to(device)
+    opt = make_optimizer(model, cfg)
+    x = torch.randn(20_000, OBS + ACT, device=device)
+    y = torch.randn(20_000, 1 + OBS, device=device)
+    gen = torch.Generator(device=device).manual_seed(0)
+
+    def ten() -> int:
+        for _ in range(10):
+            rows = torch.randint(x.shape[0], (cfg.members, cfg.batch_size), generator=gen, device=device)
+            train_step(model, opt, x[rows], y[rows], cfg)
+        return 10
+
+    return _rate(ten, seconds, device)
+
+
+def bench_rollout(device: torch.device, seconds: float, states: int = 100_000) -> float:
+    model = ProbabilisticEnsemble(OBS, ACT, DynamicsConfig()).to(device)
+    obs, act = torch.randn(states, OBS, device=device), torch.rand(states, ACT, device=device) * 2 - 1
+    gen = torch.Generator(device=device).manual_seed(0)
+
+    def one() -> int:
+        model.step(obs, act, generator=gen)
+        return states
+
+    return _rate(one, seconds, device)
+
+
+def bench_loop(device: torch.device, seconds: float, env: str = "Hopper-v5") -> dict[str, float]:
+    """Env steps/s of the real loop just after warm-up, and the share of each phase."""
+    from primacy.mbpo.loop import MBPORun
+
+    with tempfile.TemporaryDirectory() as tmp:
+        cfg = build_config("mbpo", [f"env={env}", f"device={device.type}", f"run.dir={tmp}", "warmup_steps=5000",
+                                    "run.progress=false", "run.tensorboard=false", "run.checkpoint_every=0"])
+        run = MBPORun(cfg, tmp)
+        spent: dict[str, float] = {"env": 0.0, "model": 0.0, "rollout": 0.0, "agent": 0.0}
+
+        def timed(name: str, fn: Callable[[], None]) -> None:
+            t0 = time.perf_counter()
+            fn()
+            _sync(device)
+            spent[name] += time.perf_counter() - t0
+
+        while run.step < cfg.warmup_steps:
+            run.env_step()
+        start, steps = time.perf_counter(), 0
+        while time.perf_counter() - start < seconds or steps == 0:
+            timed("env", run.env_step)
+            if run.cadence.model_due(run.step):
+                timed("model", run.train_model)
+            if run.cadence.rollout_due(run.step):
+                timed("rollout", run.rollout)
+            timed("agent", lambda: run.update_agent(cfg.agent.utd))
+            steps += 1
+        total = time.perf_counter() - start
+        run.log.close()
+    out = {"steps_per_s": steps / total, "steps": steps}
+    out.update({f"share_{k}": v / total for k, v in spent.items()})
+    return out
+
+
+def peak_rss_mb() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
+def bench_memory(env: str) -> float:
+    """Peak RSS (MB) of a preset's run with its model buffer filled to physical capacity."""
+    from primacy.mbpo.loop import MBPORun
+
+    with tempfile.TemporaryDirectory() as tmp:
+        cfg = build_config("mbpo", [f"env={env}", "device=cpu", f"run.dir={tmp}", "run.progress=false",
+                                    "run.tensorboard=false"])
+        run = MBPORun(cfg, tmp)
+        for buf in (run.model_buffer, run.env_buffer):
+            for v in buf.data.values():
+                v.zero_()  # touch every page, as a full buffer does
+        run.log.close()
+        return peak_rss_mb()
+
+
+def run_benchmarks(only: list[str] | None, threads: int = 0, device: str = "cpu", seconds: float = 5.0) -> None:
+    """Print the benchmarks named in ``only`` (default: all but memory)."""
+    if threads > 0:
+        torch.set_num_threads(threads)
+    torch.set_flush_denormal(True)
+    dev = torch.device(device)
+    names = only or ["sac", "model", "rollout", "loop"]
+    print(f"torch {torch.__version__} | device {dev} | threads {torch.get_num_threads()}")
+    if "sac" in names:
+        print(f"sac      {bench_sac(dev, seconds):10.1f} updates/s   (3x256 actor, fused twin 3x256 critics, batch 256)")
+    if "model" in names:
+        for width, act in ((400, "relu"), (200, "swish")):
+            rate = bench_model(dev, seconds, width, act)
+            print(f"model    {rate:10.1f} steps/s     (7 x 4x{width} {act}, batch 256 per member)")
+    if "rollout" in names:
+        print(f"rollout  {bench_rollout(dev, seconds):10.0f} states/s    (100k states, 5 elites of 7 x 4x400)")
+    if "loop" in names:
+        r = bench_loop(dev, max(seconds, 30.0))
+        shares = ", ".join(f"{k[6:]} {v:.0%}" for k, v in r.items() if k.startswith("share_"))
+        print(f"loop     {r['steps_per_s']:10.2f} env steps/s (Hopper preset after warm-up; {shares})")
+    if "memory" in names:
+        for env in ("Hopper-v5", "Humanoid-v5"):  # one process each, so each peak is its own
+            code = f"from primacy.bench import bench_memory; print(bench_memory({env!r}))"
+            mb = float(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                                      check=True).stdout.split()[-1])
+            print(f"memory   {mb:10.0f} MB peak RSS ({env} preset, buffers filled)")
