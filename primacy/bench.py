@@ -26,7 +26,7 @@ import torch
 
 from primacy.agents.sac import SAC
 from primacy.config import DynamicsConfig, SACConfig, build_config
-from primacy.mbpo.dynamics import ProbabilisticEnsemble, make_optimizer, train_step
+from primacy.mbpo.dynamics import ProbabilisticEnsemble, _train_epoch, make_optimizer
 
 __all__ = ["run_benchmarks"]
 
@@ -71,11 +71,9 @@ def bench_model(device: torch.device, seconds: float, width: int, act: str) -> f
     y = torch.randn(20_000, 1 + OBS, device=device)
     gen = torch.Generator(device=device).manual_seed(0)
 
-    def ten() -> int:
-        for _ in range(10):
-            rows = torch.randint(x.shape[0], (cfg.members, cfg.batch_size), generator=gen, device=device)
-            train_step(model, opt, x[rows], y[rows], cfg)
-        return 10
+    def ten() -> int:  # ten minibatch steps of the real training epoch
+        order = torch.randint(x.shape[0], (cfg.members, 10 * cfg.batch_size), generator=gen, device=device)
+        return _train_epoch(model, opt, x, y, order, cfg, budget=10)[2]
 
     return _rate(ten, seconds, device)
 
@@ -154,7 +152,7 @@ def run_benchmarks(only: list[str] | None, threads: int = 0, device: str = "cpu"
     names = only or ["sac", "model", "rollout", "loop"]
     print(f"torch {torch.__version__} | device {dev} | threads {torch.get_num_threads()}")
     if "sac" in names:
-        print(f"sac      {bench_sac(dev, seconds):10.1f} updates/s   (3x256 actor, fused twin 3x256 critics, batch 256)")
+        print(f"sac      {bench_sac(dev, seconds):10.1f} updates/s   (3x256 actor, fused twin 3x256 critics)")
     if "model" in names:
         for width, act in ((400, "relu"), (200, "swish")):
             rate = bench_model(dev, seconds, width, act)
