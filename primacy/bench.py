@@ -49,8 +49,8 @@ def _sync(device: torch.device) -> None:
         torch.cuda.synchronize(device)
 
 
-def bench_sac(device: torch.device, seconds: float) -> float:
-    agent = SAC(OBS, ACT, SACConfig(), target_entropy=-1.0, device=device)
+def bench_sac(device: torch.device, seconds: float, precision: str = "fp32") -> float:
+    agent = SAC(OBS, ACT, SACConfig(precision=precision), target_entropy=-1.0, device=device)
     pool = [{"obs": torch.randn(BATCH, OBS, device=device), "act": torch.rand(BATCH, ACT, device=device) * 2 - 1,
              "rew": torch.randn(BATCH, device=device), "next_obs": torch.randn(BATCH, OBS, device=device),
              "done": torch.zeros(BATCH, device=device)} for _ in range(4)]
@@ -63,8 +63,8 @@ def bench_sac(device: torch.device, seconds: float) -> float:
     return _rate(ten, seconds, device)
 
 
-def bench_model(device: torch.device, seconds: float, width: int, act: str) -> float:
-    cfg = DynamicsConfig(hidden=[width] * 4, act=act)
+def bench_model(device: torch.device, seconds: float, width: int, act: str, precision: str = "fp32") -> float:
+    cfg = DynamicsConfig(hidden=[width] * 4, act=act, precision=precision)
     model = ProbabilisticEnsemble(OBS, ACT, cfg).to(device)
     opt = make_optimizer(model, cfg)
     x = torch.randn(20_000, OBS + ACT, device=device)
@@ -78,8 +78,10 @@ def bench_model(device: torch.device, seconds: float, width: int, act: str) -> f
     return _rate(ten, seconds, device)
 
 
-def bench_rollout(device: torch.device, seconds: float, states: int = 100_000) -> float:
-    model = ProbabilisticEnsemble(OBS, ACT, DynamicsConfig()).to(device)
+def bench_rollout(device: torch.device, seconds: float, width: int, act: str, precision: str = "fp32",
+                  states: int = 100_000) -> float:
+    model = ProbabilisticEnsemble(OBS, ACT, DynamicsConfig(hidden=[width] * 4, act=act, precision=precision))
+    model.to(device)
     obs, act = torch.randn(states, OBS, device=device), torch.rand(states, ACT, device=device) * 2 - 1
     gen = torch.Generator(device=device).manual_seed(0)
 
@@ -143,22 +145,27 @@ def bench_memory(env: str) -> float:
         return peak_rss_mb()
 
 
-def run_benchmarks(only: list[str] | None, threads: int = 0, device: str = "cpu", seconds: float = 5.0) -> None:
-    """Print the benchmarks named in ``only`` (default: all but memory)."""
+def run_benchmarks(only: list[str] | None, threads: int = 0, device: str = "cpu", seconds: float = 5.0,
+                   precisions: tuple[str, ...] = ("fp32", "bf16")) -> None:
+    """Print the benchmarks named in ``only`` (default: all but memory), in each precision."""
     if threads > 0:
         torch.set_num_threads(threads)
     torch.set_flush_denormal(True)
     dev = torch.device(device)
     names = only or ["sac", "model", "rollout", "loop"]
     print(f"torch {torch.__version__} | device {dev} | threads {torch.get_num_threads()}")
-    if "sac" in names:
-        print(f"sac      {bench_sac(dev, seconds):10.1f} updates/s   (3x256 actor, fused twin 3x256 critics)")
-    if "model" in names:
+    for prec in precisions:
+        tag = f"[{prec}]"
+        if "sac" in names:
+            rate = bench_sac(dev, seconds, prec)
+            print(f"sac     {tag:7s}{rate:10.1f} updates/s   (3x256 actor, fused twin 3x256 critics, batch 256)")
         for width, act in ((400, "relu"), (200, "swish")):
-            rate = bench_model(dev, seconds, width, act)
-            print(f"model    {rate:10.1f} steps/s     (7 x 4x{width} {act}, batch 256 per member)")
-    if "rollout" in names:
-        print(f"rollout  {bench_rollout(dev, seconds):10.0f} states/s    (100k states, 5 elites of 7 x 4x400)")
+            if "model" in names:
+                rate = bench_model(dev, seconds, width, act, prec)
+                print(f"model   {tag:7s}{rate:10.1f} steps/s     (7 x 4x{width} {act}, batch 256 per member)")
+            if "rollout" in names:
+                rate = bench_rollout(dev, seconds, width, act, prec)
+                print(f"rollout {tag:7s}{rate:10.0f} states/s    (100k states, 5 elites of 7 x 4x{width} {act})")
     if "loop" in names:
         r = bench_loop(dev, max(seconds, 30.0))
         shares = ", ".join(f"{k[6:]} {v:.0%}" for k, v in r.items() if k.startswith("share_"))

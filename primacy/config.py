@@ -70,6 +70,7 @@ class DynamicsConfig:
     logvar_max_init: float = _f(0.5, "initial learned upper bound of the log-variance")
     logvar_min_init: float = _f(-10.0, "initial learned lower bound of the log-variance")
     logvar_bound_coef: float = _f(0.01, "loss weight on the learned log-variance bounds")
+    precision: str = _f("fp32", "matmul precision: fp32 | bf16 (autocast; faster on CPUs with bf16 units)")
     train_every: int = _f(250, "env steps between model trainings at 1x dUTD (paper: 250)")
     utd_mult: float = _f(1.0, "model UTD multiplier of dUTD: trains every train_every/utd_mult steps")
 
@@ -105,6 +106,7 @@ class SACConfig:
     utd: int = _f(20, "agent updates per env step (paper Table 6: HalfCheetah 40, others 20)")
     target_entropy: float | None = _f(None, "entropy target; null = the per-env value (REFERENCE §2)")
     init_alpha: float = _f(1.0, "initial temperature")
+    precision: str = _f("fp32", "matmul precision: fp32 | bf16 (autocast; faster on CPUs with bf16 units)")
 
 
 @dataclass
@@ -278,6 +280,8 @@ def validate(cfg: MBPOConfig) -> None:
         need(getattr(r, name) > 0, f"rollout.{name} must be positive, got {getattr(r, name)}")
     need(r.min_length <= r.max_length, "rollout.min_length must be <= rollout.max_length")
     need(r.min_epoch <= r.max_epoch, "rollout.min_epoch must be <= rollout.max_epoch")
+    for name, value in (("model.precision", m.precision), ("agent.precision", a.precision)):
+        need(value in ("fp32", "bf16"), f"{name} must be fp32 or bf16, got {value!r}")
     need(a.utd >= 0, f"agent.utd must be >= 0, got {a.utd}")
     need(a.batch_size > 0, f"agent.batch_size must be positive, got {a.batch_size}")
     need(0.0 < a.gamma <= 1.0 and 0.0 < a.tau <= 1.0, "agent.gamma and agent.tau must be in (0, 1]")

@@ -30,7 +30,7 @@ import torch.nn.functional as F
 from torch import Tensor
 
 from primacy.config import SACConfig
-from primacy.nn.ensemble import EnsembleLinear, EnsembleMLP
+from primacy.nn.ensemble import EnsembleLinear, EnsembleMLP, autocast
 
 __all__ = ["SAC", "tanh_gaussian_log_prob"]
 
@@ -111,7 +111,9 @@ class SAC:
 
     def _policy(self, obs: Tensor, deterministic: bool = False) -> tuple[Tensor, Tensor | None]:
         """A squashed action ``[B, a]`` and its log-prob ``[B]`` (None when deterministic)."""
-        mean, log_std = self.actor(obs).squeeze(0).chunk(2, dim=-1)
+        with autocast(self.device, self.cfg.precision):
+            out = self.actor(obs)
+        mean, log_std = out.float().squeeze(0).chunk(2, dim=-1)
         if deterministic:
             return torch.tanh(mean), None
         log_std = log_std.clamp(LOG_STD_MIN, LOG_STD_MAX)
@@ -130,7 +132,13 @@ class SAC:
     @torch.no_grad()
     def q_value(self, obs: Tensor, act: Tensor) -> Tensor:
         """Both online critics' values ``[2, B]`` for ``obs [B, o]`` and ``act [B, a]`` (no grad)."""
-        return self.critic(torch.cat([obs, act], -1)).squeeze(-1)
+        return self._q(self.critic, obs, act)
+
+    def _q(self, net: EnsembleMLP, obs: Tensor, act: Tensor) -> Tensor:
+        """``[2, B]`` values of ``net`` (critic or target), matmuls in ``cfg.precision``."""
+        with autocast(self.device, self.cfg.precision):
+            q = net(torch.cat([obs, act], -1))
+        return q.float().squeeze(-1)
 
     @torch.no_grad()
     def min_q(self, obs: Tensor, act: Tensor) -> Tensor:
@@ -153,11 +161,11 @@ class SAC:
         with torch.no_grad():
             next_obs = batch["next_obs"]
             next_act, next_logp = self._policy(next_obs)
-            q_next = self.critic_target(torch.cat([next_obs, next_act], -1)).squeeze(-1).amin(0)
+            q_next = self._q(self.critic_target, next_obs, next_act).amin(0)
             not_done = 1.0 - done.to(rew.dtype)
             target = rew + self.cfg.gamma * not_done * (q_next - alpha * next_logp)
 
-        q = self.critic(torch.cat([obs, batch["act"]], -1)).squeeze(-1)
+        q = self._q(self.critic, obs, batch["act"])
         critic_loss = 0.5 * (q - target).square().mean(-1).sum()
         self.critic_optim.zero_grad(set_to_none=True)
         critic_loss.backward()
@@ -166,7 +174,7 @@ class SAC:
         # The critics only pass the action gradient through: no weight gradients are built.
         self.critic.requires_grad_(False)
         action, logp = self._policy(obs)
-        q_pi = self.critic(torch.cat([obs, action], -1)).squeeze(-1).amin(0)
+        q_pi = self._q(self.critic, obs, action).amin(0)
         self.critic.requires_grad_(True)
         actor_loss = (alpha * logp - q_pi).mean()
         alpha_loss = -(self.log_alpha * (logp.detach() + self.target_entropy)).mean()

@@ -24,7 +24,7 @@ import torch.nn.functional as F
 from torch import nn
 
 from primacy.config import DynamicsConfig
-from primacy.nn.ensemble import EnsembleLinear, EnsembleMLP
+from primacy.nn.ensemble import EnsembleLinear, EnsembleMLP, autocast
 
 __all__ = [
     "STEP_CHUNK",
@@ -77,6 +77,7 @@ class ProbabilisticEnsemble(nn.Module):
         self.target_dim = 1 + obs_dim
         in_dim = obs_dim + act_dim
         self.net = EnsembleMLP(cfg.members, in_dim, cfg.hidden, 2 * self.target_dim, act=cfg.act, init=cfg.init)
+        self.precision = cfg.precision
         self.max_logvar = nn.Parameter(torch.full((self.target_dim,), float(cfg.logvar_max_init)))
         self.min_logvar = nn.Parameter(torch.full((self.target_dim,), float(cfg.logvar_min_init)))
         self.register_buffer("input_mean", torch.zeros(in_dim))
@@ -110,7 +111,9 @@ class ProbabilisticEnsemble(nn.Module):
         The log-variance is soft-clamped as in official MBPO:
         ``max − softplus(max − l)``, then ``min + softplus(l − min)``.
         """
-        mean, logvar = self.net(x, members).split(self.target_dim, dim=-1)
+        with autocast(x.device, self.precision):
+            out = self.net(x, members)
+        mean, logvar = out.float().split(self.target_dim, dim=-1)
         logvar = self.max_logvar - F.softplus(self.max_logvar - logvar)
         logvar = self.min_logvar + F.softplus(logvar - self.min_logvar)
         return mean, logvar

@@ -14,7 +14,16 @@ from collections.abc import Sequence
 import torch
 from torch import nn
 
-__all__ = ["EnsembleLinear", "EnsembleMLP", "activation"]
+__all__ = ["EnsembleLinear", "EnsembleMLP", "activation", "autocast"]
+
+
+def autocast(device: torch.device, precision: str) -> torch.autocast:
+    """A context that runs matmuls in bf16 when ``precision == "bf16"`` (fp32 otherwise).
+
+    Parameters, optimizer states and losses stay fp32; only the layers' matmuls drop to
+    bf16 (on CPUs with AVX512-BF16/AMX and on GPUs this is ~1.5-2x faster for these sizes).
+    """
+    return torch.autocast(device_type=device.type, dtype=torch.bfloat16, enabled=precision == "bf16")
 
 
 def activation(name: str) -> nn.Module:

@@ -26,7 +26,8 @@ def test_coupled_rollouts_follow_model_training():
 
 
 def test_reset_every_interval_only_when_enabled():
-    assert not any(_cadence().reset_due(s) for s in range(1, 100_001))
+    off = _cadence()
+    assert not any(off.reset_due(s) for s in range(1, 100_001))
     c = _cadence("reset.target=model", "reset.interval=20000")
     assert [s for s in range(1, 100_001) if c.reset_due(s)] == [20000, 40000, 60000, 80000, 100000]
 
