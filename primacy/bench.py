@@ -4,8 +4,9 @@ Measures (Hopper sizes: obs 11, act 3, batch 256), each for about ``seconds``:
 - ``sac``: SAC updates/s (3×256 actor, fused twin 3×256 critics);
 - ``model``: ensemble training steps/s, 7×(4×400) ReLU (paper) and 7×(4×200) swish (official);
 - ``rollout``: model rollout states/s (100,000 states, one elite each, 7×(4×400));
-- ``loop``: full-loop env steps/s of the Hopper preset after warm-up (model training,
-  rollouts and 20 SAC updates per step), with where the time goes;
+- ``loop``: full-loop env steps/s of the Hopper preset over the first model interval
+  after warm-up (one model training, one rollout event, 20 SAC updates per step), with
+  where the time goes;
 - ``memory``: peak RSS of the Hopper and Humanoid presets once their buffers are allocated
   and the model buffer is filled to capacity.
 
@@ -92,13 +93,19 @@ def bench_rollout(device: torch.device, seconds: float, width: int, act: str, pr
     return _rate(one, seconds, device)
 
 
-def bench_loop(device: torch.device, seconds: float, env: str = "Hopper-v5") -> dict[str, float]:
-    """Env steps/s of the real loop just after warm-up, and the share of each phase."""
+def bench_loop(device: torch.device, env: str = "Hopper-v5", precision: str = "fp32") -> dict[str, float]:
+    """Env steps/s of the real loop over one model interval right after warm-up, by phase.
+
+    The window starts at the first model training (from scratch, on the 5,000 warm-up
+    transitions) and covers one model training, one rollout event and ``interval × utd``
+    SAC updates: the loop's cycle in the paper's preset.
+    """
     from primacy.mbpo.loop import MBPORun
 
     with tempfile.TemporaryDirectory() as tmp:
-        cfg = build_config("mbpo", [f"env={env}", f"device={device.type}", f"run.dir={tmp}", "warmup_steps=5000",
-                                    "run.progress=false", "run.tensorboard=false", "run.checkpoint_every=0"])
+        cfg = build_config("mbpo", [f"env={env}", f"device={device.type}", f"run.dir={tmp}", "run.progress=false",
+                                    "run.tensorboard=false", "run.checkpoint_every=0",
+                                    f"agent.precision={precision}", f"model.precision={precision}"])
         run = MBPORun(cfg, tmp)
         spent: dict[str, float] = {"env": 0.0, "model": 0.0, "rollout": 0.0, "agent": 0.0}
 
@@ -108,20 +115,19 @@ def bench_loop(device: torch.device, seconds: float, env: str = "Hopper-v5") -> 
             _sync(device)
             spent[name] += time.perf_counter() - t0
 
-        while run.step < cfg.warmup_steps:
+        while run.step < cfg.warmup_steps - 1:
             run.env_step()
-        start, steps = time.perf_counter(), 0
-        while time.perf_counter() - start < seconds or steps == 0:
+        start, steps = time.perf_counter(), run.cadence.model
+        for _ in range(steps):
             timed("env", run.env_step)
             if run.cadence.model_due(run.step):
                 timed("model", run.train_model)
             if run.cadence.rollout_due(run.step):
                 timed("rollout", run.rollout)
             timed("agent", lambda: run.update_agent(cfg.agent.utd))
-            steps += 1
         total = time.perf_counter() - start
         run.log.close()
-    out = {"steps_per_s": steps / total, "steps": steps}
+    out = {"steps_per_s": steps / total, "steps": steps, "seconds": total}
     out.update({f"share_{k}": v / total for k, v in spent.items()})
     return out
 
@@ -167,9 +173,11 @@ def run_benchmarks(only: list[str] | None, threads: int = 0, device: str = "cpu"
                 rate = bench_rollout(dev, seconds, width, act, prec)
                 print(f"rollout {tag:7s}{rate:10.0f} states/s    (100k states, 5 elites of 7 x 4x{width} {act})")
     if "loop" in names:
-        r = bench_loop(dev, max(seconds, 30.0))
-        shares = ", ".join(f"{k[6:]} {v:.0%}" for k, v in r.items() if k.startswith("share_"))
-        print(f"loop     {r['steps_per_s']:10.2f} env steps/s (Hopper preset after warm-up; {shares})")
+        for prec in precisions:
+            r = bench_loop(dev, precision=prec)
+            shares = ", ".join(f"{k[6:]} {v:.0%}" for k, v in r.items() if k.startswith("share_"))
+            print(f"loop    [{prec}] {r['steps_per_s']:8.2f} env steps/s (Hopper preset, steps 5000-5249: "
+                  f"{r['seconds']:.0f} s; {shares})")
     if "memory" in names:
         for env in ("Hopper-v5", "Humanoid-v5"):  # one process each, so each peak is its own
             code = f"from primacy.bench import bench_memory; print(bench_memory({env!r}))"
