@@ -22,6 +22,7 @@ from omegaconf.errors import OmegaConfBaseException
 
 __all__ = [
     "ConfigError",
+    "DiagConfig",
     "DynamicsConfig",
     "EvalConfig",
     "MBPOConfig",
@@ -130,6 +131,14 @@ class EvalConfig:
 
 
 @dataclass
+class DiagConfig:
+    """Diagnostics logged after every model training (``diag.*``; Appendix A)."""
+
+    model_error: bool = _f(True, "log MMSE and VME on recent and on uniformly drawn env transitions")
+    batch: int = _f(1000, "env transitions per MMSE/VME estimate")
+
+
+@dataclass
 class RunConfig:
     """Run directory, logging and checkpoints (``run.*``)."""
 
@@ -157,6 +166,7 @@ class MBPOConfig:
     agent: SACConfig = field(default_factory=SACConfig)
     reset: ResetConfig = field(default_factory=ResetConfig)
     eval: EvalConfig = field(default_factory=EvalConfig)
+    diag: DiagConfig = field(default_factory=DiagConfig)
     run: RunConfig = field(default_factory=RunConfig)
 
 
@@ -287,6 +297,7 @@ def validate(cfg: MBPOConfig) -> None:
     need(0.0 < a.gamma <= 1.0 and 0.0 < a.tau <= 1.0, "agent.gamma and agent.tau must be in (0, 1]")
     need(rs.target in ("none", "model", "agent"), f"reset.target must be none, model or agent, got {rs.target!r}")
     need(rs.interval > 0, f"reset.interval must be positive, got {rs.interval}")
+    need(cfg.diag.batch > 0, f"diag.batch must be positive, got {cfg.diag.batch}")
     need(cfg.eval.every > 0 and cfg.eval.episodes > 0, "eval.every and eval.episodes must be positive")
     need(cfg.run.checkpoint_every >= 0, f"run.checkpoint_every must be >= 0, got {cfg.run.checkpoint_every}")
     need(cfg.run.threads >= 0, f"run.threads must be >= 0, got {cfg.run.threads}")

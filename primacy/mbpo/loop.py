@@ -19,6 +19,7 @@ import torch
 from primacy.mbpo.build import MBPOParts
 from primacy.mbpo.dynamics import train_ensemble
 from primacy.mbpo.rollout import branched_rollout, model_buffer_capacity, rollout_length
+from primacy.metrics.model_error import model_errors
 from primacy.nn.reset import ResetSpec, reset_
 
 __all__ = ["MBPORun", "train"]
@@ -77,6 +78,16 @@ class MBPORun(MBPOParts):
         self.model_stale = False
         self.model_trainings += 1
         self.stats.update({f"model_{k}": float(v) for k, v in stats.items()})
+        if self.cfg.diag.model_error:
+            self.log_model_error()
+
+    def log_model_error(self) -> None:
+        """MMSE and VME (Appendix A) on the newest and on uniformly drawn D_env transitions."""
+        n = self.cfg.diag.batch
+        for name, batch in (("recent", self.env_buffer.recent(n)), ("uniform", self.env_buffer.sample(n, self.gen))):
+            for k, v in model_errors(self.model, self.agent, batch, self.gen).items():
+                self.stats[f"model_{k}_{name}"] = v
+        self.log.scalars(self.step, {k: v for k, v in self.stats.items() if k.startswith(("model_mmse", "model_vme"))})
 
     def rollout(self) -> None:
         """Branched rollouts of length k(step) into D_model (retrains a stale model first)."""
