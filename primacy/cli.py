@@ -47,8 +47,12 @@ def _start(algo: str, run_dir: Path, cfg, resume: bool) -> Path:
     try:
         run.log.print(f"run directory: {run_dir}")
         train(run)
-    finally:
+    except KeyboardInterrupt:
         run.log.close()
+        print(f"\ninterrupted at env step {run.step}; continue from the last checkpoint with "
+              f"`primacy resume {run_dir}`", file=sys.stderr)
+        raise SystemExit(130) from None
+    run.log.close()
     return run_dir
 
 

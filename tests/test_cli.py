@@ -51,3 +51,17 @@ def test_console_script_runs():
     exe = [sys.executable, "-m", "primacy.cli", "config", "mbpo", "--yaml"]
     out = subprocess.run(exe, capture_output=True, text=True, check=True).stdout
     assert "total_steps:" in out
+
+
+def test_interrupt_says_how_to_resume(tmp_path, capsys, monkeypatch):
+    import primacy.mbpo.loop as loop
+
+    def interrupted(run):
+        run.env_step()
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(loop, "train", interrupted)
+    code, out = _run(["train", "mbpo", "overlay=tiny", f"run.dir={tmp_path / 'r'}"], capsys)
+    assert code == 130
+    assert f"primacy resume {tmp_path / 'r'}" in out.err
+    assert (tmp_path / "r" / "config.yaml").exists()
