@@ -136,6 +136,8 @@ class DiagConfig:
 
     model_error: bool = _f(True, "log MMSE and VME on recent and on uniformly drawn env transitions")
     batch: int = _f(1000, "env transitions per MMSE/VME estimate")
+    plasticity: bool = _f(True, "log dormant fraction, parameter norm and srank of model, critic and actor")
+    dormant_threshold: float = _f(0.025, "ReDo score at or below which a unit counts as dormant")
 
 
 @dataclass
@@ -298,6 +300,7 @@ def validate(cfg: MBPOConfig) -> None:
     need(rs.target in ("none", "model", "agent"), f"reset.target must be none, model or agent, got {rs.target!r}")
     need(rs.interval > 0, f"reset.interval must be positive, got {rs.interval}")
     need(cfg.diag.batch > 0, f"diag.batch must be positive, got {cfg.diag.batch}")
+    need(cfg.diag.dormant_threshold >= 0, f"diag.dormant_threshold must be >= 0, got {cfg.diag.dormant_threshold}")
     need(cfg.eval.every > 0 and cfg.eval.episodes > 0, "eval.every and eval.episodes must be positive")
     need(cfg.run.checkpoint_every >= 0, f"run.checkpoint_every must be >= 0, got {cfg.run.checkpoint_every}")
     need(cfg.run.threads >= 0, f"run.threads must be >= 0, got {cfg.run.threads}")

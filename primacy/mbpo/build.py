@@ -31,6 +31,8 @@ METRIC_COLUMNS = [
     "env_step", "eval_return", "eval_return_std", "train_return", "wall_s",
     "model_train_loss", "model_holdout_mse", "model_epochs", "model_updates", "model_trainings",
     "model_mmse_recent", "model_vme_recent", "model_mmse_uniform", "model_vme_uniform",
+    "model_dormant", "model_param_norm", "model_srank", "critic_dormant", "critic_param_norm", "critic_srank",
+    "actor_dormant", "actor_param_norm", "actor_srank",
     "rollout_length", "rollout_mean_length", "rollout_buffer_size",
     "sac_critic_loss", "sac_actor_loss", "sac_alpha", "sac_entropy", "sac_q_mean", "sac_updates",
     "reset_count", "reset_events",

@@ -20,9 +20,12 @@ from primacy.mbpo.build import MBPOParts
 from primacy.mbpo.dynamics import train_ensemble
 from primacy.mbpo.rollout import branched_rollout, model_buffer_capacity, rollout_length
 from primacy.metrics.model_error import model_errors
+from primacy.metrics.plasticity import plasticity
 from primacy.nn.reset import ResetSpec, reset_
 
 __all__ = ["MBPORun", "train"]
+
+DIAG_PREFIXES = ("model_mmse", "model_vme", "model_dormant", "model_param_norm", "model_srank", "critic_", "actor_")
 
 
 def train(run: MBPORun) -> None:
@@ -78,16 +81,25 @@ class MBPORun(MBPOParts):
         self.model_stale = False
         self.model_trainings += 1
         self.stats.update({f"model_{k}": float(v) for k, v in stats.items()})
-        if self.cfg.diag.model_error:
-            self.log_model_error()
+        self.log_diagnostics()
 
-    def log_model_error(self) -> None:
-        """MMSE and VME (Appendix A) on the newest and on uniformly drawn D_env transitions."""
-        n = self.cfg.diag.batch
-        for name, batch in (("recent", self.env_buffer.recent(n)), ("uniform", self.env_buffer.sample(n, self.gen))):
-            for k, v in model_errors(self.model, self.agent, batch, self.gen).items():
-                self.stats[f"model_{k}_{name}"] = v
-        self.log.scalars(self.step, {k: v for k, v in self.stats.items() if k.startswith(("model_mmse", "model_vme"))})
+    def log_diagnostics(self) -> None:
+        """MMSE and VME (Appendix A) on the newest and on uniformly drawn D_env transitions,
+        and plasticity metrics of model, critic and actor on the uniform batch."""
+        diag, n = self.cfg.diag, self.cfg.diag.batch
+        uniform = self.env_buffer.sample(n, self.gen)
+        if diag.model_error:
+            for name, batch in (("recent", self.env_buffer.recent(n)), ("uniform", uniform)):
+                for k, v in model_errors(self.model, self.agent, batch, self.gen).items():
+                    self.stats[f"model_{k}_{name}"] = v
+        if diag.plasticity:
+            obs, act = uniform["obs"], uniform["act"]
+            inputs = {"model": (self.model.net, self.model.standardise(obs, act)),
+                      "critic": (self.agent.critic, torch.cat([obs, act], -1)), "actor": (self.agent.actor, obs)}
+            for name, (net, x) in inputs.items():
+                for k, v in plasticity(net, x, diag.dormant_threshold).items():
+                    self.stats[f"{name}_{k}"] = v
+        self.log.scalars(self.step, {k: v for k, v in self.stats.items() if k.startswith(DIAG_PREFIXES)})
 
     def rollout(self) -> None:
         """Branched rollouts of length k(step) into D_model (retrains a stale model first)."""
