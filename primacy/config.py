@@ -263,14 +263,16 @@ def _one_line(exc: Exception) -> str:
 
 def validate(cfg: MBPOConfig) -> None:
     """Reject impossible values with a one-line :class:`ConfigError`."""
-    from primacy.envs import known_env
+    from primacy.envs import has_termination_fn, known_env, unknown_env_message
     from primacy.nn.reset import ResetSpec
 
     def need(ok: bool, msg: str) -> None:
         if not ok:
             raise ConfigError(msg)
 
-    need(known_env(cfg.env), f"unknown env {cfg.env!r}: not a registered gymnasium id")
+    need(known_env(cfg.env), unknown_env_message(cfg.env))
+    need(cfg.termination == "never" or has_termination_fn(cfg.env),
+         f"no termination function for {cfg.env}; pass termination=never if it never terminates")
     need(cfg.device in ("cpu", "cuda", "auto"), f"device must be cpu, cuda or auto, got {cfg.device!r}")
     need(cfg.termination in ("auto", "never"), f"termination must be auto or never, got {cfg.termination!r}")
     for name in ("total_steps", "max_episode_steps"):

@@ -33,6 +33,7 @@ def test_overrides_and_overlays_apply_in_order():
         ("novalue", "key=value"),
         ("model.elites=9", "model.elites"),
         ("device=tpu", "device"),
+        ("env=Ant-v4", "termination=never"),
     ],
 )
 def test_bad_settings_raise_one_line_errors(override, needle):

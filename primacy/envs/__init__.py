@@ -1,6 +1,14 @@
 """Environments: construction with MBPO conventions and batched termination functions."""
 
-from primacy.envs.make import MBPO_ENV_KWARGS, MBPO_TARGET_ENTROPY, known_env, make_env, obs_act_dims, target_entropy
+from primacy.envs.make import (
+    MBPO_ENV_KWARGS,
+    MBPO_TARGET_ENTROPY,
+    known_env,
+    make_env,
+    obs_act_dims,
+    target_entropy,
+    unknown_env_message,
+)
 from primacy.envs.termination import TerminationFn, has_termination_fn, termination_fn
 
 __all__ = [
@@ -13,4 +21,5 @@ __all__ = [
     "obs_act_dims",
     "target_entropy",
     "termination_fn",
+    "unknown_env_message",
 ]

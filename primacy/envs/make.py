@@ -56,6 +56,13 @@ def known_env(env_id: str) -> bool:
     return env_id in gymnasium.registry
 
 
+def unknown_env_message(env_id: str) -> str:
+    """One line saying ``env_id`` is not registered, with the closest registered ids."""
+    close = difflib.get_close_matches(env_id, list(gymnasium.registry), n=3)
+    hint = f"; did you mean {', '.join(close)}?" if close else ""
+    return f"unknown environment id {env_id!r} (not registered in gymnasium){hint}"
+
+
 def make_env(
     env_id: str, seed: int | None = None, max_episode_steps: int | None = None, **kwargs: Any
 ) -> gymnasium.Env:
@@ -77,9 +84,7 @@ def make_env(
         ValueError: if ``env_id`` is not registered.
     """
     if not known_env(env_id):
-        close = difflib.get_close_matches(env_id, list(gymnasium.registry), n=3)
-        hint = f"; did you mean {', '.join(close)}?" if close else ""
-        raise ValueError(f"unknown environment id {env_id!r} (not registered in gymnasium){hint}")
+        raise ValueError(unknown_env_message(env_id))
     env_kwargs = {**MBPO_ENV_KWARGS.get(env_id, {}), **kwargs}
     env = gymnasium.make(env_id, max_episode_steps=max_episode_steps, **env_kwargs)
     if seed is not None:
