@@ -87,6 +87,8 @@ class MBPORun(MBPOParts):
         """MMSE and VME (Appendix A) on the newest and on uniformly drawn D_env transitions,
         and plasticity metrics of model, critic and actor on the uniform batch."""
         diag, n = self.cfg.diag, self.cfg.diag.batch
+        if not (diag.model_error or diag.plasticity):
+            return
         uniform = self.env_buffer.sample(n, self.gen)
         if diag.model_error:
             for name, batch in (("recent", self.env_buffer.recent(n)), ("uniform", uniform)):

@@ -112,11 +112,10 @@ class RunLogger:
         with self.events_path.open("a") as f:
             f.write(json.dumps({"env_step": env_step, **fields}) + "\n")
 
-    def advance(self, n: int = 1, postfix: str | None = None) -> None:
+    def advance(self, n: int = 1) -> None:
+        """Move the progress bar ``n`` env steps on."""
         if self._bar is not None:
             self._bar.update(n)
-            if postfix is not None:
-                self._bar.set_postfix_str(postfix, refresh=False)
 
     def print(self, line: str) -> None:
         """A line that does not break the progress bar."""
