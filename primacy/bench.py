@@ -27,11 +27,14 @@ from collections.abc import Callable
 
 import torch
 
-from primacy.agents.sac import SAC
-from primacy.config import DynamicsConfig, SACConfig, build_config
-from primacy.mbpo.dynamics import ProbabilisticEnsemble, _train_epoch, make_optimizer
+from primacy.agents.sac import SAC, SACConfig
+from primacy.config import build_config
+from primacy.mbpo.dynamics import DynamicsConfig, ProbabilisticEnsemble, _train_epoch, make_optimizer
+from primacy.run.rundir import RunDir
 
-__all__ = ["run_benchmarks"]
+__all__ = ["BENCHMARKS", "run_benchmarks"]
+
+BENCHMARKS = ("sac", "model", "rollout", "loop", "eager", "memory")
 
 OBS, ACT, BATCH = 11, 3, 256
 
@@ -95,40 +98,54 @@ def bench_rollout(device: torch.device, seconds: float, width: int, act: str, pr
     return _rate(one, seconds, device)
 
 
+def _mbpo(cfg_settings: list[str], tmp: str):
+    from primacy.mbpo.loop import MBPO
+
+    cfg = build_config("mbpo", [*cfg_settings, f"run.dir={tmp}", "run.progress=false", "run.tensorboard=false",
+                                "run.checkpoint_every=0"])
+    run = MBPO(cfg, RunDir(tmp))
+    run.shell.start()
+    return cfg, run
+
+
 def bench_loop(device: torch.device, env: str = "Hopper-v5", precision: str = "fp32") -> dict[str, float]:
-    """Env steps/s of the real loop over one model interval right after warm-up, by phase.
+    """Env steps/s of the real loop (``mbpo.loop.train``) over one model interval right after warm-up, by phase.
 
     The window starts at the first model training (from scratch, on the 5,000 warm-up
     transitions) and covers one model training, one rollout event and ``interval × utd``
-    SAC updates: the loop's cycle in the paper's preset.
+    SAC updates: the loop's cycle in the paper's preset. Each step of the run is wrapped in
+    a timer; the loop itself is the one training runs.
     """
-    from primacy.mbpo.loop import MBPORun
+    from primacy.mbpo.loop import train
 
     with tempfile.TemporaryDirectory() as tmp:
-        cfg = build_config("mbpo", [f"env={env}", f"device={device.type}", f"run.dir={tmp}", "run.progress=false",
-                                    "run.tensorboard=false", "run.checkpoint_every=0",
-                                    f"agent.precision={precision}", f"model.precision={precision}"])
-        run = MBPORun(cfg, tmp)
+        base = build_config("mbpo", [f"env={env}"], check=False)
+        steps = base.model.interval
+        cfg, run = _mbpo([f"env={env}", f"device={device.type}", f"agent.precision={precision}",
+                          f"model.precision={precision}", f"total_steps={base.warmup_steps - 1 + steps}",
+                          f"eval.every={10 * base.total_steps}"], tmp)
         spent: dict[str, float] = {"env": 0.0, "model": 0.0, "rollout": 0.0, "agent": 0.0}
+        start, end = [0.0], [0.0]
 
-        def timed(name: str, fn: Callable[[], None]) -> None:
-            t0 = time.perf_counter()
-            fn()
-            _sync(device)
-            spent[name] += time.perf_counter() - t0
+        def timed(name: str, fn: Callable) -> Callable:
+            def wrapped(*a, **kw):
+                t0 = time.perf_counter()
+                out = fn(*a, **kw)
+                _sync(device)
+                if run.shell.step >= cfg.warmup_steps:
+                    end[0] = time.perf_counter()
+                    spent[name] += end[0] - t0
+                    start[0] = start[0] or t0
+                return out
+            return wrapped
 
-        while run.step < cfg.warmup_steps - 1:
-            run.env_step()
-        start, steps = time.perf_counter(), run.cadence.model
-        for _ in range(steps):
-            timed("env", run.env_step)
-            if run.cadence.model_due(run.step):
-                timed("model", run.train_model)
-            if run.cadence.rollout_due(run.step):
-                timed("rollout", run.rollout)
-            timed("agent", lambda: run.update_agent(cfg.agent.utd))
-        total = time.perf_counter() - start
-        run.log.close()
+        run.learner.env_step = timed("env", run.learner.env_step)
+        run.train_model = timed("model", run.train_model)
+        run.rollout = timed("rollout", run.rollout)
+        run.update_agent = timed("agent", run.update_agent)
+        train(run)
+        total = end[0] - start[0]
+        run.shell.close()
     out = {"steps_per_s": steps / total, "steps": steps, "seconds": total}
     out.update({f"share_{k}": v / total for k, v in spent.items()})
     return out
@@ -140,16 +157,12 @@ def peak_rss_mb() -> float:
 
 def bench_memory(env: str) -> float:
     """Peak RSS (MB) of a preset's run with its model buffer filled to physical capacity."""
-    from primacy.mbpo.loop import MBPORun
-
     with tempfile.TemporaryDirectory() as tmp:
-        cfg = build_config("mbpo", [f"env={env}", "device=cpu", f"run.dir={tmp}", "run.progress=false",
-                                    "run.tensorboard=false"])
-        run = MBPORun(cfg, tmp)
-        for buf in (run.model_buffer, run.env_buffer):
+        _, run = _mbpo([f"env={env}", "device=cpu"], tmp)
+        for buf in (run.model_buffer, run.learner.env_buffer):
             for v in buf.data.values():
                 v.zero_()  # touch every page, as a full buffer does
-        run.log.close()
+        run.shell.close()
         return peak_rss_mb()
 
 

@@ -10,110 +10,62 @@ import argparse
 import json
 import signal
 import sys
-import time
 from pathlib import Path
 
-from primacy.config import ALGOS, ConfigError, build_config, describe, to_yaml
+from primacy.algos import ALGORITHMS
+from primacy.config import build_config, describe, to_yaml
+from primacy.errors import ConfigError, DivergenceError, RunError
 
 __all__ = ["main"]
 
-RESUME_KEYS = ("total_steps", "device", "run.threads", "run.progress", "run.checkpoint_every")
 
-
-def _fail(msg: str) -> None:
+def _fail(msg: str, code: int = 2) -> None:
     print(f"primacy: error: {msg}", file=sys.stderr)
-    raise SystemExit(2)
-
-
-def _default_run_dir(algo: str, cfg) -> Path:
-    stamp = time.strftime("%Y%m%d-%H%M%S")
-    return Path("runs") / f"{algo}-{cfg.env}-s{cfg.seed}-{stamp}"
-
-
-def _runner(algo: str):
-    """The run class and loop of ``algo`` (imported only when a run starts)."""
-    if algo == "sac":
-        from primacy.modelfree.loop import SACRun, train
-
-        return SACRun, train
-    from primacy.mbpo.loop import MBPORun, train
-
-    return MBPORun, train
-
-
-def _start(algo: str, run_dir: Path, cfg, resume: bool) -> Path:
-    from primacy.run.agent_run import resolve_device
-    from primacy.run.checkpoint import atomic_write_text
-    from primacy.run.lock import DirectoryBusy, hold_lock
-
-    try:
-        resolve_device(cfg.device)
-    except RuntimeError as exc:
-        _fail(str(exc))
-    try:
-        lock = hold_lock(run_dir)  # held until this process ends
-    except DirectoryBusy as exc:
-        _fail(str(exc))
-    for stale in (run_dir / "checkpoints").glob(".*.tmp"):  # left by a kill mid-save; we hold the lock
-        stale.unlink(missing_ok=True)
-    atomic_write_text(run_dir / "config.yaml", to_yaml(cfg))
-    if not resume:
-        meta = {"algo": algo, "argv": sys.argv[1:], "created": time.strftime("%Y-%m-%dT%H:%M:%S")}
-        atomic_write_text(run_dir / "meta.json", json.dumps(meta, indent=1))
-    run_cls, train = _runner(algo)
-    run = run_cls(cfg, run_dir, resume=resume)
-    try:
-        run.log.print(f"run directory: {run_dir}")
-        train(run)
-    except KeyboardInterrupt:
-        run.log.close()
-        print(f"\ninterrupted at env step {run.step}; continue from the last checkpoint with "
-              f"`primacy resume {run_dir}`", file=sys.stderr)
-        raise SystemExit(130) from None
-    run.log.close()
-    done = {"env_step": run.step, "wall_s": run.clock(), "finished": time.strftime("%Y-%m-%dT%H:%M:%S")}
-    atomic_write_text(run_dir / "done.json", json.dumps(done))
-    lock.close()
-    return run_dir
+    raise SystemExit(code)
 
 
 def _summary(run_dir: Path) -> None:
     from primacy.run.plot import plot_learning_curve
+    from primacy.run.rundir import RunDir
 
     png = plot_learning_curve(run_dir)
-    print(f"metrics:     {run_dir / 'metrics.csv'}")
-    print(f"tensorboard: tensorboard --logdir {run_dir / 'events'}")
+    print(f"metrics:     {run_dir / RunDir.METRICS}")
+    print(f"tensorboard: tensorboard --logdir {run_dir / RunDir.TENSORBOARD}")
     print(f"curve:       {png}")
     print(f"resume:      primacy resume {run_dir}")
 
 
-def cmd_train(args: argparse.Namespace) -> None:
+def _run(start) -> None:
+    """Run ``start()`` (a train or resume) and turn its errors into one line and an exit status."""
+    from primacy.run.launch import Interrupted
+    from primacy.run.rundir import RunDir
+
     try:
-        cfg = build_config(args.algo, args.settings)
+        run_dir = start()
     except ConfigError as exc:
         _fail(str(exc))
-    run_dir = Path(cfg.run.dir) if cfg.run.dir else _default_run_dir(args.algo, cfg)
-    if (run_dir / "checkpoints" / "latest.pt").exists():
-        _fail(f"{run_dir} already holds a run; continue it with `primacy resume {run_dir}` or pick another run.dir")
-    _summary(_start(args.algo, run_dir, cfg, resume=False))
+    except DivergenceError as exc:
+        _fail(f"{exc}; the run stopped: its last good checkpoint is kept, no done.json was written", code=3)
+    except RunError as exc:
+        _fail(str(exc), code=1)
+    except Interrupted as exc:
+        print(f"\ninterrupted at env step {exc.step}; continue from the last checkpoint with "
+              f"`primacy resume {exc.path}`", file=sys.stderr)
+        raise SystemExit(130) from None
+    if (Path(run_dir) / RunDir.DONE).exists():
+        _summary(Path(run_dir))
+
+
+def cmd_train(args: argparse.Namespace) -> None:
+    from primacy import api
+
+    _run(lambda: api.train(args.algo, args.settings))
 
 
 def cmd_resume(args: argparse.Namespace) -> None:
-    import yaml
+    from primacy import api
 
-    run_dir = Path(args.run_dir)
-    meta_path, cfg_path = run_dir / "meta.json", run_dir / "config.yaml"
-    if not (meta_path.exists() and cfg_path.exists() and (run_dir / "checkpoints" / "latest.pt").exists()):
-        _fail(f"{run_dir} is not a resumable run directory (needs meta.json, config.yaml, checkpoints/latest.pt)")
-    for item in args.settings:
-        if item.split("=", 1)[0] not in RESUME_KEYS:
-            _fail(f"cannot change {item.split('=', 1)[0]!r} on resume; allowed: {', '.join(RESUME_KEYS)}")
-    algo = json.loads(meta_path.read_text())["algo"]
-    try:
-        cfg = build_config(algo, args.settings, base=yaml.safe_load(cfg_path.read_text()))
-    except ConfigError as exc:
-        _fail(str(exc))
-    _summary(_start(algo, run_dir, cfg, resume=True))
+    _run(lambda: api.resume(args.run_dir, args.settings))
 
 
 def cmd_config(args: argparse.Namespace) -> None:
@@ -133,6 +85,7 @@ def cmd_config(args: argparse.Namespace) -> None:
 
 def cmd_sweep(args: argparse.Namespace) -> None:
     from primacy.run.lock import DirectoryBusy
+    from primacy.run.rundir import check_writable_dir
     from primacy.sweep.runner import command_for, plan, run_sweep, validate_runs
     from primacy.sweep.spec import expand, list_presets
 
@@ -144,6 +97,7 @@ def cmd_sweep(args: argparse.Namespace) -> None:
         _fail("sweep needs a PRESET (see `primacy sweep --list`)")
     sweep_dir = Path(args.dir or Path("sweeps") / Path(args.preset).stem).resolve()
     try:
+        check_writable_dir(sweep_dir, "--dir")
         spec = expand(args.preset, args.settings, sweep_dir)
         validate_runs(spec)
     except ConfigError as exc:
@@ -181,12 +135,15 @@ def cmd_sweep(args: argparse.Namespace) -> None:
 def cmd_report(args: argparse.Namespace) -> None:
     from primacy.report.build import write_report
 
+    from primacy.run.rundir import check_writable_dir
+
     for p in args.paths:
         if not Path(p).exists():
             _fail(f"{p} does not exist")
     try:
+        check_writable_dir(args.out, "-o")
         index = write_report(args.paths, args.out, last=args.last, resamples=args.resamples, partial=args.partial)
-    except (FileNotFoundError, ValueError) as exc:
+    except (FileNotFoundError, ValueError) as exc:  # ConfigError is a ValueError
         _fail(str(exc))
     print(f"report: {index}")
     for name in ("tables.md", "tables.tex", "aggregates.md", "summary.json", "curves/"):
@@ -194,9 +151,26 @@ def cmd_report(args: argparse.Namespace) -> None:
 
 
 def cmd_bench(args: argparse.Namespace) -> None:
-    from primacy.bench import run_benchmarks
+    import math
 
-    run_benchmarks(args.only, threads=args.threads, device=args.device, seconds=args.seconds)
+    from primacy.bench import BENCHMARKS, run_benchmarks
+    from primacy.run.shell import resolve_device
+
+    unknown = [n for n in args.only or [] if n not in BENCHMARKS]
+    if unknown:
+        _fail(f"unknown benchmark {unknown[0]!r} for --only; choose from {', '.join(BENCHMARKS)}")
+    if not (math.isfinite(args.seconds) and args.seconds > 0):
+        _fail(f"--seconds must be a positive number, got {args.seconds}")
+    if args.threads < 0:
+        _fail(f"--threads must be >= 0 (0 = all cores), got {args.threads}")
+    try:
+        if args.device not in ("cpu", "cuda") and not args.device.startswith("cuda:"):
+            raise ConfigError(f"--device must be cpu or cuda, got {args.device!r}")
+        device = resolve_device(args.device if not args.device.startswith("cuda:") else "cuda")
+    except ConfigError as exc:
+        _fail(str(exc))
+    run_benchmarks(args.only, threads=args.threads, device=str(device) if args.device == "cpu" else args.device,
+                   seconds=args.seconds)
 
 
 class _OneLineParser(argparse.ArgumentParser):
@@ -209,16 +183,18 @@ class _OneLineParser(argparse.ArgumentParser):
 def _parser() -> argparse.ArgumentParser:
     p = _OneLineParser(prog="primacy", description="Model-based RL with world model resetting.")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_OneLineParser)
-    t = sub.add_parser("train", help="train mbpo or sac: primacy train mbpo env=Hopper-v5 reset.target=model")
-    t.add_argument("algo", choices=sorted(ALGOS))
+    t = sub.add_parser("train", help="train an algorithm: primacy train mbpo env=Hopper-v5 reset.target=model; "
+                       + "; ".join(f"{a.name}: {a.summary}" for a in ALGORITHMS.values()))
+    t.add_argument("algo", choices=sorted(ALGORITHMS))
     t.add_argument("settings", nargs="*", help="key=value overrides (see `primacy config ALGO`)")
     t.set_defaults(func=cmd_train)
     r = sub.add_parser("resume", help="continue a run from its last checkpoint")
     r.add_argument("run_dir")
-    r.add_argument("settings", nargs="*", help=f"allowed: {', '.join(RESUME_KEYS)}")
+    r.add_argument("settings", nargs="*", help="allowed: total_steps, device, run.threads, run.progress, "
+                                               "run.checkpoint_every")
     r.set_defaults(func=cmd_resume)
     c = sub.add_parser("config", help="print the fully resolved config with each key's meaning")
-    c.add_argument("algo", choices=sorted(ALGOS))
+    c.add_argument("algo", choices=sorted(ALGORITHMS))
     c.add_argument("settings", nargs="*")
     c.add_argument("--yaml", action="store_true", help="print plain YAML")
     c.set_defaults(func=cmd_config)

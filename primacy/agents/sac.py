@@ -15,24 +15,55 @@ Choices and deviations:
     * One :meth:`SAC.update` steps the critics first, then the actor and temperature
       (against the freshly updated critics and the pre-update temperature), then the
       targets (the order of SpinUp/SB3; softlearning steps all from one graph).
-    * :meth:`SAC.reset_agent` (Nikishin et al. 2022) also sets ``log_alpha`` back to
-      ``log(init_alpha)``.
+    * :meth:`SAC.reset_agent` (Nikishin et al. 2022) goes through the reset operator
+      (``ResetSpec("all", optimizer="fresh")`` on actor and critics) and also sets
+      ``log_alpha`` back to ``log(init_alpha)`` with a fresh temperature optimizer state.
 """
 
 from __future__ import annotations
 
 import copy
 import math
+from dataclasses import dataclass
 from typing import Any
 
 import torch
 import torch.nn.functional as F
 from torch import Tensor
 
-from primacy.config import SACConfig
-from primacy.nn.ensemble import EnsembleLinear, EnsembleMLP, autocast
+from primacy.fields import at_least, in_range, positive, setting, widths
+from primacy.nn.ensemble import Activation, EnsembleMLP, Precision, autocast
+from primacy.nn.reset import ResetSpec, reset_
 
-__all__ = ["SAC", "squashed_gaussian", "tanh_gaussian_log_prob"]
+__all__ = ["SAC", "SACConfig", "squashed_gaussian", "tanh_gaussian_log_prob"]
+
+
+@dataclass(frozen=True)
+class SACConfig:
+    """Soft actor-critic (``agent.*``)."""
+
+    hidden: list[int] = setting([256, 256, 256], "actor and critic hidden widths (paper Table 7: 3x256)")
+    act: Activation = setting(Activation.relu, "activation of actor and critics: relu | swish | silu | tanh | elu")
+    lr: float = setting(3e-4, "Adam learning rate of actor, critics and temperature")
+    gamma: float = setting(0.99, "discount")
+    tau: float = setting(5e-3, "Polyak rate of the target critics")
+    batch_size: int = setting(256, "minibatch size")
+    utd: int = setting(20, "agent updates per env step (paper Table 6: HalfCheetah 40, others 20)")
+    target_entropy: float | None = setting(None, "entropy target; null = the per-env value (REFERENCE §2)")
+    init_alpha: float = setting(1.0, "initial temperature")
+    precision: Precision = setting(Precision.fp32, "matmul precision: fp32 | bf16 (autocast; faster with bf16 units)")
+
+    def __post_init__(self) -> None:
+        widths("agent.hidden", self.hidden)
+        positive("agent.lr", self.lr)
+        in_range("agent.gamma", self.gamma, 0.0, 1.0, open_low=True)
+        in_range("agent.tau", self.tau, 0.0, 1.0, open_low=True)
+        positive("agent.batch_size", self.batch_size)
+        at_least("agent.utd", self.utd, 0)
+        positive("agent.init_alpha", self.init_alpha)
+        if self.target_entropy is not None:
+            in_range("agent.target_entropy", self.target_entropy, -1e6, 1e6)
+
 
 LOG_STD_MIN, LOG_STD_MAX = -20.0, 2.0
 _HALF_LOG_2PI = 0.5 * math.log(2.0 * math.pi)
@@ -214,17 +245,17 @@ class SAC:
         """Full agent reset (Nikishin et al. 2022): fresh actor, critics, targets, temperature, optimizers.
 
         Every layer of actor and critics is re-drawn from its initialiser (with ``generator``
-        or the global RNG), targets are copied from the fresh critics, ``log_alpha`` returns to
-        ``log(cfg.init_alpha)`` and the three optimizers are rebuilt, so no Adam moment or
-        step count survives. The config and target entropy are kept.
+        or the global RNG) by the reset operator with ``optimizer="fresh"``, targets are copied
+        from the fresh critics, ``log_alpha`` returns to ``log(cfg.init_alpha)`` and its optimizer
+        state is dropped too, so no Adam moment or step count survives (as if the optimizers
+        were rebuilt). The config and target entropy are kept.
         """
-        for net in (self.actor, self.critic):
-            for layer in net.modules():
-                if isinstance(layer, EnsembleLinear):
-                    layer.reset_parameters(generator)
+        spec = ResetSpec("all", optimizer="fresh")
+        reset_(self.actor, spec, generator, self.actor_optim)
+        reset_(self.critic, spec, generator, self.critic_optim)
         torch._foreach_copy_(self._target_params, self._critic_params)
         self.log_alpha.fill_(math.log(self.cfg.init_alpha))
-        self._make_optimizers()
+        self.alpha_optim.state.pop(self.log_alpha, None)
 
     def state_dict(self) -> dict[str, Any]:
         """A snapshot (deep copy) of networks, targets, ``log_alpha`` and the three optimizer states."""

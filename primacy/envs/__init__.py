@@ -3,6 +3,7 @@
 from primacy.envs.make import (
     MBPO_ENV_KWARGS,
     MBPO_TARGET_ENTROPY,
+    box_env_facts,
     known_env,
     make_env,
     obs_act_dims,
@@ -15,6 +16,7 @@ __all__ = [
     "MBPO_ENV_KWARGS",
     "MBPO_TARGET_ENTROPY",
     "TerminationFn",
+    "box_env_facts",
     "has_termination_fn",
     "known_env",
     "make_env",

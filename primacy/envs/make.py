@@ -14,7 +14,7 @@ from typing import Any
 import gymnasium
 from gymnasium import spaces
 
-__all__ = ["known_env", "make_env", "obs_act_dims", "target_entropy"]
+__all__ = ["box_env_facts", "known_env", "make_env", "obs_act_dims", "target_entropy"]
 
 # Constructor arguments giving the MBPO observations (gymnasium ant_v5.py / humanoid_v5.py flags).
 MBPO_ENV_KWARGS: dict[str, dict[str, Any]] = {
@@ -102,6 +102,28 @@ def target_entropy(env_id: str, act_dim: int) -> float:
     """
     family = env_id.split("/")[-1].rsplit("-v", 1)[0]
     return MBPO_TARGET_ENTROPY.get(family, -float(act_dim))
+
+
+@cache
+def box_env_facts(env_id: str) -> tuple[int, int, str]:
+    """``(obs_dim, act_dim, problem)`` of ``make_env(env_id)``; ``problem`` is ``""`` when the env
+    has Box actions and can be snapshotted for exact resume, else a one-line reason (cached)."""
+    from primacy.envs.snapshot import SnapshotError, backend_for
+
+    env = make_env(env_id)
+    try:
+        problem = ""
+        if not isinstance(env.action_space, spaces.Box):
+            problem = (f"{env_id} has {type(env.action_space).__name__} actions; "
+                       "SAC and MBPO need continuous (Box) actions")
+        else:
+            try:
+                backend_for(env)
+            except SnapshotError as exc:
+                problem = str(exc)
+        return spaces.flatdim(env.observation_space), spaces.flatdim(env.action_space), problem
+    finally:
+        env.close()
 
 
 @cache

@@ -18,16 +18,18 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 
 import torch
 import torch.nn.functional as F
 from torch import nn
 
-from primacy.config import DynamicsConfig
-from primacy.nn.ensemble import EnsembleLinear, EnsembleMLP, autocast
+from primacy.fields import at_least, finite, in_range, need, positive, setting, widths
+from primacy.nn.ensemble import Activation, EnsembleLinear, EnsembleMLP, Init, Precision, autocast
 
 __all__ = [
     "STEP_CHUNK",
+    "DynamicsConfig",
     "ProbabilisticEnsemble",
     "bootstrap_indices",
     "gaussian_nll",
@@ -36,6 +38,62 @@ __all__ = [
     "train_ensemble",
     "weight_decay_loss",
 ]
+
+
+
+@dataclass(frozen=True)
+class DynamicsConfig:
+    """Probabilistic ensemble dynamics model (``model.*``)."""
+
+    members: int = setting(7, "ensemble size M (paper Table 7: 7)")
+    elites: int = setting(5, "members with the lowest holdout MSE used for rollouts (official MBPO: 5)")
+    hidden: list[int] = setting([400, 400, 400, 400], "hidden layer widths (paper Table 7: 4x400)")
+    act: Activation = setting(Activation.relu, "activation: relu (paper Table 7) | swish (official MBPO) | ...")
+    init: Init = setting(Init.trunc_normal, "initialiser: trunc_normal (official MBPO) | uniform (torch default)")
+    lr: float = setting(1e-3, "Adam learning rate (official MBPO 1e-3; Table 7's 3e-4 is read as the agent's)")
+    weight_decay: list[float] = setting(
+        [2.5e-5, 5e-5, 7.5e-5, 7.5e-5, 1e-4],
+        "L2 coefficient per layer (hidden..., head) times 0.5*sum(w^2); the last value repeats if short",
+    )
+    batch_size: int = setting(256, "minibatch size of model training")
+    holdout_ratio: float = setting(0.2, "fraction of the env buffer held out for early stopping")
+    holdout_cap: int = setting(5000, "maximum holdout size")
+    patience: int = setting(5, "epochs without >improvement on any member before stopping")
+    improvement: float = setting(0.01, "relative holdout improvement that counts (1%)")
+    max_epochs: int = setting(0, "cap on epochs per training (0 = no cap, official MBPO)")
+    max_updates: int = setting(0, "cap on gradient steps per training (0 = no cap)")
+    bootstrap: bool = setting(True, "each member trains on its own bootstrap resample")
+    logvar_max_init: float = setting(0.5, "initial learned upper bound of the log-variance")
+    logvar_min_init: float = setting(-10.0, "initial learned lower bound of the log-variance")
+    logvar_bound_coef: float = setting(0.01, "loss weight on the learned log-variance bounds")
+    precision: Precision = setting(Precision.fp32, "matmul precision: fp32 | bf16 (autocast; faster with bf16 units)")
+    train_every: int = setting(250, "env steps between model trainings at 1x dUTD (paper: 250)")
+    utd_mult: float = setting(1.0, "model UTD multiplier of dUTD: trains every train_every/utd_mult steps")
+
+    def __post_init__(self) -> None:
+        positive("model.members", self.members)
+        need(1 <= self.elites <= self.members,
+             f"model.elites must be in [1, model.members={self.members}], got {self.elites}")
+        widths("model.hidden", self.hidden)
+        positive("model.lr", self.lr)
+        need(len(self.weight_decay) >= 1, "model.weight_decay needs at least one value")
+        for c in self.weight_decay:
+            at_least("model.weight_decay", c, 0.0)
+        for name in ("batch_size", "patience", "holdout_cap", "train_every", "utd_mult"):
+            positive(f"model.{name}", getattr(self, name))
+        in_range("model.holdout_ratio", self.holdout_ratio, 0.0, 0.999999, open_low=True)
+        at_least("model.improvement", self.improvement, 0.0)
+        at_least("model.max_epochs", self.max_epochs, 0)
+        at_least("model.max_updates", self.max_updates, 0)
+        for name in ("logvar_max_init", "logvar_min_init", "logvar_bound_coef"):
+            finite(f"model.{name}", getattr(self, name))
+        need(self.logvar_min_init < self.logvar_max_init, "model.logvar_min_init must be below model.logvar_max_init")
+
+    @property
+    def interval(self) -> int:
+        """Env steps between model trainings: ``train_every / utd_mult`` (at least 1)."""
+        return max(1, round(self.train_every / self.utd_mult))
+
 
 STEP_CHUNK = 1024
 """States per elite in one batched forward call of :meth:`ProbabilisticEnsemble.step`."""
@@ -78,6 +136,7 @@ class ProbabilisticEnsemble(nn.Module):
         in_dim = obs_dim + act_dim
         self.net = EnsembleMLP(cfg.members, in_dim, cfg.hidden, 2 * self.target_dim, act=cfg.act, init=cfg.init)
         self.precision = cfg.precision
+        self._logvar_init = (float(cfg.logvar_max_init), float(cfg.logvar_min_init))
         self.max_logvar = nn.Parameter(torch.full((self.target_dim,), float(cfg.logvar_max_init)))
         self.min_logvar = nn.Parameter(torch.full((self.target_dim,), float(cfg.logvar_min_init)))
         self.register_buffer("input_mean", torch.zeros(in_dim))
@@ -86,7 +145,12 @@ class ProbabilisticEnsemble(nn.Module):
 
     def reset_layers(self) -> list[tuple[str, EnsembleLinear]]:
         """The hidden layers of :attr:`net` (what the reset operator counts), input to output."""
-        return self.net.reset_layers()
+        return [(f"net.{name}", layer) for name, layer in self.net.reset_layers()]
+
+    def sample_init(self, generator: torch.Generator | None = None) -> dict[str, torch.Tensor]:
+        """Initial values of this module's own parameters (the log-variance bounds), for resets."""
+        return {"max_logvar": torch.full_like(self.max_logvar, self._logvar_init[0]),
+                "min_logvar": torch.full_like(self.min_logvar, self._logvar_init[1])}
 
     @torch.no_grad()
     def fit_scaler(self, inputs: torch.Tensor) -> None:

@@ -1,128 +1,201 @@
-"""MBPO with world model resetting: Algorithm 1 of the paper, and the run around it.
+"""MBPO with world model resetting: Algorithm 1 of the paper, and the parts it is made of.
 
-:func:`train` is Algorithm 1. Per env step: act and store in D_env; when due, train the
-ensemble on D_env; when due, roll it out into D_model; ``agent.utd`` SAC updates on
-batches mixing ``real_ratio`` real and model data; when due, reset the world model (or
-the agent). A reset model is never rolled out before it is retrained (REFERENCE §1): the
-reset comes after that step's training and rollout, and a rollout that finds the model
-stale retrains it first. :class:`MBPORun` builds the components (``mbpo/build.py``) and
-owns the small steps the loop calls.
+:func:`train` is Algorithm 1; :class:`MBPO` composes the run shell (``run/shell.py``), the
+SAC learner in its Box env (``agents/offpolicy.py``), the dynamics ensemble, D_model and
+the batch mixer, and owns the steps the loop calls. Each step returns declared metrics.
 """
 
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import torch
 
-from primacy.mbpo.build import MBPOParts
-from primacy.mbpo.dynamics import train_ensemble
+from primacy.agents.offpolicy import AGENT_METRICS, OffPolicyLearner, plasticity_metrics
+from primacy.data.replay import ReplayBuffer
+from primacy.data.replay_file import load_replay
+from primacy.envs import termination_fn
+from primacy.mbpo.cadence import Cadence
+from primacy.mbpo.config import MBPOConfig, ResetTarget, Termination
+from primacy.mbpo.dynamics import ProbabilisticEnsemble, make_optimizer, train_ensemble
+from primacy.mbpo.mixing import BatchMixer
 from primacy.mbpo.rollout import branched_rollout, model_buffer_capacity, rollout_length
 from primacy.metrics.model_error import model_errors
 from primacy.metrics.plasticity import plasticity
 from primacy.nn.reset import ResetSpec, reset_
+from primacy.run.counters import Counters
+from primacy.run.metrics import Metric
+from primacy.run.rundir import RunDir
+from primacy.run.shell import RunShell
 
-__all__ = ["MBPORun", "train"]
+__all__ = ["MBPO", "METRICS", "train"]
 
-DIAG_PREFIXES = ("model_mmse", "model_vme", "model_dormant", "model_param_norm", "model_srank", "critic_", "actor_")
+_ERR = {"recent": "the newest diag.batch D_env transitions", "uniform": "diag.batch uniform D_env transitions",
+        "reserved": "diag.batch fixed transitions of diag.reserved_buffer (Sec. 4.2)"}
+
+METRICS = [
+    *AGENT_METRICS[:3],
+    Metric("model_train_loss", "mean training loss (NLL + bounds + weight decay) of the last epoch"),
+    Metric("model_train_nll", "mean Gaussian NLL of the last epoch"),
+    Metric("model_holdout_mse", "holdout MSE of the mean prediction, mean over the elites"),
+    Metric("model_holdout_mse_all", "holdout MSE of the mean prediction, mean over all members"),
+    Metric("model_epochs", "epochs of the last model training"),
+    Metric("model_updates", "gradient steps of the last model training"),
+    Metric("model_best_epoch_mean", "members' mean epoch of their kept (best holdout) weights"),
+    Metric("model_max_logvar", "mean learned upper log-variance bound"),
+    Metric("model_min_logvar", "mean learned lower log-variance bound"),
+    Metric("model_train_size", "training transitions of the last model training"),
+    Metric("model_holdout_size", "holdout transitions of the last model training"),
+    Metric("model_seconds", "wall-clock seconds of the last model training"),
+    Metric("model_trainings", "model trainings so far"),
+    *[Metric(f"model_{e}_{name}", f"{e.upper()} (Appendix A) on {where}")
+      for name, where in _ERR.items() for e in ("mmse", "vme")],
+    *plasticity_metrics("model", "on standardised inputs of a uniform D_env batch"),
+    Metric("rollout_length", "rollout length k of the last rollout event"),
+    Metric("rollout_mean_length", "model transitions added per start state in the last rollout event"),
+    Metric("rollout_buffer_size", "transitions in D_model"),
+    *AGENT_METRICS[3:],
+]
 
 
-def train(run: MBPORun) -> None:
-    """Algorithm 1 (MBPO with model reset), from ``run.step`` to ``cfg.total_steps``."""
-    cfg, when = run.cfg, run.cadence
-    while run.step < cfg.total_steps:
-        run.env_step()  # act (random during warm-up), add to D_env
-        step = run.step
-        if when.model_due(step):
-            run.train_model()  # maximum likelihood on D_env, early stopping, elites
-        if when.rollout_due(step):
-            run.rollout()  # k-step branched rollouts from D_env into D_model
+def train(run: MBPO) -> None:
+    """Algorithm 1 (MBPO with model reset), from ``run.shell.step`` to ``cfg.total_steps``.
+
+    The order within an env step follows official MBPO and the paper's code rather than the
+    listing of Algorithm 1, which trains the model at the top of an epoch: here the model
+    trains on D_env including the step just taken, then rolls out, then the agent updates.
+    The reset comes after that step's training, rollout and agent updates, and a rollout
+    that finds a reset (stale) model retrains it first, so a reset model is never rolled
+    out before it has been retrained (REFERENCE §1).
+    """
+    cfg, when, shell = run.cfg, run.cadence, run.shell
+    while shell.step < cfg.total_steps:
+        metrics = run.learner.env_step()  # act (random during warm-up), add to D_env
+        step = shell.step
+        if when.model(step):
+            metrics |= run.train_model()  # maximum likelihood on D_env, early stopping, elites
+        if when.rollout(step):
+            metrics |= run.rollout()  # k-step branched rollouts from D_env into D_model
         if when.learning(step):
-            run.update_agent(cfg.agent.utd)  # U_a SAC updates on D_env ∪ D_model
-        if when.reset_due(step):
-            run.reset()  # the paper's world model reset (or the agent reset)
-        if when.eval_due(step):
-            run.evaluate_and_log()
-        if when.checkpoint_due(step, cfg.total_steps):
-            run.save()
-        run.log.advance(1)
-    run.finish()
+            metrics |= run.update_agent(cfg.agent.utd)  # U_a SAC updates on D_env ∪ D_model
+        if when.reset(step):
+            metrics |= run.reset()  # the paper's world model reset (or the agent reset)
+        shell.end_step(metrics, run.evaluate)  # evaluation, metrics row, checkpoint, progress
+    run.learner.finish()
 
 
-class MBPORun(MBPOParts):
-    """The state of one MBPO run and the steps Algorithm 1 is made of."""
+class MBPO:
+    """The parts of one MBPO run and the steps Algorithm 1 is made of.
+
+    Args:
+        cfg: the resolved config.
+        run_dir: the (locked) run directory.
+        checkpoint: the loaded checkpoint when resuming (restored by ``shell.start()``).
+    """
+
+    def __init__(self, cfg: MBPOConfig, run_dir: RunDir, checkpoint: dict[str, Any] | None = None):
+        self.cfg = cfg
+        self.shell = shell = RunShell(run_dir, cfg, METRICS, cfg.eval.every, checkpoint)
+        self.learner = learner = OffPolicyLearner(cfg, shell)
+        self.gen, self.diag_gen, dev = learner.gen, learner.diag_gen, shell.device
+        o, a = learner.obs_dim, learner.act_dim
+        model_every = cfg.model.interval
+        reset_every = 0 if cfg.reset.target is ResetTarget.none else cfg.reset.interval
+        rollout_every = model_every if cfg.rollout.coupled else cfg.rollout.every
+        self.cadence = Cadence.build(cfg.warmup_steps, model_every, rollout_every, reset_every)
+        self.term_fn = termination_fn("never" if cfg.termination is Termination.never else cfg.env)
+        self.model_buffer = ReplayBuffer(o, a, model_buffer_capacity(cfg.rollout.max_length, cfg.rollout,
+                                                                     rollout_every), dev)
+        self.model = ProbabilisticEnsemble(o, a, cfg.model).to(dev)
+        self.model_optim = make_optimizer(self.model, cfg.model)
+        self.mixer = BatchMixer(learner.env_buffer, self.model_buffer, cfg.real_ratio, cfg.agent.batch_size)
+        self.reserved = _fixed_subset(cfg, (o, a), dev) if cfg.diag.reserved_buffer else None
+        self.counters = Counters(trainings=0, stale=False)
+        shell.declare(model=self.model, model_optim=self.model_optim, model_buffer=self.model_buffer,
+                      model_counters=self.counters)
+        shell.watch("model", self.model.parameters)
+        shell.summary = self.summary
+
+    def train(self) -> None:
+        """Algorithm 1 from the current step (what the run launcher calls)."""
+        train(self)
 
     # ------------------------------------------------------------------ model
-    def train_model(self) -> None:
+    def train_model(self) -> dict[str, Any]:
         """Fit the ensemble on all of D_env (early stopping, per-member best weights, elites)."""
-        data = self.env_buffer.all()
+        data = self.learner.env_buffer.all()
         stats = train_ensemble(self.model, self.model_optim, data["obs"], data["act"], data["rew"],
                                data["next_obs"], self.cfg.model, self.gen)
-        self.model_stale = False
-        self.model_trainings += 1
-        self.stats.update({f"model_{k}": float(v) for k, v in stats.items()})
-        self.log_diagnostics()
+        self.counters.stale = False
+        self.counters.trainings += 1
+        return {**{f"model_{k}": float(v) for k, v in stats.items()}, "model_trainings": self.counters.trainings,
+                **self.diagnostics()}
 
-    def log_diagnostics(self) -> None:
-        """MMSE and VME (Appendix A) on the newest and on uniformly drawn D_env transitions (and
-        on the reserved buffer, Sec. 4.2), and plasticity of model, critic and actor on the uniform batch."""
-        diag, n = self.cfg.diag, self.cfg.diag.batch
+    def diagnostics(self) -> dict[str, float]:
+        """MMSE and VME (Appendix A) on the newest and on uniformly drawn D_env transitions (and on
+        the reserved buffer, Sec. 4.2), and plasticity of model, critic and actor on the uniform
+        batch; sent to TensorBoard at once."""
+        diag, n, env_buffer = self.cfg.diag, self.cfg.diag.batch, self.learner.env_buffer
         if not (diag.model_error or diag.plasticity):
-            return
-        uniform = self.env_buffer.sample(n, self.diag_gen)
+            return {}
+        out: dict[str, float] = {}
+        uniform = env_buffer.sample(n, self.diag_gen)
         if diag.model_error:
-            batches = {"recent": self.env_buffer.recent(n), "uniform": uniform}
+            batches = {"recent": env_buffer.recent(n), "uniform": uniform}
             if self.reserved is not None:
                 batches["reserved"] = self.reserved
             for name, batch in batches.items():
-                for k, v in model_errors(self.model, self.agent, batch, self.diag_gen).items():
-                    self.stats[f"model_{k}_{name}"] = v
+                for k, v in model_errors(self.model, self.learner.agent, batch, self.diag_gen).items():
+                    out[f"model_{k}_{name}"] = v
         if diag.plasticity:
-            obs, act = uniform["obs"], uniform["act"]
-            inputs = {"model": (self.model.net, self.model.standardise(obs, act)),
-                      "critic": (self.agent.critic, torch.cat([obs, act], -1)), "actor": (self.agent.actor, obs)}
-            for name, (net, x) in inputs.items():
-                for k, v in plasticity(net, x, diag.dormant_threshold).items():
-                    self.stats[f"{name}_{k}"] = v
-        self.log.scalars(self.step, {k: v for k, v in self.stats.items() if k.startswith(DIAG_PREFIXES)})
+            x = self.model.standardise(uniform["obs"], uniform["act"])
+            out.update({f"model_{k}": v for k, v in plasticity(self.model.net, x, diag.dormant_threshold).items()})
+            out.update(self.learner.plasticity(uniform))
+        self.shell.scalars(out)
+        return out
 
-    def rollout(self) -> None:
+    def rollout(self) -> dict[str, Any]:
         """Branched rollouts of length k(step) into D_model (retrains a stale model first)."""
-        if self.model_stale:
-            self.train_model()
-        k = rollout_length(self.step, self.cfg.rollout)
-        self.model_buffer.set_capacity(model_buffer_capacity(k, self.cfg.rollout, self.cadence.rollout))
-        out = branched_rollout(self.model, self.agent.act, self.env_buffer, self.model_buffer,
+        metrics = self.train_model() if self.counters.stale else {}
+        k = rollout_length(self.shell.step, self.cfg.rollout)
+        self.model_buffer.set_capacity(model_buffer_capacity(k, self.cfg.rollout, self.cadence.rollout.every))
+        out = branched_rollout(self.model, self.learner.agent.act, self.learner.env_buffer, self.model_buffer,
                                self.cfg.rollout.batch, k, self.term_fn, self.gen)
-        self.stats.update({"rollout_length": k, "rollout_mean_length": out["mean_length"],
-                           "rollout_buffer_size": len(self.model_buffer)})
+        return {**metrics, "rollout_length": k, "rollout_mean_length": out["mean_length"],
+                "rollout_buffer_size": len(self.model_buffer)}
 
     # ------------------------------------------------------------------ agent
-    def update_agent(self, n: int) -> None:
+    def update_agent(self, n: int) -> dict[str, Any]:
         """``n`` SAC updates on batches of ``real_ratio`` D_env and the rest D_model data."""
-        super().update_agent(n, self.model_buffer, self.cfg.real_ratio)
+        return self.learner.update(n, self.mixer)
 
     # ------------------------------------------------------------------ reset
-    def reset(self) -> None:
+    def reset(self) -> dict[str, Any]:
         """Reset the world model (the paper's method) or the agent, and log the event."""
-        target = self.cfg.reset.target
-        if target == "model":
-            r = self.cfg.reset
-            spec = ResetSpec(layers=r.layers, members=r.members, alpha=r.alpha, optimizer=r.optimizer)
-            report = reset_(self.model.net, spec, generator=self.gen, optimizer=self.model_optim)
-            self.model_stale = True
-            what = report.describe()
-        else:
-            what = self.reset_agent()
-        self.record_reset(target, what)
+        if self.cfg.reset.target is ResetTarget.agent:
+            return self.learner.reset_agent()
+        r = self.cfg.reset
+        spec = ResetSpec(layers=r.layers, members=r.members, alpha=r.alpha, optimizer=r.optimizer)
+        report = reset_(self.model.net, spec, generator=self.gen, optimizer=self.model_optim)
+        self.counters.stale = True
+        return self.learner.record_reset("model", report.describe())
 
     # ------------------------------------------------------------------ evaluation
-    def evaluate_and_log(self) -> None:
-        self.stats["model_trainings"] = self.model_trainings
-        super().evaluate_and_log()
+    def evaluate(self) -> dict[str, Any]:
+        return {**self.learner.evaluate(), "model_trainings": self.counters.trainings}
 
-    def summary_line(self, row: dict) -> str:
-        sps = self.step / max(self.clock(), 1e-9)
-        return (f"step {self.step:>8d} | return {row['eval_return']:9.1f} ± {row['eval_return_std']:7.1f} | "
+    def summary(self, row: dict[str, Any]) -> str:
+        return (f"return {row['eval_return']:9.1f} ± {row['eval_return_std']:7.1f} | "
                 f"k {row.get('rollout_length', 0)} | model mse {row.get('model_holdout_mse', math.nan):.4g} | "
-                f"resets {self.reset_count} | {sps:.1f} steps/s")
+                f"resets {row['reset_count']}")
+
+
+def _fixed_subset(cfg: MBPOConfig, dims: tuple[int, int], device: torch.device) -> dict[str, torch.Tensor]:
+    """``diag.batch`` transitions of the reserved buffer, drawn once (from the run's seed, with
+    a generator of their own) so every model training is measured on the same states."""
+    data, meta = load_replay(cfg.diag.reserved_buffer, cfg.env, dims)
+    gen = torch.Generator().manual_seed(cfg.seed + 7919)
+    n = min(cfg.diag.batch, meta["size"])
+    idx = torch.randperm(meta["size"], generator=gen)[:n]
+    return {k: v[idx].to(device) for k, v in data.items()}

@@ -9,24 +9,48 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import torch
 
-from primacy.config import RolloutConfig
 from primacy.data.replay import ReplayBuffer
+from primacy.fields import at_least, need, positive, setting
+from primacy.run.schedule import Linear
 
-__all__ = ["branched_rollout", "model_buffer_capacity", "rollout_length"]
+__all__ = ["RolloutConfig", "branched_rollout", "model_buffer_capacity", "rollout_length"]
+
+
+@dataclass(frozen=True)
+class RolloutConfig:
+    """Branched model rollouts into the model buffer (``rollout.*``)."""
+
+    batch: int = setting(100_000, "start states per rollout event, drawn uniformly from the env buffer")
+    every: int = setting(250, "env steps between rollout events when not coupled to model training")
+    coupled: bool = setting(True, "roll out at every model training (the paper's codebase) instead of every `every` steps")
+    min_epoch: int = setting(20, "epoch (of epoch_length steps) where the rollout length starts to grow")
+    max_epoch: int = setting(100, "epoch where the rollout length reaches max_length")
+    min_length: int = setting(1, "rollout length k before min_epoch")
+    max_length: int = setting(15, "rollout length k after max_epoch")
+    epoch_length: int = setting(1000, "env steps per epoch of the schedule and of the model buffer size")
+    retain_epochs: int = setting(1, "epochs of rollouts the model buffer keeps")
+
+    def __post_init__(self) -> None:
+        for name in ("batch", "every", "epoch_length", "retain_epochs", "min_length", "max_length"):
+            positive(f"rollout.{name}", getattr(self, name))
+        at_least("rollout.min_epoch", self.min_epoch, 0)
+        need(self.min_length <= self.max_length, "rollout.min_length must be <= rollout.max_length")
+        need(self.min_epoch <= self.max_epoch, "rollout.min_epoch must be <= rollout.max_epoch")
+
+    @property
+    def length_schedule(self) -> Linear:
+        return Linear(self.min_epoch, self.max_epoch, self.min_length, self.max_length)
 
 
 def rollout_length(env_step: int, cfg: RolloutConfig) -> int:
-    """Rollout length k at ``env_step``: linear in epochs from ``min_length`` at ``min_epoch`` to
-    ``max_length`` at ``max_epoch``, truncated to an int (official MBPO's schedule)."""
-    epoch = env_step // cfg.epoch_length
-    if cfg.max_epoch == cfg.min_epoch:
-        frac = 1.0 if epoch >= cfg.max_epoch else 0.0
-    else:
-        frac = min(1.0, max(0.0, (epoch - cfg.min_epoch) / (cfg.max_epoch - cfg.min_epoch)))
-    return int(cfg.min_length + frac * (cfg.max_length - cfg.min_length))
+    """Rollout length k at ``env_step``: linear in epochs (``env_step // epoch_length``) from
+    ``min_length`` at ``min_epoch`` to ``max_length`` at ``max_epoch``, truncated to an int
+    (official MBPO's schedule)."""
+    return cfg.length_schedule(env_step // cfg.epoch_length)
 
 
 def model_buffer_capacity(length: int, cfg: RolloutConfig, rollout_interval: int) -> int:

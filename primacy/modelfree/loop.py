@@ -2,60 +2,59 @@
 
 Per env step: act (random during the warm-up, or a saved policy's with ``init.policy``) and
 store in D_env; past the warm-up, ``agent.utd`` SAC updates on D_env batches; when due,
-reset the whole agent (Nikishin et al. 2022: actor, critics, targets, temperature and the
-optimizers rebuilt); when due, evaluate (with the critic's and actor's plasticity
+reset the whole agent (Nikishin et al. 2022: actor, critics, targets, temperature and their
+optimizer states); when due, evaluate (with the critic's and actor's plasticity
 diagnostics) and checkpoint.
 """
 
 from __future__ import annotations
 
-import torch
+from typing import Any
 
-from primacy.config import SACRunConfig
+from primacy.agents.offpolicy import AGENT_METRICS, OffPolicyLearner
 from primacy.mbpo.cadence import Cadence
-from primacy.metrics.plasticity import plasticity
-from primacy.run.agent_run import AgentRun
+from primacy.modelfree.config import AgentResetTarget, SACRunConfig
+from primacy.run.rundir import RunDir
+from primacy.run.shell import RunShell
 
-__all__ = ["SACRun", "train"]
+__all__ = ["METRICS", "SACAlone", "train"]
+
+METRICS = AGENT_METRICS
 
 
-def train(run: SACRun) -> None:
-    """SAC with periodic agent resets, from ``run.step`` to ``cfg.total_steps``."""
-    cfg, when = run.cfg, run.cadence
-    while run.step < cfg.total_steps:
-        run.env_step()
-        step = run.step
+def train(run: SACAlone) -> None:
+    """SAC with periodic agent resets, from ``run.shell.step`` to ``cfg.total_steps``."""
+    cfg, when, shell = run.cfg, run.cadence, run.shell
+    while shell.step < cfg.total_steps:
+        metrics = run.learner.env_step()
+        step = shell.step
         if when.learning(step):
-            run.update_agent(cfg.agent.utd)
-        if when.reset_due(step):
-            run.record_reset("agent", run.reset_agent())
-        if when.eval_due(step):
-            run.evaluate_and_log()
-        if when.checkpoint_due(step, cfg.total_steps):
-            run.save()
-        run.log.advance(1)
-    run.finish()
+            metrics |= run.learner.update(cfg.agent.utd)
+        if when.reset(step):
+            metrics |= run.learner.reset_agent()
+        shell.end_step(metrics, run.evaluate)
+    run.learner.finish()
 
 
-class SACRun(AgentRun):
-    """One model-free SAC run; see :class:`~primacy.run.agent_run.AgentRun` for its parts."""
+class SACAlone:
+    """One model-free SAC run: the shell and the SAC learner, nothing else."""
 
-    cfg: SACRunConfig
+    def __init__(self, cfg: SACRunConfig, run_dir: RunDir, checkpoint: dict[str, Any] | None = None):
+        self.cfg = cfg
+        self.shell = RunShell(run_dir, cfg, METRICS, cfg.eval.every, checkpoint)
+        self.learner = OffPolicyLearner(cfg, self.shell)
+        reset_every = cfg.reset.interval if cfg.reset.target is AgentResetTarget.agent else 0
+        self.cadence = Cadence.build(cfg.warmup_steps, 0, 0, reset_every)
+        self.shell.summary = lambda row: (f"return {row['eval_return']:9.1f} ± {row['eval_return_std']:7.1f} | "
+                                          f"resets {row['reset_count']}")
 
-    def build(self) -> None:
-        self.cadence = Cadence.agent_only(self.cfg)  # MBPO's rules for warm-up, resets, evals, checkpoints
+    def train(self) -> None:
+        train(self)
 
-    def log_plasticity(self) -> None:
-        """Dormant fraction, parameter norm and srank of critic and actor on a uniform D_env batch."""
-        if not self.cfg.diag.plasticity or len(self.env_buffer) == 0:
-            return
-        batch = self.env_buffer.sample(self.cfg.diag.batch, self.diag_gen)
-        obs, act = batch["obs"], batch["act"]
-        for name, (net, x) in {"critic": (self.agent.critic, torch.cat([obs, act], -1)),
-                               "actor": (self.agent.actor, obs)}.items():
-            for k, v in plasticity(net, x, self.cfg.diag.dormant_threshold).items():
-                self.stats[f"{name}_{k}"] = v
-
-    def evaluate_and_log(self) -> None:
-        self.log_plasticity()
-        super().evaluate_and_log()
+    def evaluate(self) -> dict[str, Any]:
+        """Evaluation, with the critic's and actor's plasticity on a uniform D_env batch."""
+        out = self.learner.evaluate()
+        if self.cfg.diag.plasticity and len(self.learner.env_buffer):
+            out.update(self.learner.plasticity(self.learner.env_buffer.sample(self.cfg.diag.batch,
+                                                                              self.learner.diag_gen)))
+        return out

@@ -10,11 +10,30 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from enum import Enum
 
 import torch
 from torch import nn
 
-__all__ = ["EnsembleLinear", "EnsembleMLP", "activation", "autocast"]
+__all__ = ["Activation", "EnsembleLinear", "EnsembleMLP", "Init", "Precision", "activation", "autocast"]
+
+
+class Activation(str, Enum):
+    relu = "relu"
+    swish = "swish"
+    silu = "silu"
+    tanh = "tanh"
+    elu = "elu"
+
+
+class Init(str, Enum):
+    trunc_normal = "trunc_normal"  # official MBPO: N(0, 1/(2·sqrt(in))²) truncated at 2 std, zero bias
+    uniform = "uniform"  # PyTorch's nn.Linear default: U(±1/sqrt(in))
+
+
+class Precision(str, Enum):
+    fp32 = "fp32"
+    bf16 = "bf16"
 
 
 def autocast(device: torch.device, precision: str) -> torch.autocast:
@@ -29,6 +48,7 @@ def autocast(device: torch.device, precision: str) -> torch.autocast:
 def activation(name: str) -> nn.Module:
     """The activation module for ``name`` (``relu``, ``swish``/``silu``, ``tanh``, ``elu``)."""
     table = {"relu": nn.ReLU, "swish": nn.SiLU, "silu": nn.SiLU, "tanh": nn.Tanh, "elu": nn.ELU}
+    name = getattr(name, "value", name)
     if name not in table:
         raise ValueError(f"unknown activation {name!r}; choose one of {sorted(table)}")
     return table[name]()
@@ -60,6 +80,7 @@ class EnsembleLinear(nn.Module):
         super().__init__()
         if init not in ("trunc_normal", "uniform"):
             raise ValueError(f"unknown init {init!r}; choose 'trunc_normal' or 'uniform'")
+        init = str(getattr(init, "value", init))
         self.members, self.in_features, self.out_features, self.init = members, in_features, out_features, init
         self.weight = nn.Parameter(torch.empty(members, in_features, out_features))
         self.bias = nn.Parameter(torch.empty(members, 1, out_features))

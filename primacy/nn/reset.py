@@ -3,27 +3,50 @@
 The paper's operator (Sec. "Reset the world model instead of the agent", Algorithm 1)
 re-initialises the last 2 hidden layers of all 7 dynamics-ensemble members. The general form
 here also covers the first/random-layer and member-subset variants of Appendix C ("When and
-how to apply model reset") and the EMA reset used for DreamerV2 (α = 0.8).
+how to apply model reset"), the EMA reset used for DreamerV2 (α = 0.8), and the full agent
+reset of Nikishin et al. (2022) (``layers="all", optimizer="fresh"``).
+
+A *layer* is any module with parameters of its own; its fresh values come from its own
+initialiser (``nn/init.py``: Linear, EnsembleLinear, Conv, GRU, LayerNorm, ...), and a layer
+with no initialiser raises instead of being skipped. Layers are named by their qualified
+module path relative to the module passed to :func:`reset_` (``hidden.2``, ``net.head``).
+
+**Adam's step counter.** ``optimizer="reset"`` zeroes the moments of the reset entries but
+keeps each tensor's step count ``t``. With ``t`` large, bias correction is ~1, so the first
+update after the reset is ``lr·(1−β1)/sqrt(1−β2) ≈ 3.2·lr`` per entry (β = 0.9, 0.999)
+instead of ``lr``, and stays above ``lr`` for a few hundred steps while the second moment
+refills. ``optimizer="fresh"`` forgets the whole state of fully reset tensors (step 0,
+zero moments: exactly a new optimizer for them); it is refused where only some members of
+a tensor are reset, since a tensor has one step counter.
 """
 
 from __future__ import annotations
 
-import math
 import operator
 from collections.abc import Sequence
 from dataclasses import dataclass
+from enum import Enum
 
 import torch
 from torch import nn
 
+from primacy.fields import setting
 from primacy.nn.ensemble import EnsembleLinear
+from primacy.nn.init import fresh_parameters, has_initialiser
 
-__all__ = ["ResetReport", "ResetSpec", "reset_"]
+__all__ = ["OptimizerReset", "ResetReport", "ResetSpec", "reset_"]
 
 _SELECTORS = ("last", "first", "random")
-_MOMENTS = ("exp_avg", "exp_avg_sq", "max_exp_avg_sq")  # Adam/AdamW; step counters are left alone
-_LAYER_TYPES = (EnsembleLinear, nn.Linear)
+_MOMENTS = ("exp_avg", "exp_avg_sq", "max_exp_avg_sq")  # Adam/AdamW
 _LAYERS_HELP = "use last:K, first:K, random:K, all or module names"
+
+
+class OptimizerReset(str, Enum):
+    """What happens to the optimizer state of reset entries."""
+
+    reset = "reset"  # zero the moments of exactly the reset entries; step counters keep counting
+    keep = "keep"  # leave the state alone
+    fresh = "fresh"  # forget the whole state of fully reset tensors (moments and step counter)
 
 
 def _as_int(x: object, msg: str) -> int:
@@ -35,40 +58,55 @@ def _as_int(x: object, msg: str) -> int:
         raise ValueError(msg) from None
 
 
-def _parse_layers(layers: str | Sequence[str]) -> tuple[str, int, tuple[str, ...]]:
-    """``(kind, K, names)``: kind is last/first/random (with K), ``all`` or ``names``."""
+def _normalise_layers(layers: object) -> str:
+    """A list of names becomes ``"a,b"``; a string stays as it is."""
     if isinstance(layers, str):
-        text = layers.strip()
-        if text == "all":
-            return "all", 0, ()
-        if ":" in text:
-            kind, _, count = text.partition(":")
-            if kind.strip() not in _SELECTORS:
-                raise ValueError(f"layers={layers!r}: unknown selector {kind.strip()!r}; {_LAYERS_HELP}")
-            bad_k = f"layers={layers!r}: K must be a positive integer"
-            if (k := _as_int(count, bad_k)) < 1:
-                raise ValueError(bad_k)
-            return kind.strip(), k, ()
-        names = tuple(n.strip() for n in text.split(",") if n.strip())
-    else:
-        names = tuple(layers) if isinstance(layers, Sequence) else ()
-    if not names or not all(isinstance(n, str) and n for n in names):
+        return layers
+    if isinstance(layers, Sequence) and all(isinstance(n, str) and n and "," not in n for n in layers):
+        return ",".join(layers)
+    raise ValueError(f"layers={layers!r}: {_LAYERS_HELP}")
+
+
+def _normalise_members(members: object) -> str:
+    """A count becomes ``"3"``, indices ``"0,3,5"`` (one index: ``"3,"``); a string stays."""
+    if isinstance(members, str):
+        return members
+    if isinstance(members, Sequence):
+        return ",".join(str(_as_int(m, f"members={members!r}: indices must be integers")) for m in members) + (
+            "," if len(members) == 1 else "")
+    return str(_as_int(members, f"members={members!r}: use 'all', a count of members, or indices like '0,3,5'"))
+
+
+def _parse_layers(layers: str) -> tuple[str, int, tuple[str, ...]]:
+    """``(kind, K, names)``: kind is last/first/random (with K), ``all`` or ``names``."""
+    text = layers.strip()
+    if text == "all":
+        return "all", 0, ()
+    if ":" in text:
+        kind, _, count = text.partition(":")
+        if kind.strip() not in _SELECTORS:
+            raise ValueError(f"layers={layers!r}: unknown selector {kind.strip()!r}; {_LAYERS_HELP}")
+        bad_k = f"layers={layers!r}: K must be a positive integer"
+        if (k := _as_int(count, bad_k)) < 1:
+            raise ValueError(bad_k)
+        return kind.strip(), k, ()
+    names = tuple(n.strip() for n in text.split(",") if n.strip())
+    if not names:
         raise ValueError(f"layers={layers!r}: {_LAYERS_HELP}")
     return "names", 0, names
 
 
-def _parse_members(members: str | int | Sequence[int]) -> tuple[str, int, tuple[int, ...]]:
+def _parse_members(members: str) -> tuple[str, int, tuple[int, ...]]:
     """``(kind, K, indices)``: kind is ``all``, ``count`` (with K) or ``indices``."""
     msg = f"members={members!r}: use 'all', a count of members, or indices like '0,3,5'"
-    if isinstance(members, str) and members.strip() == "all":
+    if members.strip() == "all":
         return "all", 0, ()
-    if not isinstance(members, Sequence) or (isinstance(members, str) and "," not in members):
+    if "," not in members:
         count = _as_int(members, msg)
         if count < 1:
             raise ValueError(f"members={members!r}: the count must be >= 1 (alpha=0 is the no-op)")
         return "count", count, ()
-    pieces = [p for p in members.split(",") if p.strip()] if isinstance(members, str) else list(members)
-    idx = tuple(_as_int(p, msg) for p in pieces)
+    idx = tuple(_as_int(p, msg) for p in members.split(",") if p.strip())
     if not idx or min(idx) < 0 or len(set(idx)) != len(idx):
         raise ValueError(f"members={members!r}: indices must be distinct, >= 0, and at least one")
     return "indices", 0, idx
@@ -76,7 +114,7 @@ def _parse_members(members: str | int | Sequence[int]) -> tuple[str, int, tuple[
 
 @dataclass(frozen=True)
 class ResetSpec:
-    """What :func:`reset_` resets, and how (the ``reset.*`` config fields).
+    """What :func:`reset_` resets, and how; also the ``reset.*`` config of MBPO (``mbpo/config.py``).
 
     Args:
         layers: ``last:K`` / ``first:K`` (the K hidden layers nearest the output / input),
@@ -88,31 +126,38 @@ class ResetSpec:
             ``"3"``), or explicit indices (``[0, 3, 5]`` or ``"0,3,5"``; ``"3,"`` is index 3).
         alpha: new = (1 − alpha)·old + alpha·fresh, in [0, 1]: 1 is a hard reset, 0 a no-op.
         optimizer: ``"reset"`` zeroes the optimizer moments of exactly the reset entries,
-            ``"keep"`` leaves them.
+            ``"keep"`` leaves them, ``"fresh"`` also restarts the step counters of fully reset
+            tensors (see the module docstring for the step-counter effect of ``reset``).
+
+    Lists and counts are stored in their string forms (``[0, 3]`` → ``"0,3"``), so a spec is
+    hashable and reads the same in code, YAML and on the command line.
 
     Raises:
         ValueError: on bad syntax or ranges; :meth:`check` adds the model's sizes.
     """
 
-    layers: str | Sequence[str] = "last:2"
-    members: str | int | Sequence[int] = "all"
-    alpha: float = 1.0
-    optimizer: str = "reset"
+    layers: str = setting("last:2", "layers: last:K | first:K | random:K (hidden layers) | all | names (comma-separated)")
+    members: str = setting("all", "members: all | a count (drawn with the seed) | indices like 0,3,5")
+    alpha: float = setting(1.0, "1 = hard reset, 0 = no-op, in between new=(1-a)*old+a*fresh (DreamerV2: 0.8)")
+    optimizer: OptimizerReset = setting(
+        OptimizerReset.reset, "optimizer state of reset entries: reset (moments zeroed) | keep | fresh (whole state)")
 
     def __post_init__(self) -> None:
-        # Tuples keep the frozen spec hashable whatever sequence the caller passed.
-        for name in ("layers", "members"):
-            value = getattr(self, name)
-            if isinstance(value, Sequence) and not isinstance(value, str):
-                object.__setattr__(self, name, tuple(value))
+        object.__setattr__(self, "layers", _normalise_layers(self.layers))
+        object.__setattr__(self, "members", _normalise_members(self.members))
         _parse_layers(self.layers)
         _parse_members(self.members)
         a = self.alpha
         if isinstance(a, bool) or not isinstance(a, int | float) or not 0.0 <= a <= 1.0:
             raise ValueError(f"alpha must be in [0, 1], got {a!r}")
         object.__setattr__(self, "alpha", float(a))
-        if self.optimizer not in ("reset", "keep"):
-            raise ValueError(f"optimizer must be 'reset' or 'keep', got {self.optimizer!r}")
+        try:
+            object.__setattr__(self, "optimizer", OptimizerReset(self.optimizer))
+        except ValueError:
+            raise ValueError(f"optimizer must be 'reset', 'keep' or 'fresh', got {self.optimizer!r}") from None
+        if self.optimizer is OptimizerReset.fresh and _parse_members(self.members)[0] != "all":
+            raise ValueError(f"optimizer=fresh restarts whole tensors, but members={self.members} resets only "
+                             "some members of each; use optimizer=reset")
 
     def check(self, num_layers: int, num_members: int) -> None:
         """Raise ``ValueError`` if the spec asks for more layers or members than the model has.
@@ -127,12 +172,11 @@ class ResetSpec:
     def _check_layers(self, n: int, noun: str) -> None:
         kind, k, _ = _parse_layers(self.layers)
         if kind in _SELECTORS and k > n:
-            text = self.layers if isinstance(self.layers, str) else ",".join(self.layers)
-            raise ValueError(f"layers={text} asks for {k} layers but the model has {n} {noun}")
+            raise ValueError(f"layers={self.layers} asks for {k} layers but the model has {n} {noun}")
 
     def _check_members(self, m: int) -> None:
         kind, k, idx = _parse_members(self.members)
-        text = ",".join(map(str, self.members)) if isinstance(self.members, tuple) else self.members
+        text = self.members.rstrip(",")
         if kind == "count" and k > m:
             raise ValueError(f"members={text} asks for {k} members but the model has {m}")
         if kind == "indices" and max(idx) >= m:
@@ -158,8 +202,9 @@ class ResetReport:
         layers: names of the reset layers, in the order their fresh values were drawn.
         members: reset member indices (empty for layers without a member axis).
         alpha: the blend weight applied.
-        optimizer_reset: whether optimizer moments of the reset entries were zeroed.
+        optimizer_reset: whether the optimizer state of the reset entries was reset.
         numel: number of parameter entries written (0 when alpha = 0).
+        fresh: the whole optimizer state of the reset tensors was dropped (``optimizer="fresh"``).
     """
 
     layers: tuple[str, ...]
@@ -167,18 +212,31 @@ class ResetReport:
     alpha: float
     optimizer_reset: bool
     numel: int
+    fresh: bool = False
 
     def describe(self) -> str:
         """One line for logs."""
         target = ",".join(self.layers) + (f" of members {_ranges(self.members)}" if self.members else "")
         if self.numel == 0:
             return f"reset nothing: {target} with alpha={self.alpha}"
-        moments = "optimizer moments zeroed" if self.optimizer_reset else "optimizer moments untouched"
+        moments = ("optimizer state restarted" if self.fresh else "optimizer moments zeroed") if self.optimizer_reset \
+            else "optimizer moments untouched"
         return f"reset {target} (alpha={self.alpha}, {moments}, {self.numel} entries)"
 
 
+def _own_params(m: nn.Module) -> bool:
+    return next(m.parameters(recurse=False), None) is not None
+
+
 def _all_layers(module: nn.Module) -> list[tuple[str, nn.Module]]:
-    return [(n, m) for n, m in module.named_modules() if isinstance(m, _LAYER_TYPES)]
+    """Every module with parameters of its own, in registration order; one without an
+    initialiser raises (a reset never skips a layer silently)."""
+    found = [(n, m) for n, m in module.named_modules() if _own_params(m)]
+    for n, m in found:
+        if not has_initialiser(m):
+            raise ValueError(f"layers: {n or type(module).__name__!r} is a {type(m).__name__} with parameters "
+                             "and no initialiser; give it sample_init(generator) or use set_initialiser")
+    return found
 
 
 def _randperm(n: int, generator: torch.Generator | None) -> torch.Tensor:
@@ -192,9 +250,9 @@ def _by_name(module: nn.Module, names: tuple[str, ...]) -> list[tuple[str, nn.Mo
             sub = module.get_submodule(name)
         except AttributeError:
             raise ValueError(f"layers: {type(module).__name__} has no submodule {name!r}") from None
-        found = [(name, sub)] if isinstance(sub, _LAYER_TYPES) else [(f"{name}.{n}", m) for n, m in _all_layers(sub)]
+        found = [(f"{name}.{n}" if n else name, m) for n, m in _all_layers(sub)]
         if not found:
-            raise ValueError(f"layers: {name!r} holds no EnsembleLinear or nn.Linear layer")
+            raise ValueError(f"layers: {name!r} holds no layer with parameters")
         out += [(n, m) for n, m in found if all(m is not seen for _, seen in out)]
     return out
 
@@ -204,7 +262,7 @@ def _choose_layers(module: nn.Module, spec: ResetSpec, g: torch.Generator | None
     if kind in ("all", "names"):
         found = _all_layers(module) if kind == "all" else _by_name(module, names)
         if not found:
-            raise ValueError(f"layers=all: {type(module).__name__} has no EnsembleLinear or nn.Linear layer")
+            raise ValueError(f"layers=all: {type(module).__name__} has no layer with parameters")
         return found
     listed = callable(getattr(module, "reset_layers", None))
     pool = list(module.reset_layers()) if listed else _all_layers(module)
@@ -223,27 +281,13 @@ def _choose_members(spec: ResetSpec, layers: list[tuple[str, nn.Module]], g: tor
         return tuple(range(next(iter(sizes)))) if len(sizes) == 1 else ()
     plain = [n for n, m in layers if not isinstance(m, EnsembleLinear)]
     if plain:
-        raise ValueError(f"members={spec.members!r} needs a member axis but {plain[0]!r} is an nn.Linear (use all)")
+        raise ValueError(f"members={spec.members!r} needs a member axis but {plain[0]!r} has none (use all)")
     if len(sizes) != 1:
         raise ValueError(f"members={spec.members!r}: the chosen layers have different member counts {sorted(sizes)}")
     n = sizes.pop()
     spec._check_members(n)
     chosen = idx if kind == "indices" else _randperm(n, g)[:k].tolist()
     return tuple(sorted(chosen))
-
-
-def _fresh(layer: nn.Module, g: torch.Generator | None) -> dict[str, torch.Tensor]:
-    """Draws from the layer's own initialiser; ``nn.Linear`` gets PyTorch's default U(±1/sqrt(in))."""
-    if isinstance(layer, EnsembleLinear):
-        return layer.sample_init(g)
-    w = layer.weight
-    bound = 1.0 / math.sqrt(w.shape[1]) if w.shape[1] > 0 else 0.0
-    dev = g.device if g is not None else w.device  # draw where the generator lives, as sample_init does
-    params = {"weight": w} if layer.bias is None else {"weight": w, "bias": layer.bias}
-    return {
-        k: torch.empty(p.shape, device=dev, dtype=p.dtype).uniform_(-bound, bound, generator=g).to(w.device)
-        for k, p in params.items()
-    }
 
 
 def _blend_(p: torch.Tensor, fresh: torch.Tensor, rows: torch.Tensor | None, alpha: float) -> int:
@@ -280,23 +324,24 @@ def reset_(
     Implements "Reset the world model" of Algorithm 1 (Sec. "Reset the world model instead of
     the agent"; MBPO: ``ResetSpec("last:2")`` on all members). With ``alpha < 1`` it is the EMA
     reset φ ← (1 − α)·φ + α·φ_random the paper uses for DreamerV2 with α = 0.8 (Sec. "Overall
-    performance of model reset"). The layer pool is ``module.reset_layers()`` when the module
-    has it, else every ``EnsembleLinear``/``nn.Linear`` in registration order; ``all`` and
-    names look at every layer. Fresh values come from each layer's own initialiser
-    (``EnsembleLinear.sample_init``; PyTorch's default init for ``nn.Linear``). The generator is
-    drawn from in this order: layers (``random:K``), members (a count), then each reset layer's
-    full-shape init, so one seed gives one reset on any device.
+    performance of model reset"). The layer pool of ``last``/``first``/``random`` is
+    ``module.reset_layers()`` when the module has it, else every layer in registration
+    order; ``all`` and names look at every layer. Fresh values come from each layer's own
+    initialiser (``nn/init.py``). The generator is drawn from in this order: layers
+    (``random:K``), members (a count), then each reset layer's full-shape init, so one seed
+    gives one reset on any device.
 
     Not touched: layers outside the target, the head unless named or ``all``, members that are
-    not selected, parameters that are not layer weights or biases (e.g. learned log-variance
-    bounds), buffers (e.g. input scalers), and the optimizer's step counters and other state.
+    not selected, buffers (e.g. input scalers), and, unless ``optimizer="fresh"``, the
+    optimizer's step counters.
 
     Args:
         module: the network, e.g. an ``EnsembleMLP`` (weights ``[M, in, out]``).
         spec: what to reset.
         generator: source of the random choices and fresh values (None: the global RNG).
         optimizer: whose moments (``exp_avg``, ``exp_avg_sq``, ``max_exp_avg_sq``) of exactly
-            the reset entries are zeroed when ``spec.optimizer == "reset"``.
+            the reset entries are zeroed when ``spec.optimizer == "reset"``, or whose whole state
+            of the reset tensors is dropped when ``"fresh"``.
 
     Returns:
         A :class:`ResetReport`. With ``alpha = 0`` nothing is written (``numel == 0``).
@@ -309,14 +354,19 @@ def reset_(
     names = tuple(n for n, _ in layers)
     if spec.alpha == 0.0:
         return ResetReport(names, members, 0.0, False, 0)
-    zero = spec.optimizer == "reset" and optimizer is not None
+    mode = spec.optimizer if optimizer is not None else OptimizerReset.keep
     numel = 0
-    for _, layer in layers:
+    for name, layer in layers:
         full = not isinstance(layer, EnsembleLinear) or len(members) == layer.members
         rows = None if full else torch.tensor(members, device=layer.weight.device)
-        for pname, fresh in _fresh(layer, generator).items():
+        if mode is OptimizerReset.fresh and not full:
+            raise ValueError(f"optimizer=fresh: {name} is only partly reset (members {members}); use optimizer=reset")
+        for pname, fresh in fresh_parameters(layer, generator).items():
             p = getattr(layer, pname)
             numel += _blend_(p, fresh, rows, spec.alpha)
-            if zero:
+            if mode is OptimizerReset.reset:
                 _zero_moments_(optimizer.state.get(p, {}), rows)
-    return ResetReport(names, members, spec.alpha, zero, numel)
+            elif mode is OptimizerReset.fresh:
+                optimizer.state.pop(p, None)
+    return ResetReport(names, members, spec.alpha, mode is not OptimizerReset.keep, numel,
+                       fresh=mode is OptimizerReset.fresh)

@@ -16,6 +16,7 @@ import numpy as np
 import yaml
 
 from primacy.run.logger import read_metrics
+from primacy.run.rundir import RunDir
 
 __all__ = ["RunData", "load_runs"]
 
@@ -40,7 +41,7 @@ class RunData:
 
 
 def _columns(run_dir: Path) -> dict[str, np.ndarray]:
-    rows = read_metrics(run_dir / "metrics.csv")
+    rows = read_metrics(run_dir / RunDir.METRICS)
     if not rows:
         return {}
     out = {}
@@ -76,7 +77,7 @@ def _from_sweep(sweep_dir: Path) -> list[RunData]:
         label = r["group"] + "".join(f" {k}={v}" for k, v in r["axes"].items())
         match = {"group": r["group"], **{k: str(v) for k, v in r["axes"].items()}}
         runs.append(RunData(r["name"], label, r["task"], int(r["seed"]), d, cols, match, manifest.get("preset", ""),
-                            (d / "done.json").exists()))
+                            (d / RunDir.DONE).exists()))
     return runs
 
 
@@ -94,7 +95,7 @@ def _from_run_dirs(dirs: list[Path]) -> list[RunData]:
         label = " ".join([algos[d]] + [f"{k}={c.get(k)}" for k in differing]).strip() or algos[d] or "run"
         match = {k: str(c.get(k)) for k in differing}
         runs.append(RunData(d.name, label, str(c.get("env", "")), int(c.get("seed", 0)), d, cols, match,
-                            finished=(d / "done.json").exists()))
+                            finished=(d / RunDir.DONE).exists()))
     return runs
 
 

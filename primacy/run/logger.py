@@ -1,7 +1,8 @@
 """Run logging: ``metrics.csv`` (one row per evaluation), TensorBoard events, progress bar.
 
-CSV columns use underscores (``eval_return``); TensorBoard tags put a slash after the
-namespace (``eval/return``, ``model/holdout_mse``, ``sac/critic_loss``, ``reset/count``).
+The columns are the algorithm's declared metrics (``run/metrics.py``); a value under an
+undeclared name raises. CSV columns use underscores (``eval_return``); TensorBoard tags
+put a slash after the namespace (``eval/return``, ``model/holdout_mse``, ``sac/critic_loss``).
 On resume, rows past the checkpoint are dropped and TensorBoard events past it purged, so
 the files read as if the run had never stopped.
 """
@@ -18,13 +19,9 @@ from pathlib import Path
 from typing import Any
 
 from primacy.run.checkpoint import atomic_write_text
+from primacy.run.metrics import MetricSet, tag
 
 __all__ = ["RunLogger", "read_metrics"]
-
-
-def _tag(column: str) -> str:
-    head, _, rest = column.partition("_")
-    return f"{head}/{rest}" if rest else column
 
 
 def read_metrics(path: str | Path) -> list[dict[str, str]]:
@@ -42,36 +39,37 @@ class RunLogger:
     """Writes metrics rows, scalar streams and reset events of one run.
 
     Args:
-        run_dir: the run directory.
-        columns: CSV columns, in order (``env_step`` first).
+        metrics_path: the ``metrics.csv`` to append to.
+        events_path: the ``reset_events.jsonl`` to append to.
+        tensorboard_dir: where TensorBoard events go (``None``: no TensorBoard).
+        metrics: the declared metrics: the CSV columns, in order (``env_step`` first).
         total_steps: env steps of the run (for the ETA).
         start_step: env step the run starts or resumes at.
-        tensorboard: write events under ``run_dir/events``.
         progress: show a progress bar on stderr.
     """
 
     def __init__(
         self,
-        run_dir: Path,
-        columns: list[str],
+        metrics_path: Path,
+        events_path: Path,
+        tensorboard_dir: Path | None,
+        metrics: MetricSet,
         total_steps: int,
         start_step: int = 0,
-        tensorboard: bool = True,
         progress: bool = True,
     ):
-        self.run_dir, self.columns = Path(run_dir), columns
-        self.metrics_path = self.run_dir / "metrics.csv"
-        self.events_path = self.run_dir / "reset_events.jsonl"
+        self.metrics, self.columns = metrics, metrics.names
+        self.metrics_path, self.events_path = Path(metrics_path), Path(events_path)
         self._truncate(start_step)
         self._csv = self.metrics_path.open("a", newline="")
-        self._writer = csv.DictWriter(self._csv, fieldnames=columns, extrasaction="ignore")
+        self._writer = csv.DictWriter(self._csv, fieldnames=self.columns)
         if self.metrics_path.stat().st_size == 0:
             self._writer.writeheader()
         self._tb = None
-        if tensorboard:
+        if tensorboard_dir is not None:
             from torch.utils.tensorboard import SummaryWriter
 
-            self._tb = SummaryWriter(str(self.run_dir / "events"), purge_step=start_step or None)
+            self._tb = SummaryWriter(str(tensorboard_dir), purge_step=start_step or None)
         self._bar = None
         if progress:
             from tqdm import tqdm
@@ -93,14 +91,16 @@ class RunLogger:
             atomic_write_text(self.events_path, "".join(f"{ln}\n" for ln in keep))
 
     def scalars(self, step: int, values: dict[str, float]) -> None:
-        """TensorBoard scalars (column-style names are converted to tags)."""
+        """TensorBoard scalars of declared metrics (column names are converted to tags)."""
+        self.metrics.check(values)
         if self._tb is not None:
             for k, v in values.items():
                 if isinstance(v, int | float) and math.isfinite(v):
-                    self._tb.add_scalar(_tag(k), v, step)
+                    self._tb.add_scalar(tag(k), v, step)
 
     def row(self, values: dict[str, Any]) -> None:
-        """Append one metrics row (also sent to TensorBoard) and flush."""
+        """Append one metrics row (also sent to TensorBoard) and flush; every key must be declared."""
+        self.metrics.check(values)
         self._writer.writerow({k: _fmt(values.get(k, "")) for k in self.columns})
         self._csv.flush()
         self.scalars(int(values["env_step"]), {k: v for k, v in values.items() if k != "env_step"})

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from primacy.run.logger import read_metrics
+from primacy.run.rundir import RunDir
 
 __all__ = ["plot_learning_curve"]
 
@@ -17,8 +18,8 @@ def plot_learning_curve(run_dir: str | Path, out: str | Path | None = None) -> P
     import matplotlib.pyplot as plt
 
     run_dir = Path(run_dir)
-    rows = read_metrics(run_dir / "metrics.csv")
-    out = Path(out) if out else run_dir / "learning_curve.png"
+    rows = read_metrics(run_dir / RunDir.METRICS)
+    out = Path(out) if out else run_dir / RunDir.CURVE
     steps = [int(float(r["env_step"])) for r in rows]
     ret = [float(r["eval_return"]) for r in rows]
     std = [float(r["eval_return_std"] or 0) for r in rows]

@@ -28,12 +28,10 @@ from typing import Any
 from primacy.config import ConfigError, build_config
 from primacy.run.checkpoint import atomic_write_text
 from primacy.run.lock import hold_lock
+from primacy.run.rundir import RunDir
 from primacy.sweep.spec import RunSpec, SweepSpec
 
-__all__ = ["DONE_FILE", "command_for", "plan", "run_sweep", "validate_runs"]
-
-DONE_FILE = "done.json"
-CHECKPOINT = Path("checkpoints") / "latest.pt"
+__all__ = ["command_for", "plan", "run_sweep", "validate_runs"]
 
 
 def run_dir(sweep_dir: Path, run: RunSpec) -> Path:
@@ -42,12 +40,7 @@ def run_dir(sweep_dir: Path, run: RunSpec) -> Path:
 
 def state_of(sweep_dir: Path, run: RunSpec) -> str:
     """``done`` (finished), ``resume`` (has a checkpoint) or ``new``."""
-    d = run_dir(sweep_dir, run)
-    if (d / DONE_FILE).exists():
-        return "done"
-    if (d / CHECKPOINT).exists():
-        return "resume"
-    return "new"
+    return RunDir(run_dir(sweep_dir, run)).state()
 
 
 def command_for(sweep_dir: Path, run: RunSpec, threads: int, keep_threads: bool = True) -> list[str]:
@@ -98,25 +91,43 @@ _RUNNING: set[subprocess.Popen] = set()  # local runs in flight, stopped if the 
 _LOCK = threading.Lock()
 
 
+def _die_with_parent() -> None:
+    """In the child, before exec: SIGKILL when the sweep's thread that started it dies (Linux
+    ``PR_SET_PDEATHSIG``), so a SIGKILLed sweep leaves no run writing behind it."""
+    try:
+        import ctypes
+
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG = 1
+    except (OSError, AttributeError):  # not Linux: the run outlives a SIGKILLed sweep
+        pass
+
+
 def _execute(args: list[str], threads: int, log_path: str) -> tuple[int, str]:
-    """Run ``primacy ARGS`` (with this machine's interpreter) and its output appended to ``log_path``;
-    returns (exit status, last log line)."""
+    """Run ``primacy ARGS`` (with this machine's interpreter), its output appended to ``log_path``;
+    returns (exit status, last line *this* process printed), so lines another process adds to
+    the same log (an earlier sweep's orphaned run) are never taken for this run's error."""
     cmd = [sys.executable, "-m", "primacy.cli", *args]
     env = {**os.environ, "OMP_NUM_THREADS": str(threads), "MKL_NUM_THREADS": str(threads)}
     Path(log_path).parent.mkdir(parents=True, exist_ok=True)
+    last = ""
     with open(log_path, "ab") as log:
         log.write(f"\n$ {' '.join(cmd)}\n".encode())
         log.flush()
-        proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=env)
+        proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=env,
+                                preexec_fn=_die_with_parent)
         with _LOCK:
             _RUNNING.add(proc)
         try:
+            for line in proc.stdout:
+                log.write(line)
+                log.flush()
+                if line.strip():
+                    last = line.decode(errors="replace").strip()
             code = proc.wait()
         finally:
             with _LOCK:
                 _RUNNING.discard(proc)
-    lines = [ln for ln in Path(log_path).read_text(errors="replace").splitlines() if ln.strip()]
-    return code, (lines[-1] if lines else "")
+    return code, last
 
 
 def _stop_running() -> None:
@@ -270,9 +281,13 @@ def run_sweep(
                 batch.append((r, command_for(sweep_dir, r, threads, keep_threads)))
             for r, code, last in submit(batch):
                 finished += 1
-                if code == 0 and (run_dir(sweep_dir, r) / DONE_FILE).exists():
+                if code == 0 and state_of(sweep_dir, r) == "done":
                     status.set(r.name, state="done")
                     echo(f"[sweep] done   {r.name} ({finished}/{total})")
+                elif "in use by another run" in last:
+                    failed_groups.add(r.group)
+                    status.set(r.name, state="failed", exit=code, error=f"refused: {last}")
+                    echo(f"[sweep] REFUSED {r.name}: its run directory is locked by another process ({last})")
                 else:
                     failed_groups.add(r.group)
                     status.set(r.name, state="failed", exit=code, error=last)

@@ -1,0 +1,75 @@
+"""The behaviour of an off-policy agent in the env: warm-up, a saved policy's start, then the agent.
+
+At env step ``t`` (0-based: the action of the ``t+1``-th step) the action is:
+
+- the saved policy's (``init.policy``, sampled or its mean) while ``t < init.steps``
+  (the paper's Fig. 4 left: D_env pre-initialised by a policy of another run);
+- uniform in ``[-1, 1]`` during the rest of the warm-up (``t < warmup_steps``);
+- the agent's sample afterwards.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import torch
+
+from primacy.agents.policy_file import load_policy
+from primacy.fields import at_least, need, positive, setting
+from primacy.run.config import RunSettings
+
+__all__ = ["Behaviour", "InitConfig", "OffPolicySettings"]
+
+
+@dataclass(frozen=True)
+class InitConfig:
+    """Pre-initialised env buffer (``init.*``; the paper's Fig. 4 left)."""
+
+    policy: str = setting("", "policy.pt (or a run dir holding one): its actions fill the first init.steps env steps")
+    steps: int = setting(0, "env steps taken with init.policy instead of random actions; 0 = warmup_steps")
+    deterministic: bool = setting(False, "act with the policy's mean instead of sampling")
+
+    def __post_init__(self) -> None:
+        at_least("init.steps", self.steps, 0)
+        need(self.steps == 0 or bool(self.policy), "init.steps needs init.policy=RUN_DIR (the saved policy)")
+
+
+@dataclass(frozen=True)
+class OffPolicySettings(RunSettings):
+    """The top of the config of a SAC-based run (MBPO, SAC alone)."""
+
+    warmup_steps: int = setting(5000, "random-action env steps before learning (official MBPO: 5000)")
+    max_episode_steps: int = setting(1000, "time limit of training and evaluation episodes")
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        at_least("warmup_steps", self.warmup_steps, 0)
+        positive("max_episode_steps", self.max_episode_steps)
+
+
+class Behaviour:
+    """Chooses each env step's action (see the module docstring).
+
+    Args:
+        agent: has ``act(obs)`` (a sample in [-1, 1]).
+        act_dim: action width.
+        warmup_steps: steps of random (or saved-policy) actions.
+        init: the saved policy settings; its policy is checked against ``env`` and ``dims``.
+        generator: draws the warm-up's uniform actions.
+    """
+
+    def __init__(self, agent: Any, act_dim: int, warmup_steps: int, init: InitConfig, env: str,
+                 dims: tuple[int, int], generator: torch.Generator):
+        self.agent, self.act_dim, self.warmup_steps, self.gen = agent, act_dim, warmup_steps, generator
+        self.init_policy = load_policy(init.policy, env, dims, generator.device) if init.policy else None
+        self.init_steps = (init.steps or warmup_steps) if init.policy else 0
+        self.deterministic = init.deterministic
+
+    def __call__(self, step: int) -> Any:
+        """The policy acting at 0-based env step ``step``: ``obs [o] -> action [a]``."""
+        if step < self.init_steps:
+            return lambda obs: self.init_policy.act(obs, deterministic=self.deterministic)
+        if step < self.warmup_steps:
+            return lambda obs: torch.rand(self.act_dim, generator=self.gen, device=self.gen.device) * 2 - 1
+        return self.agent.act

@@ -1,0 +1,83 @@
+"""The one algorithm registry, used by the CLI, sweeps and reports.
+
+An :class:`Algorithm` names its config class, where its run is built (imported only when
+a run starts), its preset folder and how an env id maps to a preset file, and its
+env-dependent checks. A new algorithm adds one entry here (see ``docs/new-algorithm.md``).
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+from primacy.errors import ConfigError
+
+__all__ = ["ALGORITHMS", "Algorithm", "algorithm", "gym_preset_name"]
+
+
+def gym_preset_name(env_id: str) -> str:
+    """Preset file stem for a gymnasium id: ``Hopper-v5`` → ``hopper``."""
+    return env_id.split("/")[-1].split("-")[0].lower()
+
+
+@dataclass(frozen=True)
+class Algorithm:
+    """One trainable algorithm.
+
+    Attributes:
+        name: what ``primacy train NAME`` takes.
+        summary: one line for ``--help``.
+        config: the root config dataclass (its defaults are the algorithm's defaults).
+        runner: ``"module:Class"`` whose ``Class(cfg, run_dir, checkpoint)`` has ``shell`` and ``train()``.
+        presets: folder under ``primacy/presets/`` with ``<preset>.yaml`` and ``overlays/``.
+        preset_for: env id → preset stem.
+        check: env-dependent checks before anything is built (raises ``ConfigError``).
+    """
+
+    name: str
+    summary: str
+    config: type
+    runner: str
+    presets: str
+    preset_for: Callable[[str], str]
+    check: Callable[[Any], None]
+
+    def build(self, cfg: Any, run_dir: Any, checkpoint: dict[str, Any] | None) -> Any:
+        module, _, attr = self.runner.partition(":")
+        return getattr(importlib.import_module(module), attr)(cfg, run_dir, checkpoint)
+
+
+def _check_mbpo(cfg: Any) -> None:
+    from primacy.mbpo.validate import check_mbpo
+
+    check_mbpo(cfg)
+
+
+def _check_sac(cfg: Any) -> None:
+    from primacy.agents.offpolicy import check_offpolicy
+
+    check_offpolicy(cfg)
+
+
+def _registry() -> dict[str, Algorithm]:
+    from primacy.mbpo.config import MBPOConfig
+    from primacy.modelfree.config import SACRunConfig
+
+    return {
+        "mbpo": Algorithm("mbpo", "MBPO with world model resetting (Algorithm 1)", MBPOConfig,
+                          "primacy.mbpo.loop:MBPO", "mbpo", gym_preset_name, _check_mbpo),
+        "sac": Algorithm("sac", "SAC alone with high UTD and agent resets (Fig. 2)", SACRunConfig,
+                         "primacy.modelfree.loop:SACAlone", "sac", gym_preset_name, _check_sac),
+    }
+
+
+ALGORITHMS: dict[str, Algorithm] = _registry()
+
+
+def algorithm(name: str) -> Algorithm:
+    """The registry entry of ``name`` (``ConfigError`` when there is none)."""
+    if name not in ALGORITHMS:
+        raise ConfigError(f"unknown algorithm {name!r}; choose one of {sorted(ALGORITHMS)}")
+    return ALGORITHMS[name]

@@ -1,0 +1,60 @@
+"""Train and resume from Python, with the same run directories as the command line.
+
+>>> run_dir = primacy.train("mbpo", ["env=InvertedPendulum-v5", "overlay=tiny"])  # doctest: +SKIP
+>>> primacy.resume(run_dir)  # doctest: +SKIP
+
+A run directory made here is one ``primacy resume`` and ``primacy report`` read.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Any
+
+from primacy.algos import algorithm
+from primacy.config import build_config, to_yaml
+from primacy.errors import ConfigError
+from primacy.run import launch
+from primacy.run.rundir import RunDir
+
+__all__ = ["RESUME_KEYS", "resume", "train"]
+
+RESUME_KEYS = ("total_steps", "device", "run.threads", "run.progress", "run.checkpoint_every")
+
+
+def default_run_dir(algo: str, cfg: Any) -> Path:
+    stamp = time.strftime("%Y%m%d-%H%M%S")
+    return Path("runs") / f"{algo}-{cfg.env.replace('/', '_')}-s{cfg.seed}-{stamp}"
+
+
+def train(algo: str, settings: list[str] | None = None) -> Path:
+    """Run ``algo`` with ``key=value`` settings to the end; returns the run directory.
+
+    Raises:
+        ConfigError: bad settings or run directory (nothing was written).
+    """
+    entry = algorithm(algo)
+    cfg = build_config(algo, settings)
+    run_dir = RunDir(cfg.run.dir or default_run_dir(algo, cfg))
+    launch.start(algo, entry.build, cfg, to_yaml(cfg), run_dir)
+    return run_dir.path
+
+
+def resume(run_dir: str | Path, settings: list[str] | None = None) -> Path:
+    """Continue the run in ``run_dir`` from its last checkpoint, exactly; returns the run directory.
+
+    Only :data:`RESUME_KEYS` may be changed. ``config.yaml`` is rewritten only once the
+    checkpoint has loaded and the changed settings are known to be valid.
+    """
+    rd = RunDir(run_dir)
+    rd.check_resumable()
+    for item in settings or []:
+        key = item.split("=", 1)[0]
+        if key not in RESUME_KEYS:
+            raise ConfigError(f"cannot change {key!r} on resume; allowed: {', '.join(RESUME_KEYS)}")
+    algo = rd.read_meta()["algo"]
+    entry = algorithm(algo)
+    cfg = build_config(algo, settings, base=rd.read_config())
+    launch.resume(entry.build, cfg, to_yaml(cfg), rd)
+    return rd.path

@@ -1,0 +1,125 @@
+"""Snapshots of a live env mid-episode, by simulator backend, for exact resume.
+
+Gymnasium envs do not pickle their simulator state, so a checkpoint stores what the next
+``step`` depends on. Every snapshot holds the env's ``np_random`` state and the
+time-limit counters of its wrappers; a :class:`Backend` adds the simulator's own state:
+
+- ``mujoco`` (gymnasium MuJoCo envs): ``qpos``, ``qvel``, actuator activations, controls,
+  the solver's warm start and the simulation time (tested bit-identical for Hopper, Ant,
+  Humanoid);
+- ``classic`` (gymnasium classic-control envs with Box actions, e.g. Pendulum): the
+  ``state`` vector and the last action.
+
+An env no backend knows raises :class:`SnapshotError` when the run is built, instead of
+resuming inexactly later. dm_control and ALE add their backends here.
+"""
+
+from __future__ import annotations
+
+import copy
+from typing import Any, Protocol
+
+import gymnasium as gym
+
+from primacy.errors import ConfigError
+
+__all__ = ["BACKENDS", "Backend", "SnapshotError", "backend_for", "restore_env", "snapshot_env"]
+
+
+class SnapshotError(ConfigError):
+    """The env's simulator state cannot be saved, so a resume could not be exact."""
+
+
+class Backend(Protocol):
+    name: str
+
+    def handles(self, env: gym.Env) -> bool: ...
+
+    def snapshot(self, env: gym.Env) -> dict[str, Any]: ...
+
+    def restore(self, env: gym.Env, state: dict[str, Any]) -> None: ...
+
+
+class MujocoBackend:
+    name = "mujoco"
+    fields = ("qpos", "qvel", "act", "ctrl", "qacc_warmstart")
+
+    def handles(self, env: gym.Env) -> bool:
+        from gymnasium.envs.mujoco.mujoco_env import MujocoEnv
+
+        return isinstance(env.unwrapped, MujocoEnv)
+
+    def snapshot(self, env: gym.Env) -> dict[str, Any]:
+        data = env.unwrapped.data
+        return {**{k: getattr(data, k).copy() for k in self.fields}, "time": float(data.time)}
+
+    def restore(self, env: gym.Env, state: dict[str, Any]) -> None:
+        import mujoco
+
+        u = env.unwrapped
+        u.set_state(state["qpos"], state["qvel"])
+        for k in ("act", "ctrl", "qacc_warmstart"):
+            getattr(u.data, k)[:] = state[k]
+        u.data.time = state["time"]
+        mujoco.mj_forward(u.model, u.data)
+
+
+class ClassicBackend:
+    name = "classic"
+    fields = ("state", "last_u")
+
+    def handles(self, env: gym.Env) -> bool:
+        u = env.unwrapped
+        return type(u).__module__.startswith("gymnasium.envs.classic_control") and hasattr(u, "state")
+
+    def snapshot(self, env: gym.Env) -> dict[str, Any]:
+        u = env.unwrapped
+        return {k: copy.deepcopy(getattr(u, k)) for k in self.fields if hasattr(u, k)}
+
+    def restore(self, env: gym.Env, state: dict[str, Any]) -> None:
+        for k, v in state.items():
+            setattr(env.unwrapped, k, copy.deepcopy(v))
+
+
+BACKENDS: list[Backend] = [MujocoBackend(), ClassicBackend()]
+
+
+def backend_for(env: gym.Env) -> Backend:
+    """The backend that can snapshot ``env``; :class:`SnapshotError` when there is none."""
+    for b in BACKENDS:
+        if b.handles(env):
+            return b
+    raise SnapshotError(f"{env.spec.id if env.spec else type(env.unwrapped).__name__}: no snapshot backend for "
+                        f"{type(env.unwrapped).__name__} (known: {', '.join(b.name for b in BACKENDS)}), "
+                        "so a resumed run could not continue exactly")
+
+
+def _time_limits(env: gym.Env) -> list[Any]:
+    found, e = [], env
+    while isinstance(e, gym.Wrapper):
+        if hasattr(e, "_elapsed_steps"):
+            found.append(e)
+        e = e.env
+    return found
+
+
+def snapshot_env(env: gym.Env) -> dict[str, Any]:
+    """Everything the env's next steps depend on, as plain NumPy/Python objects."""
+    b = backend_for(env)
+    return {
+        "backend": b.name,
+        "np_random": copy.deepcopy(env.unwrapped.np_random.bit_generator.state),
+        "sim": b.snapshot(env),
+        "elapsed": [w._elapsed_steps for w in _time_limits(env)],
+    }
+
+
+def restore_env(env: gym.Env, state: dict[str, Any]) -> None:
+    """Put ``env`` (built with the same id and arguments) into a snapshotted state."""
+    b = backend_for(env)
+    if state["backend"] != b.name:
+        raise SnapshotError(f"the snapshot is of a {state['backend']} env, this env is {b.name}")
+    env.unwrapped.np_random.bit_generator.state = copy.deepcopy(state["np_random"])
+    b.restore(env, state["sim"])
+    for w, n in zip(_time_limits(env), state["elapsed"], strict=True):
+        w._elapsed_steps = n

@@ -1,0 +1,93 @@
+"""The config of an MBPO run: its components' configs composed, and MBPO's own settings.
+
+Defaults follow the paper (Tables 6-7, Appendix B) and, where it is silent, the official
+MBPO (REFERENCE.md §2). Deviations are named in the preset files.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields
+from enum import Enum
+
+from primacy.agents.behaviour import InitConfig, OffPolicySettings
+from primacy.agents.sac import SACConfig
+from primacy.data.replay_file import ReplayConfig
+from primacy.envs.stepper import EvalConfig
+from primacy.errors import ConfigError
+from primacy.fields import in_range, need, positive, setting
+from primacy.mbpo.dynamics import DynamicsConfig
+from primacy.mbpo.rollout import RolloutConfig
+from primacy.metrics.config import PlasticityDiagConfig
+from primacy.nn.reset import ResetSpec
+from primacy.run.config import RunConfig
+
+__all__ = ["MBPOConfig", "MBPODiagConfig", "ModelResetConfig", "ResetTarget", "Termination"]
+
+
+class ResetTarget(str, Enum):
+    none = "none"
+    model = "model"  # the paper's world model reset
+    agent = "agent"  # Nikishin et al. 2022: actor, critics, targets, temperature, optimizers
+
+
+class Termination(str, Enum):
+    auto = "auto"  # the known env's termination function
+    never = "never"  # model rollouts never terminate
+
+
+@dataclass(frozen=True)
+class ModelResetConfig(ResetSpec):
+    """Periodic resets (``reset.*``): the paper's world model resetting, or the agent reset.
+
+    ``layers``, ``members``, ``alpha`` and ``optimizer`` (the :class:`ResetSpec`) say how the
+    world model is reset; they are refused unless ``target=model``.
+    """
+
+    target: ResetTarget = setting(ResetTarget.none, "what is reset: none | model | agent")
+    interval: int = setting(20_000, "env steps between resets (paper: 2e4)")
+
+    def __post_init__(self) -> None:
+        try:
+            super().__post_init__()
+        except ValueError as exc:
+            raise ConfigError(f"reset: {exc}") from None
+        positive("reset.interval", self.interval)
+        if self.target is not ResetTarget.model:
+            for f in fields(ResetSpec):
+                need(getattr(self, f.name) == f.default,
+                     f"reset.{f.name} applies to reset.target=model only (reset.target={self.target.value})")
+
+
+@dataclass(frozen=True)
+class MBPODiagConfig(PlasticityDiagConfig):
+    """Diagnostics logged after every model training (``diag.*``; Appendix A)."""
+
+    model_error: bool = setting(True, "log MMSE and VME on recent and on uniformly drawn env transitions")
+    reserved_buffer: str = setting(
+        "", "replay.npz (or a run dir holding one) of another run of the same env: MMSE/VME on it too (Sec. 4.2)")
+
+
+@dataclass(frozen=True)
+class MBPOConfig(OffPolicySettings):
+    """MBPO with world model resetting (Algorithm 1)."""
+
+    real_ratio: float = setting(0.05, "fraction of real env data in each SAC batch (official MBPO: 0.05)")
+    termination: Termination = setting(Termination.auto, "termination function: auto (known env) | never")
+    model: DynamicsConfig = field(default_factory=DynamicsConfig)
+    rollout: RolloutConfig = field(default_factory=RolloutConfig)
+    agent: SACConfig = field(default_factory=SACConfig)
+    reset: ModelResetConfig = field(default_factory=ModelResetConfig)
+    eval: EvalConfig = field(default_factory=EvalConfig)
+    diag: MBPODiagConfig = field(default_factory=MBPODiagConfig)
+    replay: ReplayConfig = field(default_factory=ReplayConfig)
+    init: InitConfig = field(default_factory=InitConfig)
+    run: RunConfig = field(default_factory=RunConfig)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        in_range("real_ratio", self.real_ratio, 0.0, 1.0)
+        if self.reset.target is ResetTarget.model:
+            try:
+                self.reset.check(num_layers=len(self.model.hidden), num_members=self.model.members)
+            except ValueError as exc:
+                raise ConfigError(f"reset: {exc}") from None

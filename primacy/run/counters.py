@@ -1,0 +1,23 @@
+"""Named counters of a run (resets, updates, trainings, flags), checkpointed as one part."""
+
+from __future__ import annotations
+
+from typing import Any
+
+__all__ = ["Counters"]
+
+
+class Counters:
+    """Attributes given at construction, saved and restored as a dict: ``Counters(resets=0)``."""
+
+    def __init__(self, **initial: Any):
+        self.__dict__.update(initial)
+
+    def state_dict(self) -> dict[str, Any]:
+        return dict(self.__dict__)
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        unknown = state.keys() - self.__dict__.keys()
+        if unknown:
+            raise KeyError(f"unknown counters {sorted(unknown)}")
+        self.__dict__.update(state)

@@ -1,0 +1,187 @@
+"""The run directory: every file name of a run, and its lifecycle.
+
+::
+
+    RUN_DIR/
+      .lock                 flock held by the process writing the run
+      config.yaml           the fully resolved config (rewritten on resume only once it is valid)
+      meta.json             algorithm, command line, creation time
+      metrics.csv           one row per evaluation, the algorithm's declared metrics
+      reset_events.jsonl    one line per reset
+      events/               TensorBoard
+      checkpoints/latest.pt everything a resume needs (atomic; read with weights_only=True)
+      policy.pt             the current actor (written with every checkpoint)
+      replay.npz            D_env at the end (replay.save=true)
+      learning_curve.png    written when the run ends
+      done.json             written last, only by a run that finished
+
+A new run may only go into a missing or empty directory, or one holding only files of a
+primacy run that never checkpointed; anything else is refused before a file is written.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import IO, Any
+
+import yaml
+
+from primacy.errors import ConfigError
+from primacy.run.checkpoint import CheckpointError, atomic_write_text, load_safe, save_safe
+from primacy.run.lock import DirectoryBusy, hold_lock
+
+__all__ = ["CHECKPOINT_FORMAT", "RunDir", "check_writable_dir"]
+
+CHECKPOINT_FORMAT = "primacy-checkpoint-2"
+
+
+class RunDir:
+    """One run directory (see the module docstring for its files).
+
+    Args:
+        path: the directory (need not exist yet).
+    """
+
+    CONFIG = "config.yaml"
+    META = "meta.json"
+    METRICS = "metrics.csv"
+    EVENTS = "reset_events.jsonl"
+    TENSORBOARD = "events"
+    CHECKPOINT = "checkpoints/latest.pt"
+    POLICY = "policy.pt"
+    REPLAY = "replay.npz"
+    CURVE = "learning_curve.png"
+    DONE = "done.json"
+    LOCK = ".lock"
+    LOG = "log.txt"  # written by a sweep beside the run's own files
+    OWN = {CONFIG, META, METRICS, EVENTS, TENSORBOARD, "checkpoints", POLICY, REPLAY, CURVE, DONE, LOCK, LOG}
+
+    def __init__(self, path: str | Path):
+        self.path = Path(path)
+        self._lock: IO | None = None
+
+    def file(self, name: str) -> Path:
+        """The path of one of the names above."""
+        return self.path / name
+
+    @property
+    def checkpoint(self) -> Path:
+        return self.path / self.CHECKPOINT
+
+    # ------------------------------------------------------------------ state
+    def state(self) -> str:
+        """``done`` (finished), ``resume`` (has a checkpoint) or ``new``."""
+        if self.file(self.DONE).exists():
+            return "done"
+        if self.checkpoint.exists():
+            return "resume"
+        return "new"
+
+    def check_new(self) -> None:
+        """Refuse (``ConfigError``) a path that cannot hold a new run: a file, a directory that is
+        not writable, one holding a run, or one holding files that are not a primacy run's."""
+        p = self.path
+        if p.exists() and not p.is_dir():
+            raise ConfigError(f"run.dir {p} is a file, not a directory")
+        if self.checkpoint.exists():
+            raise ConfigError(f"{p} already holds a run; continue it with `primacy resume {p}` or pick another run.dir")
+        if p.is_dir():
+            foreign = sorted(x.name for x in p.iterdir() if x.name not in self.OWN)
+            if foreign:
+                raise ConfigError(f"run.dir {p} holds files that are not a primacy run's ({', '.join(foreign[:3])}"
+                                  f"{', ...' if len(foreign) > 3 else ''}); pick an empty or new directory")
+        check_writable_dir(p, "run.dir")
+
+    def read_meta(self) -> dict[str, Any]:
+        """``meta.json`` (``ConfigError`` when missing or broken)."""
+        try:
+            meta = json.loads(self.file(self.META).read_text())
+            if not isinstance(meta, dict) or not isinstance(meta.get("algo"), str):
+                raise ValueError("no algorithm named")
+            return meta
+        except (OSError, ValueError) as exc:
+            raise ConfigError(f"{self.file(self.META)} is broken ({_first_line(exc)})") from None
+
+    def read_config(self) -> dict[str, Any]:
+        """``config.yaml`` as a mapping (``ConfigError`` when missing or broken)."""
+        try:
+            data = yaml.safe_load(self.file(self.CONFIG).read_text())
+            if not isinstance(data, dict):
+                raise ValueError("not a mapping")
+            return data
+        except (OSError, ValueError, yaml.YAMLError) as exc:
+            raise ConfigError(f"{self.file(self.CONFIG)} is broken ({_first_line(exc)})") from None
+
+    def check_resumable(self) -> None:
+        """Refuse a directory that has no run to resume (``ConfigError``)."""
+        need = [self.META, self.CONFIG, self.CHECKPOINT]
+        if not self.path.is_dir() or not all(self.file(n).exists() for n in need):
+            raise ConfigError(f"{self.path} is not a resumable run directory (needs {', '.join(need)})")
+
+    # ------------------------------------------------------------------ lifecycle
+    def lock(self) -> None:
+        """Take the directory's lock for the life of this process (``ConfigError`` if busy)."""
+        try:
+            self._lock = hold_lock(self.path)
+        except DirectoryBusy as exc:
+            raise ConfigError(str(exc)) from None
+        for stale in self.path.glob("**/.*.tmp"):  # left by a kill mid-write; we hold the lock
+            stale.unlink(missing_ok=True)
+
+    def unlock(self) -> None:
+        if self._lock is not None:
+            self._lock.close()
+            self._lock = None
+
+    def write_config(self, text: str) -> None:
+        atomic_write_text(self.file(self.CONFIG), text)
+
+    def write_meta(self, algo: str) -> None:
+        meta = {"algo": algo, "argv": sys.argv[1:], "created": time.strftime("%Y-%m-%dT%H:%M:%S")}
+        atomic_write_text(self.file(self.META), json.dumps(meta, indent=1))
+
+    def load_checkpoint(self, map_location: Any = "cpu") -> dict[str, Any]:
+        """The checkpoint, loaded safely (``ConfigError`` when it is broken, unsafe or foreign)."""
+        try:
+            state = load_safe(self.checkpoint, map_location=map_location)
+        except CheckpointError as exc:
+            raise ConfigError(f"cannot resume: {exc}") from None
+        if state.get("format") != CHECKPOINT_FORMAT:
+            raise ConfigError(f"cannot resume: {self.checkpoint} is not a {CHECKPOINT_FORMAT} checkpoint "
+                              f"(format {state.get('format')!r})")
+        return state
+
+    def save_checkpoint(self, state: dict[str, Any]) -> None:
+        """Write the checkpoint atomically (``RunError`` on a full disk; the previous one stays)."""
+        save_safe(self.checkpoint, {"format": CHECKPOINT_FORMAT, **state})
+
+    def write_done(self, env_step: int, wall_s: float) -> None:
+        done = {"env_step": env_step, "wall_s": wall_s, "finished": time.strftime("%Y-%m-%dT%H:%M:%S")}
+        atomic_write_text(self.file(self.DONE), json.dumps(done))
+
+
+def _first_line(exc: BaseException) -> str:
+    return (str(exc).strip().splitlines() or [type(exc).__name__])[0]
+
+
+def check_writable_dir(path: str | Path, what: str) -> None:
+    """``path`` is, or can be made as, a writable directory (``ConfigError`` if not).
+
+    Probes with a temporary file in ``path`` or its nearest existing parent, removed at once
+    (``os.access`` says yes to root even where nothing can be created).
+    """
+    path = Path(path)
+    p = path
+    while not p.exists() and p != p.parent:
+        p = p.parent
+    if not p.is_dir():
+        raise ConfigError(f"{what} {path}: {p} is a file, not a directory")
+    try:
+        with tempfile.TemporaryFile(dir=p):
+            pass
+    except OSError as exc:
+        raise ConfigError(f"{what} {path} is not writable ({exc.strerror or exc})") from None
