@@ -18,7 +18,7 @@ from primacy.errors import ConfigError
 from primacy.run import launch
 from primacy.run.rundir import RunDir
 
-__all__ = ["RESUME_KEYS", "resume", "train"]
+__all__ = ["RESUME_KEYS", "open_run", "resume", "train"]
 
 RESUME_KEYS = ("total_steps", "device", "run.threads", "run.progress", "run.checkpoint_every")
 
@@ -58,3 +58,18 @@ def resume(run_dir: str | Path, settings: list[str] | None = None) -> Path:
     cfg = build_config(algo, settings, base=rd.read_config())
     launch.resume(entry.build, cfg, to_yaml(cfg), rd)
     return rd.path
+
+
+def open_run(algo: str, settings: list[str] | None = None, resume: bool = False) -> Any:
+    """A run object ready to step or ``train()``, for notebooks and tests.
+
+    Unlike :func:`train` it takes no lock and writes no ``config.yaml``/``meta.json``/
+    ``done.json``: the caller drives it (``run.train()``) and closes it (``run.shell.close()``).
+    With ``resume`` it is restored from ``run.dir``'s checkpoint.
+    """
+    entry = algorithm(algo)
+    cfg = build_config(algo, settings)
+    run_dir = RunDir(cfg.run.dir or default_run_dir(algo, cfg))
+    run = entry.build(cfg, run_dir, run_dir.load_checkpoint() if resume else None)
+    run.shell.start()
+    return run

@@ -134,7 +134,6 @@ def cmd_sweep(args: argparse.Namespace) -> None:
 
 def cmd_report(args: argparse.Namespace) -> None:
     from primacy.report.build import write_report
-
     from primacy.run.rundir import check_writable_dir
 
     for p in args.paths:

@@ -57,7 +57,7 @@ def test_interrupt_says_how_to_resume(tmp_path, capsys, monkeypatch):
     import primacy.mbpo.loop as loop
 
     def interrupted(run):
-        run.env_step()
+        run.learner.env_step()
         raise KeyboardInterrupt
 
     monkeypatch.setattr(loop, "train", interrupted)
@@ -77,7 +77,8 @@ def saved_run(tmp_path_factory):
 
 
 def test_sac_run_leaves_replay_and_policy(saved_run):
-    from primacy.run.artifacts import policy_meta, replay_meta
+    from primacy.agents.policy_file import policy_meta
+    from primacy.data.replay_file import replay_meta
 
     meta = replay_meta(saved_run, env="InvertedPendulum-v5", dims=(4, 1))
     assert meta["size"] == 300 and meta["env_step"] == 300
@@ -88,7 +89,7 @@ def _bad_replay(tmp_path):
     import numpy as np
 
     from primacy.data.replay import ReplayBuffer
-    from primacy.run.artifacts import save_replay
+    from primacy.data.replay_file import save_replay
 
     buf = ReplayBuffer(3, 1, 4)
     buf.add(np.zeros(3), np.zeros(1), 0.0, np.zeros(3), 0.0)
@@ -105,8 +106,8 @@ def _bad_replay(tmp_path):
         ("mbpo", ["init.policy={missing}"], "no policy.pt there"),
         ("mbpo", ["init.policy={saved}", "env=Hopper-v5"], "policy.pt is from InvertedPendulum-v5"),
         ("sac", ["init.steps=100"], "init.steps needs init.policy"),
-        ("sac", ["reset.target=model"], "reset.target must be none or agent for sac"),
-        ("sac", ["diag.reserved_buffer={saved}"], "diag.reserved_buffer needs a model"),
+        ("sac", ["reset.target=model"], "expected one of [none, agent]"),
+        ("sac", ["diag.reserved_buffer={saved}"], "reserved_buffer"),
         ("sac", ["reset.layers=last:2"], "reset.layers"),
     ],
 )

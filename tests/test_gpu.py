@@ -3,21 +3,19 @@
 import pytest
 import torch
 
+from primacy.api import open_run
 from primacy.cli import main
-from primacy.config import build_config
-from primacy.mbpo.loop import MBPORun, train
 
 
 @pytest.mark.gpu
 @pytest.mark.skipif(not torch.cuda.is_available(), reason="needs CUDA")
 def test_tiny_run_on_cuda(tmp_path):
-    cfg = build_config("mbpo", ["overlay=tiny", "device=cuda", "reset.target=model", "reset.interval=300",
-                                f"run.dir={tmp_path}", "run.tensorboard=false"])
-    run = MBPORun(cfg, tmp_path)
-    train(run)
-    run.log.close()
-    assert run.step == cfg.total_steps and run.reset_count == 2
-    assert next(run.model.parameters()).is_cuda and len(run.env_buffer) == cfg.total_steps
+    run = open_run("mbpo", ["overlay=tiny", "device=cuda", "reset.target=model", "reset.interval=300",
+                            f"run.dir={tmp_path}", "run.tensorboard=false"])
+    run.train()
+    run.shell.close()
+    assert run.shell.step == run.cfg.total_steps and run.learner.counters.resets == 2
+    assert next(run.model.parameters()).is_cuda and len(run.learner.env_buffer) == run.cfg.total_steps
 
 
 @pytest.mark.skipif(torch.cuda.is_available(), reason="checks the error without CUDA")

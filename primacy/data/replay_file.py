@@ -33,7 +33,7 @@ REPLAY_FORMAT = "primacy-replay-1"
 class ReplayConfig:
     """The env replay buffer D_env (``replay.*``)."""
 
-    save: bool = setting(False, "write the final D_env to RUN_DIR/replay.npz (float32; a reserved buffer for other runs)")
+    save: bool = setting(False, "write the final D_env to RUN_DIR/replay.npz (float32; a reserved buffer for others)")
 
 
 def resolve(path: str | Path, filename: str, hint: str) -> Path:

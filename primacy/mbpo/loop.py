@@ -47,7 +47,6 @@ METRICS = [
     Metric("model_min_logvar", "mean learned lower log-variance bound"),
     Metric("model_train_size", "training transitions of the last model training"),
     Metric("model_holdout_size", "holdout transitions of the last model training"),
-    Metric("model_seconds", "wall-clock seconds of the last model training"),
     Metric("model_trainings", "model trainings so far"),
     *[Metric(f"model_{e}_{name}", f"{e.upper()} (Appendix A) on {where}")
       for name, where in _ERR.items() for e in ("mmse", "vme")],
@@ -127,6 +126,7 @@ class MBPO:
         data = self.learner.env_buffer.all()
         stats = train_ensemble(self.model, self.model_optim, data["obs"], data["act"], data["rew"],
                                data["next_obs"], self.cfg.model, self.gen)
+        del stats["seconds"]  # a clock: metrics.csv keeps one (wall_s), so equal runs give equal rows
         self.counters.stale = False
         self.counters.trainings += 1
         return {**{f"model_{k}": float(v) for k, v in stats.items()}, "model_trainings": self.counters.trainings,

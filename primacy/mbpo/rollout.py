@@ -26,7 +26,7 @@ class RolloutConfig:
 
     batch: int = setting(100_000, "start states per rollout event, drawn uniformly from the env buffer")
     every: int = setting(250, "env steps between rollout events when not coupled to model training")
-    coupled: bool = setting(True, "roll out at every model training (the paper's codebase) instead of every `every` steps")
+    coupled: bool = setting(True, "roll out at every model training (the paper's code) instead of every `every` steps")
     min_epoch: int = setting(20, "epoch (of epoch_length steps) where the rollout length starts to grow")
     max_epoch: int = setting(100, "epoch where the rollout length reaches max_length")
     min_length: int = setting(1, "rollout length k before min_epoch")

@@ -136,7 +136,7 @@ class ResetSpec:
         ValueError: on bad syntax or ranges; :meth:`check` adds the model's sizes.
     """
 
-    layers: str = setting("last:2", "layers: last:K | first:K | random:K (hidden layers) | all | names (comma-separated)")
+    layers: str = setting("last:2", "layers: last:K | first:K | random:K (hidden layers) | all | names (a,b)")
     members: str = setting("all", "members: all | a count (drawn with the seed) | indices like 0,3,5")
     alpha: float = setting(1.0, "1 = hard reset, 0 = no-op, in between new=(1-a)*old+a*fresh (DreamerV2: 0.8)")
     optimizer: OptimizerReset = setting(

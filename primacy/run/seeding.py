@@ -35,7 +35,8 @@ class Seeds:
         np.random.seed(seed)
         torch.manual_seed(seed)
         offsets = {**_STREAM_OFFSETS, **(streams or {})}
-        self.generators = {name: torch.Generator(device=device).manual_seed(seed + off) for name, off in offsets.items()}
+        self.generators = {name: torch.Generator(device=device).manual_seed(seed + off)
+                           for name, off in offsets.items()}
 
     def __getitem__(self, name: str) -> torch.Generator:
         return self.generators[name]

@@ -6,8 +6,7 @@ import torch
 from torch import nn
 from torch.distributions import Normal, TanhTransform, TransformedDistribution
 
-from primacy.agents.sac import SAC, tanh_gaussian_log_prob
-from primacy.config import SACConfig
+from primacy.agents.sac import SAC, SACConfig, tanh_gaussian_log_prob
 
 OBS, ACT, B = 5, 2, 32
 

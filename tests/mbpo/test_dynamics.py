@@ -9,9 +9,9 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from primacy.config import DynamicsConfig
 from primacy.mbpo import dynamics
 from primacy.mbpo.dynamics import (
+    DynamicsConfig,
     ProbabilisticEnsemble,
     bootstrap_indices,
     gaussian_nll,
@@ -78,7 +78,7 @@ def test_scaler_and_reset_layers():
     model.fit_scaler(inputs)
     assert model.input_std[1] == 1.0 and model.input_mean[1] == 4.0
     torch.testing.assert_close(model.input_std[0], inputs[:, 0].std(correction=0))
-    assert [name for name, _ in model.reset_layers()] == ["hidden.0", "hidden.1"]
+    assert [name for name, _ in model.reset_layers()] == ["net.hidden.0", "net.hidden.1"]  # qualified paths
     assert model.reset_layers()[1][1] is model.net.hidden[1]
 
 
@@ -236,9 +236,12 @@ def test_weight_decay_is_per_layer():
 
 def test_training_loss_contains_decay_and_bounds(generator):
     """With lr=0 nothing moves, so train_loss − train_nll is exactly the two extra terms."""
-    cfg = small_cfg(lr=0.0, max_updates=1, weight_decay=[0.5, 1.0, 2.0], logvar_bound_coef=0.25)
+    cfg = small_cfg(max_updates=1, weight_decay=[0.5, 1.0, 2.0], logvar_bound_coef=0.25)
     model = ProbabilisticEnsemble(OBS, ACT, cfg)
-    stats = train_ensemble(model, make_optimizer(model, cfg), *linear_system(100, generator), cfg, generator)
+    opt = make_optimizer(model, cfg)
+    for group in opt.param_groups:  # a config refuses lr=0; the optimizer is set to it by hand
+        group["lr"] = 0.0
+    stats = train_ensemble(model, opt, *linear_system(100, generator), cfg, generator)
     with torch.no_grad():
         extra = weight_decay_loss(model, cfg.weight_decay) + 0.25 * (model.max_logvar.sum() - model.min_logvar.sum())
     assert stats["updates"] == 1

@@ -5,14 +5,13 @@ from pathlib import Path
 import pytest
 import torch
 
-from primacy.config import build_config
-from primacy.mbpo.loop import MBPORun, train
+from primacy.api import open_run
+from primacy.mbpo.loop import MBPO
 
 
-def _run(tmp_path: Path, *extra: str) -> MBPORun:
-    cfg = build_config("mbpo", ["overlay=tiny", f"run.dir={tmp_path}", "run.tensorboard=false",
-                                "run.checkpoint_every=0", *extra])
-    return MBPORun(cfg, tmp_path)
+def _run(tmp_path: Path, *extra: str) -> MBPO:
+    return open_run("mbpo", ["overlay=tiny", f"run.dir={tmp_path}", "run.tensorboard=false",
+                             "run.checkpoint_every=0", *extra])
 
 
 @pytest.mark.parametrize("coupled", ["true", "false"])
@@ -22,14 +21,14 @@ def test_reset_model_is_retrained_before_any_rollout(tmp_path, monkeypatch, coup
 
     log: list[str] = []
     for name in ("train_model", "reset"):
-        original = getattr(MBPORun, name)
+        original = getattr(MBPO, name)
 
         def wrapped(self, *a, _orig=original, _name=name, **kw):
             out = _orig(self, *a, **kw)
             log.append(_name)  # recorded when it has happened
             return out
 
-        monkeypatch.setattr(MBPORun, name, wrapped)
+        monkeypatch.setattr(MBPO, name, wrapped)
     real_rollout = loop.branched_rollout
 
     def rollout(*a, **kw):
@@ -39,8 +38,8 @@ def test_reset_model_is_retrained_before_any_rollout(tmp_path, monkeypatch, coup
     monkeypatch.setattr(loop, "branched_rollout", rollout)
     run = _run(tmp_path, "reset.target=model", "reset.interval=130", f"rollout.coupled={coupled}",
                "rollout.every=50")
-    train(run)
-    run.log.close()
+    run.train()
+    run.shell.close()
     assert log.count("reset") == 3  # steps 260, 390, 520 (the warm-up ends at 200)
     assert log.count("rollout") == (5 if coupled == "true" else 9)
     for i, name in enumerate(log):
@@ -52,39 +51,40 @@ def test_reset_model_is_retrained_before_any_rollout(tmp_path, monkeypatch, coup
 
 def test_model_reset_changes_only_the_last_two_hidden_layers(tmp_path):
     run = _run(tmp_path, "reset.target=model", "total_steps=250")
-    train(run)
+    run.train()
     before = {k: v.clone() for k, v in run.model.state_dict().items()}
     run.reset()
     after = run.model.state_dict()
     changed = {k for k in before if not torch.equal(before[k], after[k])}
     # the tiny model has 2 hidden layers, so last:2 is both; head, bounds and scaler stay
     assert changed == {"net.hidden.0.weight", "net.hidden.0.bias", "net.hidden.1.weight", "net.hidden.1.bias"}
-    assert run.model_stale and run.reset_count == 1
-    run.log.close()
+    assert run.counters.stale and run.learner.counters.resets == 1
+    run.shell.close()
 
 
 def test_agent_reset_reinitialises_the_agent_not_the_model(tmp_path):
     run = _run(tmp_path, "reset.target=agent", "total_steps=250")
-    train(run)
+    run.train()
+    agent = run.learner.agent
     model_before = {k: v.clone() for k, v in run.model.state_dict().items()}
-    actor_before = {k: v.clone() for k, v in run.agent.actor.state_dict().items()}
+    actor_before = {k: v.clone() for k, v in agent.actor.state_dict().items()}
     run.reset()
     assert all(torch.equal(v, run.model.state_dict()[k]) for k, v in model_before.items())
-    assert any(not torch.equal(v, run.agent.actor.state_dict()[k]) for k, v in actor_before.items())
-    assert not run.model_stale
-    run.log.close()
+    assert any(not torch.equal(v, agent.actor.state_dict()[k]) for k, v in actor_before.items())
+    assert not run.counters.stale
+    run.shell.close()
 
 
 def test_sac_batches_mix_real_and_model_data(tmp_path, monkeypatch):
     run = _run(tmp_path, "total_steps=250", "real_ratio=0.25", "agent.batch_size=64")
-    train(run)
+    run.train()
     # mark model-buffer transitions so they can be told apart from real ones
     run.model_buffer.data["rew"][: len(run.model_buffer)] = 1234.0
     seen = []
-    monkeypatch.setattr(run.agent, "update", lambda batch: seen.append(batch["rew"].clone()) or {})
+    monkeypatch.setattr(run.learner.agent, "update", lambda batch: seen.append(batch["rew"].clone()) or {})
     run.update_agent(3)
     assert len(seen) == 3
     for rew in seen:
         assert rew.shape == (64,)
         assert int((rew == 1234.0).sum()) == 48  # 75% model data
-    run.log.close()
+    run.shell.close()

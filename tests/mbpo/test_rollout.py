@@ -1,8 +1,7 @@
 import torch
 
-from primacy.config import RolloutConfig
 from primacy.data.replay import ReplayBuffer
-from primacy.mbpo.rollout import branched_rollout, model_buffer_capacity, rollout_length
+from primacy.mbpo.rollout import RolloutConfig, branched_rollout, model_buffer_capacity, rollout_length
 
 
 def test_rollout_length_schedule_hopper():

@@ -22,6 +22,9 @@ class Dynamics(nn.Module):
     def reset_layers(self) -> list[tuple[str, nn.Module]]:
         return [(f"net.{n}", layer) for n, layer in self.net.reset_layers()]
 
+    def sample_init(self, generator=None) -> dict[str, torch.Tensor]:  # its own parameter's initial value
+        return {"max_logvar": torch.full_like(self.max_logvar, 0.5)}
+
 
 def perturbed(module: nn.Module) -> nn.Module:
     """Move every parameter away from its init, as training would."""
@@ -221,7 +224,7 @@ def test_check_rejects_impossible_specs():
         (ResetSpec(members=8), "asks for 8 members"),
         (ResetSpec(members=[7]), "names member 7"),
         (ResetSpec("hidden.0,nope"), "no submodule 'nope'"),
-        (ResetSpec("act"), "holds no EnsembleLinear"),
+        (ResetSpec("act"), "holds no layer with parameters"),
     ],
 )
 def test_reset_rejects_impossible_specs_and_writes_nothing(generator, spec, match):
@@ -244,7 +247,8 @@ def test_reset_rejects_impossible_specs_and_writes_nothing(generator, spec, matc
         ({"members": [1, 1]}, "distinct"),
         ({"alpha": 1.5}, r"alpha must be in \[0, 1\]"),
         ({"alpha": float("nan")}, "alpha"),
-        ({"optimizer": "zero"}, "optimizer must be 'reset' or 'keep'"),
+        ({"optimizer": "zero"}, "optimizer must be 'reset', 'keep' or 'fresh'"),
+        ({"optimizer": "fresh", "members": 3}, "optimizer=fresh restarts whole tensors"),
     ],
 )
 def test_bad_syntax_is_rejected(kwargs, match):

@@ -6,18 +6,11 @@ import numpy as np
 import pytest
 import torch
 
-from primacy.agents.sac import SAC
-from primacy.config import SACConfig
+from primacy.agents.policy_file import load_policy, policy_meta, save_policy
+from primacy.agents.sac import SAC, SACConfig
 from primacy.data.replay import ReplayBuffer
-from primacy.run.artifacts import (
-    ArtifactError,
-    load_policy,
-    load_replay,
-    policy_meta,
-    replay_meta,
-    save_policy,
-    save_replay,
-)
+from primacy.data.replay_file import load_replay, replay_meta, save_replay
+from primacy.errors import ArtifactError
 
 
 def _buffer(n: int, capacity: int) -> ReplayBuffer:

@@ -10,20 +10,23 @@ from pathlib import Path
 import pytest
 import torch
 
-from primacy.config import build_config
-from primacy.mbpo.loop import MBPORun, train
+from primacy.api import open_run
+from primacy.mbpo.loop import MBPO
 from primacy.run.logger import read_metrics
 
 SETTINGS = ["overlay=tiny", "reset.target=model", "reset.interval=300", "total_steps=600"]
 
 
-def _train(run_dir: Path, *extra: str) -> MBPORun:
-    cfg = build_config("mbpo", [*SETTINGS, f"run.dir={run_dir}", "run.tensorboard=false", *extra])
-    run = MBPORun(cfg, run_dir)
+def _open(run_dir: Path, *extra: str, resume: bool = False) -> MBPO:
+    return open_run("mbpo", [*SETTINGS, f"run.dir={run_dir}", "run.tensorboard=false", *extra], resume=resume)
+
+
+def _train(run_dir: Path, *extra: str) -> MBPO:
+    run = _open(run_dir, *extra)
     try:
-        train(run)
+        run.train()
     finally:
-        run.log.close()
+        run.shell.close()
     return run
 
 
@@ -31,11 +34,22 @@ def _metrics(run_dir: Path) -> list[dict[str, str]]:
     return [{k: v for k, v in r.items() if k != "wall_s"} for r in read_metrics(run_dir / "metrics.csv")]
 
 
-def _params(run: MBPORun) -> dict[str, torch.Tensor]:
+def _params(run: MBPO) -> dict[str, torch.Tensor]:
     state = {f"model.{k}": v for k, v in run.model.state_dict().items()}
-    state.update({f"actor.{k}": v for k, v in run.agent.actor.state_dict().items()})
-    state.update({f"critic.{k}": v for k, v in run.agent.critic.state_dict().items()})
+    state.update({f"actor.{k}": v for k, v in run.learner.agent.actor.state_dict().items()})
+    state.update({f"critic.{k}": v for k, v in run.learner.agent.critic.state_dict().items()})
     return state
+
+
+def _crash_at(monkeypatch, step: int) -> None:
+    original = MBPO.update_agent
+
+    def crash(self, n):
+        if self.shell.step == step:
+            raise KeyboardInterrupt("simulated crash")
+        return original(self, n)
+
+    monkeypatch.setattr(MBPO, "update_agent", crash)
 
 
 @pytest.fixture(scope="module")
@@ -60,25 +74,18 @@ def test_different_seed_differs(reference, tmp_path):
     assert _metrics(tmp_path) != _metrics(ref_dir)
 
 
-def test_crash_between_checkpoints_then_resume(reference, tmp_path, monkeypatch):
+@pytest.mark.parametrize("crash, resumed_at", [(450, 400), (301, 200)])
+def test_crash_between_checkpoints_then_resume(reference, tmp_path, monkeypatch, crash, resumed_at):
+    # 301: the step right after the reset at 300, so the resume replays the reset from step 200
     ref_dir, ref_params = reference
-    original = MBPORun.update_agent
-
-    def crash(self, n):
-        if self.step == 450:
-            raise KeyboardInterrupt("simulated crash")
-        original(self, n)
-
-    monkeypatch.setattr(MBPORun, "update_agent", crash)
+    _crash_at(monkeypatch, crash)
     with pytest.raises(KeyboardInterrupt):
         _train(tmp_path)
-    monkeypatch.setattr(MBPORun, "update_agent", original)
-    assert int(read_metrics(tmp_path / "metrics.csv")[-1]["env_step"]) == 400
-    cfg = build_config("mbpo", [*SETTINGS, f"run.dir={tmp_path}", "run.tensorboard=false"])
-    run = MBPORun(cfg, tmp_path, resume=True)
-    assert run.step == 400
-    train(run)
-    run.log.close()
+    monkeypatch.undo()
+    run = _open(tmp_path, resume=True)
+    assert run.shell.step == resumed_at
+    run.train()
+    run.shell.close()
     assert _metrics(tmp_path) == _metrics(ref_dir)
     for k, v in _params(run).items():
         assert torch.equal(v, ref_params[k]), k
@@ -86,37 +93,84 @@ def test_crash_between_checkpoints_then_resume(reference, tmp_path, monkeypatch)
     assert events == (ref_dir / "reset_events.jsonl").read_text().splitlines()
 
 
-def test_sigkill_then_cli_resume(reference, tmp_path):
+def test_resume_from_a_checkpoint_taken_right_after_a_reset(reference, tmp_path, monkeypatch):
+    # checkpoints every 300 steps coincide with the reset at step 300: the model is stale in it
+    ref_dir, _ = reference
+    _crash_at(monkeypatch, 450)
+    with pytest.raises(KeyboardInterrupt):
+        _train(tmp_path, "run.checkpoint_every=300")
+    monkeypatch.undo()
+    run = _open(tmp_path, "run.checkpoint_every=300", resume=True)
+    assert run.shell.step == 300 and run.counters.stale
+    run.train()
+    run.shell.close()
+    assert _metrics(tmp_path) == _metrics(ref_dir)
+
+
+def _sigkill_at_random_points(ref_dir: Path, run_dir: Path, algo: str, settings: list[str], kills: list[float]):
+    """Start a CLI run, SIGKILL it after each delay in ``kills`` (resuming in between), finish it,
+    and compare with the reference."""
+    env = {**os.environ, "OMP_NUM_THREADS": "1"}
+    first = [sys.executable, "-m", "primacy.cli", "train", algo, *settings, f"run.dir={run_dir}", "run.threads=1"]
+    again = [sys.executable, "-m", "primacy.cli", "resume", str(run_dir), "run.threads=1"]
+    cmd = first
+    for delay in kills:
+        proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        time.sleep(delay)
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+        if (run_dir / "checkpoints" / "latest.pt").exists():
+            cmd = again
+    subprocess.run(cmd, env=env, check=True, capture_output=True)
+    assert _metrics(run_dir) == _metrics(ref_dir)
+    assert (run_dir / "reset_events.jsonl").read_text() == (ref_dir / "reset_events.jsonl").read_text()
+    assert not list(run_dir.glob("**/.*.tmp")), "a temporary file was left behind"
+
+
+def test_sigkill_at_random_points_then_cli_resume(reference, tmp_path):
+    ref_dir, _ = reference
+    rng = __import__("random").Random(int(time.time()))
+    kills = [rng.uniform(3.0, 9.0), rng.uniform(1.0, 5.0)]  # start-up ~3 s; the tiny run takes ~5-8 s more
+    _sigkill_at_random_points(ref_dir, tmp_path / "run", "mbpo", SETTINGS, kills)
+
+
+def test_sigkill_mid_checkpoint_keeps_the_previous_checkpoint(reference, tmp_path):
+    """A kill while a checkpoint is being written (here: frozen inside the write) leaves the old one."""
     ref_dir, _ = reference
     run_dir = tmp_path / "run"
+    code = (
+        "import sys, time, primacy.run.checkpoint as c\n"
+        "orig = c.atomic_write\n"
+        "def slow(path, write):\n"
+        "    if str(path).endswith('latest.pt') and (path.parent / 'latest.pt').exists():\n"
+        "        def w(f):\n"
+        "            write(f); f.flush(); print('WRITING', flush=True); time.sleep(60)\n"
+        "        return orig(path, w)\n"
+        "    return orig(path, write)\n"
+        "c.atomic_write = slow\n"
+        "from primacy.cli import main\n"
+        f"main(['train', 'mbpo', *{SETTINGS!r}, 'run.dir={run_dir}', 'run.threads=1', 'run.progress=false'])\n"
+    )
     env = {**os.environ, "OMP_NUM_THREADS": "1"}
-    cmd = [sys.executable, "-m", "primacy.cli", "train", "mbpo", *SETTINGS, f"run.dir={run_dir}", "run.threads=1"]
-    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    deadline = time.time() + 240
-    # kill between the first checkpoint (step 200) and the end
-    while time.time() < deadline and len(read_metrics(run_dir / "metrics.csv")) < 3:
-        time.sleep(0.05)
+    proc = subprocess.Popen([sys.executable, "-c", code], env=env, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
+    assert proc.stdout.readline().strip() == b"WRITING"  # the second checkpoint (step 400) is half written
     proc.send_signal(signal.SIGKILL)
     proc.wait()
-    rows = read_metrics(run_dir / "metrics.csv")
-    assert 3 <= len(rows) < 6, "the kill should land mid-run"
-    resume = [sys.executable, "-m", "primacy.cli", "resume", str(run_dir), "run.threads=1"]
-    subprocess.run(resume, env=env, check=True, capture_output=True)
+    assert list((run_dir / "checkpoints").glob(".*.tmp")), "the kill should land inside the write"
+    subprocess.run([sys.executable, "-m", "primacy.cli", "resume", str(run_dir), "run.threads=1"], env=env,
+                   check=True, capture_output=True)
     assert _metrics(run_dir) == _metrics(ref_dir)
+    assert not list((run_dir / "checkpoints").glob(".*.tmp"))
 
 
 @pytest.fixture(scope="module")
 def artifacts(tmp_path_factory):
     """A tiny SAC run on InvertedPendulum that left replay.npz and policy.pt."""
-    from primacy.modelfree.loop import SACRun
-    from primacy.modelfree.loop import train as train_sac
-
     run_dir = tmp_path_factory.mktemp("artifacts")
-    cfg = build_config("sac", ["overlay=tiny", "total_steps=300", "replay.save=true", f"run.dir={run_dir}",
-                               "run.tensorboard=false"])
-    run = SACRun(cfg, run_dir)
-    train_sac(run)
-    run.log.close()
+    run = open_run("sac", ["overlay=tiny", "total_steps=300", "replay.save=true", f"run.dir={run_dir}",
+                           "run.tensorboard=false"])
+    run.train()
+    run.shell.close()
     return run_dir
 
 
@@ -125,23 +179,15 @@ def test_resume_with_sampled_init_policy_and_reserved_buffer(artifacts, tmp_path
     extra = [f"init.policy={artifacts}", "init.steps=500", f"diag.reserved_buffer={artifacts}"]
     ref = tmp_path / "ref"
     _train(ref, *extra)
-    original = MBPORun.update_agent
-
-    def crash(self, n):
-        if self.step == 450:
-            raise KeyboardInterrupt("simulated crash")
-        original(self, n)
-
     run_dir = tmp_path / "crashed"
-    monkeypatch.setattr(MBPORun, "update_agent", crash)
+    _crash_at(monkeypatch, 450)
     with pytest.raises(KeyboardInterrupt):
         _train(run_dir, *extra)
-    monkeypatch.setattr(MBPORun, "update_agent", original)
-    cfg = build_config("mbpo", [*SETTINGS, *extra, f"run.dir={run_dir}", "run.tensorboard=false"])
-    run = MBPORun(cfg, run_dir, resume=True)
-    assert run.step == 400
-    train(run)
-    run.log.close()
+    monkeypatch.undo()
+    run = _open(run_dir, *extra, resume=True)
+    assert run.shell.step == 400
+    run.train()
+    run.shell.close()
     rows = _metrics(run_dir)
     assert rows == _metrics(ref) and rows[-1]["model_mmse_reserved"]
 
