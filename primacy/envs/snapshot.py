@@ -69,8 +69,7 @@ class ClassicBackend:
     fields = ("state", "last_u")
 
     def handles(self, env: gym.Env) -> bool:
-        u = env.unwrapped
-        return type(u).__module__.startswith("gymnasium.envs.classic_control") and hasattr(u, "state")
+        return type(env.unwrapped).__module__.startswith("gymnasium.envs.classic_control")
 
     def snapshot(self, env: gym.Env) -> dict[str, Any]:
         u = env.unwrapped

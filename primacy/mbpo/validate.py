@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from primacy.agents.offpolicy import check_offpolicy
 from primacy.data.replay_file import replay_meta
-from primacy.envs import has_termination_fn, known_env, unknown_env_message
+from primacy.envs import has_termination_fn
 from primacy.fields import need
 from primacy.mbpo.config import MBPOConfig, Termination
 from primacy.mbpo.rollout import model_buffer_capacity
@@ -15,11 +15,10 @@ __all__ = ["check_mbpo"]
 def check_mbpo(cfg: MBPOConfig) -> None:
     """A termination function exists (or ``termination=never``), the env fits SAC, the reserved
     buffer fits the env, and D_env plus D_model fit the device's memory."""
-    need(known_env(cfg.env), unknown_env_message(cfg.env))
-    need(cfg.termination is Termination.never or has_termination_fn(cfg.env),
-         f"no termination function for {cfg.env}; pass termination=never if it never terminates")
     rollout_every = cfg.model.interval if cfg.rollout.coupled else cfg.rollout.every
     d_model = model_buffer_capacity(cfg.rollout.max_length, cfg.rollout, rollout_every)
     dims = check_offpolicy(cfg, {"D_model": d_model})
+    need(cfg.termination is Termination.never or has_termination_fn(cfg.env),
+         f"no termination function for {cfg.env}; pass termination=never if it never terminates")
     if cfg.diag.reserved_buffer:
         replay_meta(cfg.diag.reserved_buffer, env=cfg.env, dims=dims)

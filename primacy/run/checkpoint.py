@@ -109,9 +109,11 @@ def load_safe(path: str | Path, map_location: str | torch.device = "cpu") -> dic
     try:
         state = torch.load(path, map_location=map_location, weights_only=True)
     except Exception as exc:  # noqa: BLE001 - truncated zip, garbage, pickle payload: one line each
-        first = (str(exc).strip().splitlines() or [type(exc).__name__])[0][:160]
-        kind = "unsafe (it asks to run code when loaded)" if "Unsupported global" in str(exc) else "unreadable"
-        raise CheckpointError(f"{path} is {kind}: {first}") from None
+        text = str(exc)
+        unsafe = next((ln.strip() for ln in text.splitlines() if "GLOBAL" in ln or "Unsupported global" in ln), "")
+        if unsafe:
+            raise CheckpointError(f"{path} is unsafe and was not loaded: it asks to run code ({unsafe})") from None
+        raise CheckpointError(f"{path} is unreadable (truncated, or not a torch file)") from None
     if not isinstance(state, dict):
         raise CheckpointError(f"{path} does not hold a dict")
     return _decode(state)

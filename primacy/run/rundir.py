@@ -15,8 +15,9 @@
       learning_curve.png    written when the run ends
       done.json             written last, only by a run that finished
 
-A new run may only go into a missing or empty directory, or one holding only files of a
-primacy run that never checkpointed; anything else is refused before a file is written.
+A new run may only go into a missing or empty directory, or one holding only a primacy run
+that never checkpointed (its ``meta.json`` is ours); anything else is refused before a file
+is written, so a user's own ``metrics.csv`` or ``policy.pt`` is never overwritten.
 """
 
 from __future__ import annotations
@@ -89,12 +90,21 @@ class RunDir:
             raise ConfigError(f"run.dir {p} is a file, not a directory")
         if self.checkpoint.exists():
             raise ConfigError(f"{p} already holds a run; continue it with `primacy resume {p}` or pick another run.dir")
-        if p.is_dir():
-            foreign = sorted(x.name for x in p.iterdir() if x.name not in self.OWN)
+        entries = sorted(x.name for x in p.iterdir()) if p.is_dir() else []
+        if not set(entries) <= {self.LOG, self.LOCK}:  # not empty, nor a sweep's run before its start
+            foreign = [n for n in entries if n not in self.OWN] or ([] if self._ours() else entries)
             if foreign:
                 raise ConfigError(f"run.dir {p} holds files that are not a primacy run's ({', '.join(foreign[:3])}"
                                   f"{', ...' if len(foreign) > 3 else ''}); pick an empty or new directory")
         check_writable_dir(p, "run.dir")
+
+    def _ours(self) -> bool:
+        """A primacy run (its ``meta.json`` names an algorithm) that never checkpointed."""
+        try:
+            self.read_meta()
+            return True
+        except ConfigError:
+            return False
 
     def read_meta(self) -> dict[str, Any]:
         """``meta.json`` (``ConfigError`` when missing or broken)."""
