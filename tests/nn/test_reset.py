@@ -5,6 +5,7 @@ import torch
 from torch import nn
 
 from primacy.nn.ensemble import EnsembleLinear, EnsembleMLP
+from primacy.nn.init import set_initialiser
 from primacy.nn.reset import ResetReport, ResetSpec, reset_
 
 M, IN, OUT, HIDDEN = 7, 5, 3, (16, 16, 16, 16)
@@ -298,3 +299,90 @@ def test_cuda_matches_cpu():
     assert a == b
     for k, v in cpu.state_dict().items():
         torch.testing.assert_close(gpu.state_dict()[k].cpu(), v)
+
+
+def _torch_default(layer: nn.Module, seed: int) -> dict[str, torch.Tensor]:
+    """What each layer type's own init draws, written out by hand with one generator."""
+    g = torch.Generator().manual_seed(seed)
+    params = dict(layer.named_parameters(recurse=False))
+    if isinstance(layer, nn.LayerNorm):
+        return {"weight": torch.ones_like(params["weight"]), "bias": torch.zeros_like(params["bias"])}
+    if isinstance(layer, nn.GRU | nn.GRUCell):
+        bound = 1 / math.sqrt(layer.hidden_size)
+    else:  # Linear, Conv2d, ConvTranspose2d: fan_in = weight.shape[1] * kernel size
+        w = params["weight"]
+        bound = 1 / math.sqrt(w.shape[1] * math.prod(w.shape[2:]))
+    return {k: torch.empty(p.shape).uniform_(-bound, bound, generator=g) for k, p in params.items()}
+
+
+@pytest.mark.parametrize(
+    "layer",
+    [nn.Linear(6, 4), nn.Conv2d(3, 8, 4, stride=2), nn.ConvTranspose2d(8, 3, 4), nn.GRU(5, 7), nn.GRUCell(5, 7),
+     nn.LayerNorm(9)],
+    ids=["linear", "conv2d", "convtranspose2d", "gru", "grucell", "layernorm"],
+)
+def test_each_layer_type_draws_from_its_own_initialiser(layer):
+    perturbed(layer)
+    report = reset_(layer, ResetSpec("all"), torch.Generator().manual_seed(3))
+    expected = _torch_default(layer, 3)
+    for k, p in layer.named_parameters():
+        assert torch.equal(p, expected[k]), k
+    assert report.numel == sum(p.numel() for p in layer.parameters())
+
+
+def test_a_parameterised_layer_without_initialiser_raises_and_writes_nothing():
+    class Odd(nn.Module):
+        def __init__(self):
+            super().__init__()
+            self.scale = nn.Parameter(torch.ones(3))
+
+    net = nn.Sequential(nn.Linear(3, 3), Odd())
+    before = snapshot(net)
+    with pytest.raises(ValueError, match="Odd with parameters and no initialiser"):
+        reset_(net, ResetSpec("all"))
+    with pytest.raises(ValueError, match="no initialiser"):
+        reset_(net, ResetSpec("last:1"))
+    assert changed(before, net) == set()
+    set_initialiser(net[1], lambda m, g: {"scale": torch.full_like(m.scale, 2.0)})
+    perturbed(net)
+    reset_(net, ResetSpec("all"))
+    assert torch.equal(net[1].scale, torch.full((3,), 2.0))
+
+
+def test_a_registered_initialiser_overrides_the_type_default():
+    layer = set_initialiser(nn.Linear(4, 4), lambda m, g: {"weight": torch.eye(4), "bias": torch.zeros(4)})
+    perturbed(layer)
+    reset_(layer, ResetSpec("all"))
+    assert torch.equal(layer.weight, torch.eye(4)) and not layer.bias.any()
+
+
+def test_optimizer_fresh_restarts_moments_and_step_counters(generator):
+    net = EnsembleMLP(M, IN, HIDDEN, OUT)
+    opt = torch.optim.Adam(net.parameters(), lr=1e-3)
+    for _ in range(3):
+        opt.zero_grad()
+        net(torch.randn(M, 8, IN)).square().mean().backward()
+        opt.step()
+    report = reset_(net, ResetSpec("last:2", optimizer="fresh"), generator, optimizer=opt)
+    assert report.fresh and "optimizer state restarted" in report.describe()
+    reset_params = {p for i in (2, 3) for p in net.hidden[i].parameters()}
+    for p in net.parameters():
+        assert (p in opt.state) == (p not in reset_params)
+    opt.zero_grad()
+    net(torch.randn(M, 8, IN)).square().mean().backward()
+    opt.step()
+    for p in net.parameters():
+        assert float(opt.state[p]["step"]) == (1.0 if p in reset_params else 4.0)
+    with pytest.raises(ValueError, match="optimizer=fresh"):
+        ResetSpec("last:1", members=[0, 1], optimizer="fresh")
+
+
+def test_the_sac_agent_reset_goes_through_the_operator(monkeypatch):
+    import primacy.agents.sac as sac
+
+    calls = []
+    real = sac.reset_
+    monkeypatch.setattr(sac, "reset_", lambda *a, **kw: calls.append(a[1]) or real(*a, **kw))
+    agent = sac.SAC(4, 2, sac.SACConfig(hidden=[8]), target_entropy=-2.0)
+    agent.reset_agent(torch.Generator().manual_seed(0))
+    assert [s.layers for s in calls] == ["all", "all"] and all(s.optimizer == "fresh" for s in calls)

@@ -173,6 +173,52 @@ def test_killed_sweep_resumes_its_interrupted_run(tmp_path):
     assert [r.split(",")[0] for r in rows[1:]] == [str(s) for s in range(200, 1201, 200)]
 
 
+def _alive(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().split(")")[-1].split()[0] != "Z"  # a zombie has exited
+    except FileNotFoundError:
+        return False
+
+
+def test_sigkill_of_the_sweep_alone_ends_its_run_and_a_locked_run_is_reported(tmp_path):
+    from primacy.run.lock import hold_lock
+
+    preset = tmp_path / "one.yaml"
+    # eval.every=5000: the run prints nothing for a long while, so only PR_SET_PDEATHSIG (not a broken
+    # pipe at its next print) can end it in time
+    preset.write_text("seeds: [0]\nsettings: [overlay=tiny, run.tensorboard=false, total_steps=5000, agent.utd=8, "
+                      "eval.every=5000]\n"
+                      "groups:\n  ok:\n    algo: sac\n    tasks: [InvertedPendulum-v5]\n")
+    sweep_dir = tmp_path / "sweep"
+    run = sweep_dir / "runs" / "ok-InvertedPendulum-v5-s0"
+    cmd = [sys.executable, "-m", "primacy.cli", "sweep", str(preset), "--dir", str(sweep_dir),
+           "--jobs", "1", "--threads", "1"]
+    env = {**os.environ, "OMP_NUM_THREADS": "1"}
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
+    deadline = time.time() + 120
+    while time.time() < deadline and not (run / "metrics.csv").exists():
+        time.sleep(0.05)
+    child = int((run / ".lock").read_text())
+    assert child != proc.pid and _alive(child)
+    proc.send_signal(signal.SIGKILL)  # the sweep process alone, not its process group
+    proc.wait()
+    deadline = time.time() + 20
+    while time.time() < deadline and _alive(child):
+        time.sleep(0.05)
+    assert not _alive(child), "the run outlived its sweep"
+
+    lock = hold_lock(run)  # now another process holds the run: a restart must say so
+    try:
+        out = subprocess.run(cmd, capture_output=True, text=True, env=env)
+    finally:
+        lock.close()
+    assert out.returncode == 1
+    assert "REFUSED ok-InvertedPendulum-v5-s0" in out.stdout and "in use by another run" in out.stdout
+    status = json.loads((sweep_dir / "status.json").read_text())["ok-InvertedPendulum-v5-s0"]
+    assert status["state"] == "failed" and status["error"].startswith("refused: ")
+
+
 def test_ray_backend_runs_a_smoke_sweep(tmp_path):
     ray = pytest.importorskip("ray")  # in [dev]: CI has it
     preset = tmp_path / "two.yaml"
