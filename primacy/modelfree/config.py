@@ -42,7 +42,8 @@ class SACRunConfig(OffPolicySettings):
     """SAC alone with high UTD and agent resets: the model-free baseline (paper Sec. 3, Fig. 2).
 
     Defaults follow the paper's SAC (after Nikishin et al. 2022): agent UTD 32, a full agent
-    reset every 1e5 env steps when ``reset.target=agent``, 400k env steps (Hopper).
+    reset every 1e5 env steps when ``reset.target=agent``, 400k env steps (Hopper), so no env
+    needs a preset. Deviation from the paper: gymnasium -v5 instead of -v2 (mujoco-py is gone).
     """
 
     total_steps: int = setting(400_000, "env steps of the run (paper Fig. 2: SAC on Hopper 400k)")

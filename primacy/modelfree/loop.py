@@ -12,9 +12,9 @@ from __future__ import annotations
 from typing import Any
 
 from primacy.agents.offpolicy import AGENT_METRICS, OffPolicyLearner
-from primacy.mbpo.cadence import Cadence
 from primacy.modelfree.config import AgentResetTarget, SACRunConfig
 from primacy.run.rundir import RunDir
+from primacy.run.schedule import Periodic, aligned
 from primacy.run.shell import RunShell
 
 __all__ = ["METRICS", "SACAlone", "train"]
@@ -24,13 +24,13 @@ METRICS = AGENT_METRICS
 
 def train(run: SACAlone) -> None:
     """SAC with periodic agent resets, from ``run.shell.step`` to ``cfg.total_steps``."""
-    cfg, when, shell = run.cfg, run.cadence, run.shell
+    cfg, shell = run.cfg, run.shell
     while shell.step < cfg.total_steps:
         metrics = run.learner.env_step()
         step = shell.step
-        if when.learning(step):
+        if step >= run.learning_starts:
             metrics |= run.learner.update(cfg.agent.utd)
-        if when.reset(step):
+        if run.reset_due(step):
             metrics |= run.learner.reset_agent()
         shell.end_step(metrics, run.evaluate)
     run.learner.finish()
@@ -43,8 +43,9 @@ class SACAlone:
         self.cfg = cfg
         self.shell = RunShell(run_dir, cfg, METRICS, cfg.eval.every, checkpoint)
         self.learner = OffPolicyLearner(cfg, self.shell)
+        self.learning_starts = max(cfg.warmup_steps, 1)  # the first step after the warm-up learns
         reset_every = cfg.reset.interval if cfg.reset.target is AgentResetTarget.agent else 0
-        self.cadence = Cadence.build(cfg.warmup_steps, 0, 0, reset_every)
+        self.reset_due: Periodic = aligned(reset_every, self.learning_starts)  # multiples of reset.interval
         self.shell.summary = lambda row: (f"return {row['eval_return']:9.1f} ± {row['eval_return_std']:7.1f} | "
                                           f"resets {row['reset_count']}")
 

@@ -50,7 +50,7 @@ def test_agent_reset_changes_the_agent_and_nothing_else(tmp_path):
     learner = run.learner
     for _ in range(250):  # past the warm-up (200): the agent has learned for 50 steps
         learner.env_step()
-        if run.cadence.learning(run.shell.step):
+        if run.shell.step >= run.learning_starts:
             learner.update(run.cfg.agent.utd)
     before = _weights(run)
     buffer = {k: v.clone() for k, v in learner.env_buffer.all().items()}
