@@ -203,3 +203,15 @@ def test_a_run_directory_in_use_is_refused(tmp_path, capsys):
     finally:
         lock.close()
     assert exc.value.code == 2 and "in use by another run" in capsys.readouterr().err
+
+
+def test_sac_sigkill_at_random_points_then_cli_resume(tmp_path):
+    # tiny SAC: an agent reset every 300 steps and a checkpoint at the same steps (right after the reset)
+    settings = ["overlay=tiny", "reset.target=agent", "total_steps=900"]
+    ref_dir = tmp_path / "ref"
+    run = open_run("sac", [*settings, f"run.dir={ref_dir}", "run.tensorboard=false"])
+    run.train()
+    run.shell.close()
+    rng = __import__("random").Random(int(time.time()) + 1)
+    kills = [rng.uniform(3.0, 8.0), rng.uniform(1.0, 4.0)]
+    _sigkill_at_random_points(ref_dir, tmp_path / "run", "sac", settings, kills)
