@@ -14,18 +14,20 @@ from typing import Any
 import torch
 
 from primacy.agents.behaviour import Behaviour
-from primacy.agents.policy_file import POLICY_FILE, save_policy
+from primacy.agents.policy_file import POLICY_FILE, policy_meta, save_policy
 from primacy.agents.sac import SAC
 from primacy.data.replay import ReplayBuffer
 from primacy.data.replay_file import REPLAY_FILE, save_replay
-from primacy.envs import target_entropy
+from primacy.envs import box_env_facts, known_env, target_entropy, unknown_env_message
 from primacy.envs.stepper import BoxStepper
+from primacy.errors import ConfigError
 from primacy.metrics.plasticity import plasticity
 from primacy.run.counters import Counters
+from primacy.run.memory import check_memory
 from primacy.run.metrics import Metric
-from primacy.run.shell import RunShell
+from primacy.run.shell import RunShell, resolve_device
 
-__all__ = ["AGENT_METRICS", "OffPolicyLearner", "plasticity_metrics"]
+__all__ = ["AGENT_METRICS", "OffPolicyLearner", "check_offpolicy", "plasticity_metrics", "transition_bytes"]
 
 Batches = Callable[[int, torch.Generator], dict[str, torch.Tensor]]
 
@@ -147,12 +149,6 @@ def check_offpolicy(cfg: Any, extra_buffers: dict[str, int] | None = None) -> tu
     The env is known, has Box actions and can be snapshotted; ``init.policy`` fits it; D_env
     (``total_steps`` transitions) and ``extra_buffers`` (name → transitions) fit the device's memory.
     """
-    from primacy.agents.policy_file import policy_meta
-    from primacy.envs import box_env_facts, known_env, unknown_env_message
-    from primacy.errors import ConfigError
-    from primacy.run.memory import check_memory
-    from primacy.run.shell import resolve_device
-
     if not known_env(cfg.env):
         raise ConfigError(unknown_env_message(cfg.env))
     o, a, problem = box_env_facts(cfg.env)

@@ -61,12 +61,14 @@ METRICS = [
 def train(run: MBPO) -> None:
     """Algorithm 1 (MBPO with model reset), from ``run.shell.step`` to ``cfg.total_steps``.
 
-    The order within an env step follows official MBPO and the paper's code rather than the
-    listing of Algorithm 1, which trains the model at the top of an epoch: here the model
-    trains on D_env including the step just taken, then rolls out, then the agent updates.
-    The reset comes after that step's training, rollout and agent updates, and a rollout
-    that finds a reset (stale) model retrains it first, so a reset model is never rolled
-    out before it has been retrained (REFERENCE §1).
+    Where the order follows official MBPO and the paper's code rather than the listing of
+    Algorithm 1: the listing rolls out and updates the agent at every step and trains the
+    model after them. Here the model trains first when due (every ``train_every / utd_mult``
+    steps, on D_env including the step just taken), rollouts come right after it (coupled, as
+    the paper's code does; or every ``rollout.every`` steps), and only then the agent updates,
+    so the agent always learns from rollouts of the freshest model. The reset comes last, as in
+    the listing; a rollout that finds the reset (stale) model retrains it first, so a reset
+    model is never rolled out before it has been retrained (REFERENCE §1).
     """
     cfg, when, shell = run.cfg, run.cadence, run.shell
     while shell.step < cfg.total_steps:

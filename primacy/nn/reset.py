@@ -26,6 +26,7 @@ import operator
 from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import Enum
+from functools import cached_property
 
 import torch
 from torch import nn
@@ -145,8 +146,7 @@ class ResetSpec:
     def __post_init__(self) -> None:
         object.__setattr__(self, "layers", _normalise_layers(self.layers))
         object.__setattr__(self, "members", _normalise_members(self.members))
-        _parse_layers(self.layers)
-        _parse_members(self.members)
+        _ = self.parsed_layers, self.parsed_members  # parsed once, here: bad syntax raises now
         a = self.alpha
         if isinstance(a, bool) or not isinstance(a, int | float) or not 0.0 <= a <= 1.0:
             raise ValueError(f"alpha must be in [0, 1], got {a!r}")
@@ -155,9 +155,19 @@ class ResetSpec:
             object.__setattr__(self, "optimizer", OptimizerReset(self.optimizer))
         except ValueError:
             raise ValueError(f"optimizer must be 'reset', 'keep' or 'fresh', got {self.optimizer!r}") from None
-        if self.optimizer is OptimizerReset.fresh and _parse_members(self.members)[0] != "all":
+        if self.optimizer is OptimizerReset.fresh and self.parsed_members[0] != "all":
             raise ValueError(f"optimizer=fresh restarts whole tensors, but members={self.members} resets only "
                              "some members of each; use optimizer=reset")
+
+    @cached_property
+    def parsed_layers(self) -> tuple[str, int, tuple[str, ...]]:
+        """``(kind, K, names)``: kind is last/first/random (with K), ``all`` or ``names``."""
+        return _parse_layers(self.layers)
+
+    @cached_property
+    def parsed_members(self) -> tuple[str, int, tuple[int, ...]]:
+        """``(kind, K, indices)``: kind is ``all``, ``count`` (with K) or ``indices``."""
+        return _parse_members(self.members)
 
     def check(self, num_layers: int, num_members: int) -> None:
         """Raise ``ValueError`` if the spec asks for more layers or members than the model has.
@@ -170,12 +180,12 @@ class ResetSpec:
         self._check_members(num_members)
 
     def _check_layers(self, n: int, noun: str) -> None:
-        kind, k, _ = _parse_layers(self.layers)
+        kind, k, _ = self.parsed_layers
         if kind in _SELECTORS and k > n:
             raise ValueError(f"layers={self.layers} asks for {k} layers but the model has {n} {noun}")
 
     def _check_members(self, m: int) -> None:
-        kind, k, idx = _parse_members(self.members)
+        kind, k, idx = self.parsed_members
         text = self.members.rstrip(",")
         if kind == "count" and k > m:
             raise ValueError(f"members={text} asks for {k} members but the model has {m}")
@@ -258,7 +268,7 @@ def _by_name(module: nn.Module, names: tuple[str, ...]) -> list[tuple[str, nn.Mo
 
 
 def _choose_layers(module: nn.Module, spec: ResetSpec, g: torch.Generator | None) -> list[tuple[str, nn.Module]]:
-    kind, k, names = _parse_layers(spec.layers)
+    kind, k, names = spec.parsed_layers
     if kind in ("all", "names"):
         found = _all_layers(module) if kind == "all" else _by_name(module, names)
         if not found:
@@ -275,7 +285,7 @@ def _choose_layers(module: nn.Module, spec: ResetSpec, g: torch.Generator | None
 
 
 def _choose_members(spec: ResetSpec, layers: list[tuple[str, nn.Module]], g: torch.Generator | None) -> tuple[int, ...]:
-    kind, k, idx = _parse_members(spec.members)
+    kind, k, idx = spec.parsed_members
     sizes = {m.members for _, m in layers if isinstance(m, EnsembleLinear)}
     if kind == "all":
         return tuple(range(next(iter(sizes)))) if len(sizes) == 1 else ()
