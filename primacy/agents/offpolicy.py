@@ -18,7 +18,7 @@ from primacy.agents.policy_file import POLICY_FILE, policy_meta, save_policy
 from primacy.agents.sac import SAC
 from primacy.data.replay import ReplayBuffer
 from primacy.data.replay_file import REPLAY_FILE, save_replay
-from primacy.envs import box_env_facts, known_env, target_entropy, unknown_env_message
+from primacy.envs import box_env_facts, known_env, unknown_env_message
 from primacy.envs.stepper import BoxStepper
 from primacy.errors import ConfigError
 from primacy.metrics.plasticity import plasticity
@@ -61,16 +61,18 @@ class OffPolicyLearner:
         cfg: an :class:`~primacy.agents.behaviour.OffPolicySettings` config with ``agent``,
             ``init``, ``eval``, ``replay`` and ``diag`` nodes.
         shell: the run shell (device, generators; the parts are declared on it).
+        default_entropy: ``(env_id, act_dim) -> target entropy`` used when
+            ``agent.target_entropy`` is null (MBPO: official MBPO's per-env values; SAC alone: −|A|).
     """
 
-    def __init__(self, cfg: Any, shell: RunShell):
+    def __init__(self, cfg: Any, shell: RunShell, default_entropy: Callable[[str, int], float]):
         self.cfg, self.shell = cfg, shell
         dev, self.gen, self.diag_gen = shell.device, shell.seeds["main"], shell.seeds["diag"]
         self.stepper = BoxStepper(cfg.env, cfg.seed, cfg.max_episode_steps, dev)
         o, a = self.obs_dim, self.act_dim = self.stepper.obs_dim, self.stepper.act_dim
         self.env_buffer = ReplayBuffer(o, a, cfg.total_steps, dev)
-        ent = cfg.agent.target_entropy
-        self.agent = SAC(o, a, cfg.agent, target_entropy=target_entropy(cfg.env, a) if ent is None else ent, device=dev)
+        ent = default_entropy(cfg.env, a) if cfg.agent.target_entropy is None else cfg.agent.target_entropy
+        self.agent = SAC(o, a, cfg.agent, target_entropy=ent, device=dev)
         self.behaviour = Behaviour(self.agent, a, cfg.warmup_steps, cfg.init, cfg.env, (o, a), self.gen)
         self.counters = Counters(resets=0, updates=0)
         shell.declare(stepper=self.stepper, env_buffer=self.env_buffer, agent=self.agent, agent_counters=self.counters)

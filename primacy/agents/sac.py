@@ -49,7 +49,8 @@ class SACConfig:
     tau: float = setting(5e-3, "Polyak rate of the target critics")
     batch_size: int = setting(256, "minibatch size")
     utd: int = setting(20, "agent updates per env step (paper Table 6: HalfCheetah 40, others 20)")
-    target_entropy: float | None = setting(None, "entropy target; null = the per-env value (REFERENCE §2)")
+    target_entropy: float | None = setting(
+        None, "entropy target; null = the algorithm's rule (MBPO: official per-env values, REFERENCE §2; SAC: -|A|)")
     init_alpha: float = setting(1.0, "initial temperature")
     precision: Precision = setting(Precision.fp32, "matmul precision: fp32 | bf16 (autocast; faster with bf16 units)")
 

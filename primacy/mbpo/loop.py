@@ -15,7 +15,7 @@ import torch
 from primacy.agents.offpolicy import AGENT_METRICS, OffPolicyLearner, plasticity_metrics
 from primacy.data.replay import ReplayBuffer
 from primacy.data.replay_file import load_replay
-from primacy.envs import termination_fn
+from primacy.envs import target_entropy, termination_fn
 from primacy.mbpo.cadence import Cadence
 from primacy.mbpo.config import MBPOConfig, ResetTarget, Termination
 from primacy.mbpo.dynamics import ProbabilisticEnsemble, make_optimizer, train_ensemble
@@ -98,7 +98,7 @@ class MBPO:
     def __init__(self, cfg: MBPOConfig, run_dir: RunDir, checkpoint: dict[str, Any] | None = None):
         self.cfg = cfg
         self.shell = shell = RunShell(run_dir, cfg, METRICS, cfg.eval.every, checkpoint)
-        self.learner = learner = OffPolicyLearner(cfg, shell)
+        self.learner = learner = OffPolicyLearner(cfg, shell, target_entropy)  # official MBPO's per-env targets
         self.gen, self.diag_gen, dev = learner.gen, learner.diag_gen, shell.device
         o, a = learner.obs_dim, learner.act_dim
         model_every = cfg.model.interval
@@ -160,7 +160,7 @@ class MBPO:
     def rollout(self) -> dict[str, Any]:
         """Branched rollouts of length k(step) into D_model (retrains a stale model first)."""
         metrics = self.train_model() if self.counters.stale else {}
-        k = rollout_length(self.shell.step, self.cfg.rollout)
+        k = rollout_length(self.shell.step - self.cfg.warmup_steps, self.cfg.rollout)  # epochs from warm-up end
         self.model_buffer.set_capacity(model_buffer_capacity(k, self.cfg.rollout, self.cadence.rollout.every))
         out = branched_rollout(self.model, self.learner.agent.act, self.learner.env_buffer, self.model_buffer,
                                self.cfg.rollout.batch, k, self.term_fn, self.gen)

@@ -27,7 +27,7 @@ class RolloutConfig:
     batch: int = setting(100_000, "start states per rollout event, drawn uniformly from the env buffer")
     every: int = setting(250, "env steps between rollout events when not coupled to model training")
     coupled: bool = setting(True, "roll out at every model training (the paper's code) instead of every `every` steps")
-    min_epoch: int = setting(20, "epoch (of epoch_length steps) where the rollout length starts to grow")
+    min_epoch: int = setting(20, "epoch (epoch_length steps, counted after the warm-up) where k starts to grow")
     max_epoch: int = setting(100, "epoch where the rollout length reaches max_length")
     min_length: int = setting(1, "rollout length k before min_epoch")
     max_length: int = setting(15, "rollout length k after max_epoch")
@@ -46,11 +46,12 @@ class RolloutConfig:
         return Linear(self.min_epoch, self.max_epoch, self.min_length, self.max_length)
 
 
-def rollout_length(env_step: int, cfg: RolloutConfig) -> int:
-    """Rollout length k at ``env_step``: linear in epochs (``env_step // epoch_length``) from
-    ``min_length`` at ``min_epoch`` to ``max_length`` at ``max_epoch``, truncated to an int
-    (official MBPO's schedule)."""
-    return cfg.length_schedule(env_step // cfg.epoch_length)
+def rollout_length(steps: int, cfg: RolloutConfig) -> int:
+    """Rollout length k after ``steps`` env steps of learning: linear in epochs
+    (``steps // epoch_length``) from ``min_length`` at ``min_epoch`` to ``max_length`` at
+    ``max_epoch``, truncated to an int (official MBPO's schedule). The MBPO loop passes the
+    steps since the end of the warm-up: official MBPO and the paper's code count epochs from there."""
+    return cfg.length_schedule(max(0, steps) // cfg.epoch_length)
 
 
 def model_buffer_capacity(length: int, cfg: RolloutConfig, rollout_interval: int) -> int:

@@ -22,6 +22,11 @@ __all__ = ["METRICS", "SACAlone", "train"]
 METRICS = AGENT_METRICS
 
 
+def standard_entropy(env_id: str, act_dim: int) -> float:
+    """SAC's standard target entropy −|A| (Haarnoja et al. 2018; the resets paper's SAC), not MBPO's per-env values."""
+    return -float(act_dim)
+
+
 def train(run: SACAlone) -> None:
     """SAC with periodic agent resets, from ``run.shell.step`` to ``cfg.total_steps``."""
     cfg, shell = run.cfg, run.shell
@@ -42,7 +47,7 @@ class SACAlone:
     def __init__(self, cfg: SACRunConfig, run_dir: RunDir, checkpoint: dict[str, Any] | None = None):
         self.cfg = cfg
         self.shell = RunShell(run_dir, cfg, METRICS, cfg.eval.every, checkpoint)
-        self.learner = OffPolicyLearner(cfg, self.shell)
+        self.learner = OffPolicyLearner(cfg, self.shell, standard_entropy)
         self.learning_starts = max(cfg.warmup_steps, 1)  # the first step after the warm-up learns
         reset_every = cfg.reset.interval if cfg.reset.target is AgentResetTarget.agent else 0
         self.reset_due: Periodic = aligned(reset_every, self.learning_starts)  # multiples of reset.interval

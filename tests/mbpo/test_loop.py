@@ -88,3 +88,18 @@ def test_sac_batches_mix_real_and_model_data(tmp_path, monkeypatch):
         assert rew.shape == (64,)
         assert int((rew == 1234.0).sum()) == 48  # 75% model data
     run.shell.close()
+
+
+def test_rollout_length_counts_epochs_from_the_end_of_the_warm_up(tmp_path):
+    from primacy.mbpo.rollout import rollout_length
+
+    # tiny: warm-up 200, epochs of 100 steps, k grows 1 -> 3 over epochs 2-4 after the warm-up
+    run = _run(tmp_path, "total_steps=900", "eval.every=100")
+    run.train()
+    run.shell.close()
+    from primacy.run.logger import read_metrics
+
+    ks = {int(r["env_step"]): int(r["rollout_length"]) for r in read_metrics(tmp_path / "metrics.csv")
+          if r["rollout_length"]}
+    assert ks == {200: 1, 300: 1, 400: 1, 500: 2, 600: 3, 700: 3, 800: 3, 900: 3}
+    assert ks[400] != rollout_length(400, run.cfg.rollout)  # counted from step 0, k would grow 200 steps early

@@ -124,3 +124,14 @@ def test_init_steps_default_to_the_warm_up(reference, tmp_path):
     run = _run(tmp_path, f"init.policy={ref_dir}")
     assert run.learner.behaviour.init_steps == run.cfg.warmup_steps == 200
     run.shell.close()
+
+
+def test_sac_alone_targets_minus_the_action_size_and_mbpo_keeps_its_per_env_targets(tmp_path):
+    sac = _run(tmp_path / "sac", "env=Hopper-v5")
+    mbpo = open_run("mbpo", ["env=Hopper-v5", "overlay=tiny", f"run.dir={tmp_path / 'mbpo'}", "run.tensorboard=false"])
+    assert sac.learner.agent.target_entropy == -3.0  # -|A| (standard SAC, the resets paper)
+    assert mbpo.learner.agent.target_entropy == -1.0  # official MBPO's Hopper value
+    explicit = _run(tmp_path / "explicit", "env=Hopper-v5", "agent.target_entropy=-2.5")
+    assert explicit.learner.agent.target_entropy == -2.5
+    for run in (sac, mbpo, explicit):
+        run.shell.close()

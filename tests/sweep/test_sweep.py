@@ -233,3 +233,12 @@ def test_ray_backend_runs_a_smoke_sweep(tmp_path):
     assert {v["state"] for v in status.values()} == {"done"} and len(status) == 2
     for s in (0, 1):
         assert (sweep_dir / "runs" / f"ok-InvertedPendulum-v5-s{s}" / "done.json").exists()
+
+
+def test_sec42_measures_model_error_on_the_10x_runs():
+    from primacy.config import build_config
+
+    mbpo = [r for r in expand("sec42", sweep_dir="/x").runs if r.algo == "mbpo"]
+    assert len(mbpo) == 40 and all("model.utd_mult=10" in r.settings for r in mbpo)
+    settings = [s for s in mbpo[0].settings if "reserved_buffer" not in s]
+    assert build_config("mbpo", settings, check=False).model.interval == 25

@@ -1,4 +1,4 @@
-description: "Sec. 4.2 - MMSE of MBPO with and without model reset on a reserved 1M-step SAC buffer (4 tasks)"
+description: "Sec. 4.2 - model error of MBPO at 10x dUTD with and without model reset, also on a reserved 1M-step SAC buffer (4 tasks)"
 seeds: [0, 1, 2, 3, 4]
 tasks: [HalfCheetah-v5, Hopper-v5, Walker2d-v5, Humanoid-v5]
 groups:
@@ -6,9 +6,9 @@ groups:
     algo: sac
     seeds: [0]
     settings: [overlay=reserved]
-  mbpo:
+  mbpo:           # the 10x dUTD runs of the paper's comparison (Sec. 4.1 reset: all members, last 2 layers, 2e4)
     after: [reserved]
-    settings: ["diag.reserved_buffer={sweep}/runs/reserved-{task}-s0"]
+    settings: [model.utd_mult=10, "diag.reserved_buffer={sweep}/runs/reserved-{task}-s0"]
     axes:
       reset.target: [none, model]
 smoke:
