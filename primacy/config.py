@@ -22,7 +22,10 @@ from omegaconf.errors import OmegaConfBaseException
 from primacy.algos import algorithm
 from primacy.errors import ConfigError
 
-__all__ = ["ConfigError", "build_config", "describe", "load_preset", "overlay_names", "to_yaml"]
+__all__ = ["ENV_SECTION", "ConfigError", "build_config", "describe", "load_preset", "overlay_names", "to_yaml"]
+
+ENV_SECTION = "envs"
+"""An overlay's ``envs: {ENV_ID: {...}}`` mapping: settings applied only when the run's env is ENV_ID."""
 
 
 def _preset_dir(folder: str) -> Path:
@@ -90,7 +93,12 @@ def build_config(algo: str, overrides: list[str] | None = None, base: dict | Non
         for name in overlays:
             if name not in overlay_names(entry.presets):
                 raise ConfigError(f"unknown overlay {name!r}; choose from {overlay_names(entry.presets)}")
-            cfg = OmegaConf.merge(cfg, load_preset(entry.presets, f"overlays/{name}"))
+            data = load_preset(entry.presets, f"overlays/{name}")
+            per_env = data.pop(ENV_SECTION, None) or {}
+            cfg = OmegaConf.merge(cfg, data)
+            env = str(cli.get("env", cfg.env))
+            if env in per_env:  # an overlay's settings for one env only
+                cfg = OmegaConf.merge(cfg, per_env[env])
         cfg = OmegaConf.merge(cfg, cli)
         obj = OmegaConf.to_object(cfg)
     except (OmegaConfBaseException, yaml.YAMLError) as exc:

@@ -19,6 +19,7 @@ import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from enum import Enum
 
 import torch
 import torch.nn.functional as F
@@ -41,6 +42,11 @@ __all__ = [
 
 
 
+class DecayForm(str, Enum):
+    half = "half"  # c·½Σw² (official MBPO)
+    full = "full"  # c·Σw² (the paper's code)
+
+
 @dataclass(frozen=True)
 class DynamicsConfig:
     """Probabilistic ensemble dynamics model (``model.*``)."""
@@ -53,16 +59,22 @@ class DynamicsConfig:
     lr: float = setting(1e-3, "Adam learning rate (official MBPO 1e-3; Table 7's 3e-4 is read as the agent's)")
     weight_decay: list[float] = setting(
         [2.5e-5, 5e-5, 7.5e-5, 7.5e-5, 1e-4],
-        "L2 coefficient per layer (hidden..., head) times 0.5*sum(w^2); the last value repeats if short",
+        "L2 coefficient per layer (hidden..., head); the last value repeats if short",
     )
+    decay_form: DecayForm = setting(DecayForm.half, "weight-decay term: half = c*0.5*sum(w^2) (official MBPO) | "
+                                                    "full = c*sum(w^2) (the paper's code)")
     batch_size: int = setting(256, "minibatch size of model training")
     holdout_ratio: float = setting(0.2, "fraction of the env buffer held out for early stopping")
-    holdout_cap: int = setting(5000, "maximum holdout size")
+    holdout_cap: int = setting(5000, "maximum holdout size; 0 = no cap (the paper's code)")
     patience: int = setting(5, "epochs without >improvement on any member before stopping")
     improvement: float = setting(0.01, "relative holdout improvement that counts (1%)")
     max_epochs: int = setting(0, "cap on epochs per training (0 = no cap, official MBPO)")
     max_updates: int = setting(0, "cap on gradient steps per training (0 = no cap)")
     bootstrap: bool = setting(True, "each member trains on its own bootstrap resample")
+    shared_batches: bool = setting(False, "all members train on one shared minibatch order (the paper's code; "
+                                          "needs bootstrap=false)")
+    score_before: bool = setting(False, "early stopping starts from the holdout MSE of the weights before this "
+                                        "training: a member that never improves keeps them (the paper's code)")
     logvar_max_init: float = setting(0.5, "initial learned upper bound of the log-variance")
     logvar_min_init: float = setting(-10.0, "initial learned lower bound of the log-variance")
     logvar_bound_coef: float = setting(0.01, "loss weight on the learned log-variance bounds")
@@ -79,8 +91,10 @@ class DynamicsConfig:
         need(len(self.weight_decay) >= 1, "model.weight_decay needs at least one value")
         for c in self.weight_decay:
             at_least("model.weight_decay", c, 0.0)
-        for name in ("batch_size", "patience", "holdout_cap", "train_every", "utd_mult"):
+        for name in ("batch_size", "patience", "train_every", "utd_mult"):
             positive(f"model.{name}", getattr(self, name))
+        at_least("model.holdout_cap", self.holdout_cap, 0)
+        need(not (self.shared_batches and self.bootstrap), "model.shared_batches=true needs model.bootstrap=false")
         in_range("model.holdout_ratio", self.holdout_ratio, 0.0, 0.999999, open_low=True)
         at_least("model.improvement", self.improvement, 0.0)
         at_least("model.max_epochs", self.max_epochs, 0)
@@ -247,27 +261,39 @@ def _decayed_layers(model: ProbabilisticEnsemble) -> list[EnsembleLinear]:
     return [*model.net.hidden, model.net.head]
 
 
-def weight_decay_loss(model: ProbabilisticEnsemble, weight_decay: Sequence[float]) -> torch.Tensor:
-    """``Σ_layers c_l · ½Σw²`` over the weights (not biases) of every layer, all members
-    (official MBPO: 2.5e-5, 5e-5, 7.5e-5, 7.5e-5, 1e-4 for hidden..., head; REFERENCE §2)."""
+def _form_factor(form: DecayForm | str) -> float:
+    return 0.5 if DecayForm(form) is DecayForm.half else 1.0
+
+
+def weight_decay_loss(model: ProbabilisticEnsemble, weight_decay: Sequence[float],
+                      form: DecayForm | str = DecayForm.half) -> torch.Tensor:
+    """``Σ_layers c_l · ½Σw²`` (``form="half"``; ``c_l·Σw²`` with ``"full"``) over the weights (not
+    biases) of every layer, all members (official MBPO: 2.5e-5, 5e-5, 7.5e-5, 7.5e-5, 1e-4 for
+    hidden..., head; REFERENCE §2)."""
     layers = _decayed_layers(model)
-    coefs = layer_decays(weight_decay, len(layers))
-    return sum(0.5 * c * layer.weight.square().sum() for c, layer in zip(coefs, layers, strict=True))
+    coefs, f = layer_decays(weight_decay, len(layers)), _form_factor(form)
+    return sum(f * c * layer.weight.square().sum() for c, layer in zip(coefs, layers, strict=True))
+
+
+def _group_decays(cfg: DynamicsConfig, layers: int) -> list[float]:
+    """Adam's coupled ``weight_decay`` per layer: the gradient of the decay term is ``2·f·c_l·w``."""
+    return [2.0 * _form_factor(cfg.decay_form) * c for c in layer_decays(cfg.weight_decay, layers)]
 
 
 def make_optimizer(model: ProbabilisticEnsemble, cfg: DynamicsConfig) -> torch.optim.Adam:
     """Adam over all of ``model``'s parameters with ``lr=cfg.lr``, fused where the device allows.
 
     The per-layer weight decay lives here. Each layer's weight sits in a parameter group
-    whose (coupled, L2) ``weight_decay`` is its coefficient ``c_l``. Adam then adds ``c_l·w``
-    to the gradient, exactly the gradient of the ``c_l·½Σw²`` term that official MBPO adds to
-    its loss (:func:`weight_decay_loss`), but inside the fused kernel: about 10% more train
+    whose (coupled, L2) ``weight_decay`` is its coefficient ``c_l`` (``2·c_l`` with
+    ``decay_form=full``). Adam then adds ``c_l·w`` to the gradient, exactly the gradient of the
+    ``c_l·½Σw²`` term that official MBPO adds to its loss (:func:`weight_decay_loss`; of ``c_l·Σw²``
+    with ``full``, the paper's code), but inside the fused kernel: about 10% more train
     steps/s than autograd through the term (7×4×200, 2 threads). Biases and the log-variance
     bounds are not decayed.
     """
     layers = _decayed_layers(model)
     by_coef: dict[float, list[nn.Parameter]] = {}
-    for c, layer in zip(layer_decays(cfg.weight_decay, len(layers)), layers, strict=True):
+    for c, layer in zip(_group_decays(cfg, len(layers)), layers, strict=True):
         by_coef.setdefault(c, []).append(layer.weight)
     decayed = {id(layer.weight) for layer in layers}
     rest = [p for p in model.parameters() if id(p) not in decayed]
@@ -282,25 +308,29 @@ def _check_decay(optimizer: torch.optim.Optimizer, model: ProbabilisticEnsemble,
     """Refuse an optimizer that would silently drop (or decouple) the per-layer weight decay."""
     group_of = {id(p): g for g in optimizer.param_groups for p in g["params"]}
     layers = _decayed_layers(model)
-    for c, layer in zip(layer_decays(cfg.weight_decay, len(layers)), layers, strict=True):
+    for c, layer in zip(_group_decays(cfg, len(layers)), layers, strict=True):
         g = group_of.get(id(layer.weight))
         if g is None or g.get("weight_decay") != c or g.get("decoupled_weight_decay", False):
             raise ValueError("the optimizer does not apply model.weight_decay per layer: build it with make_optimizer")
 
 
-def bootstrap_indices(n: int, members: int, bootstrap: bool, generator: torch.Generator) -> torch.Tensor:
+def bootstrap_indices(n: int, members: int, bootstrap: bool, generator: torch.Generator,
+                      shared: bool = False) -> torch.Tensor:
     """Each member's training indices ``[members, n]`` into a set of ``n`` samples.
 
     ``bootstrap=True``: each member its own resample with replacement (official MBPO);
-    ``False``: each member its own permutation of the whole set.
+    ``False``: each member its own permutation of the whole set; ``shared``: one permutation
+    for all members (the paper's code).
     """
     if bootstrap:
         return torch.randint(n, (members, n), generator=generator, device=generator.device)
-    return _shuffle_rows(torch.arange(n, device=generator.device).expand(members, n), generator)
+    return _shuffle_rows(torch.arange(n, device=generator.device).expand(members, n), generator, shared)
 
 
-def _shuffle_rows(idx: torch.Tensor, generator: torch.Generator) -> torch.Tensor:
-    keys = torch.rand(idx.shape, generator=generator, device=generator.device)
+def _shuffle_rows(idx: torch.Tensor, generator: torch.Generator, shared: bool = False) -> torch.Tensor:
+    """Each row in its own random order, or (``shared``) all rows in one order."""
+    shape = (1, idx.shape[1]) if shared else idx.shape
+    keys = torch.rand(shape, generator=generator, device=generator.device).expand(idx.shape)
     return idx.gather(1, keys.argsort(dim=1).to(idx.device))
 
 
@@ -324,7 +354,8 @@ def _split_and_standardise(
     inputs = torch.cat([obs, act], dim=-1)
     targets = torch.cat([rew.reshape(-1, 1), next_obs - obs], dim=-1)
     n = inputs.shape[0]
-    n_hold = max(0, min(int(n * cfg.holdout_ratio), cfg.holdout_cap, n - 1))
+    cap = cfg.holdout_cap or n
+    n_hold = max(0, min(int(n * cfg.holdout_ratio), cap, n - 1))
     perm = torch.randperm(n, generator=generator, device=generator.device).to(inputs.device)
     hold, train = perm[:n_hold], perm[n_hold:]
     model.fit_scaler(inputs[train])
@@ -415,21 +446,23 @@ def train_ensemble(
     _check_decay(optimizer, model, cfg)
     x_train, y_train, x_hold, y_hold = _split_and_standardise(model, obs, act, rew, next_obs, cfg, generator)
     m, device = model.members, x_train.device
-    idx = bootstrap_indices(x_train.shape[0], m, cfg.bootstrap, generator)
+    idx = bootstrap_indices(x_train.shape[0], m, cfg.bootstrap, generator, cfg.shared_batches)
     params = dict(model.net.named_parameters())
     best_params = {k: p.detach().clone() for k, p in params.items()}
-    best_mse = torch.full((m,), math.inf, device=device)
-    best_epoch = torch.zeros(m, device=device)
+    if cfg.score_before:  # the weights before training are the first candidate (the paper's code)
+        best_mse, best_epoch = _holdout_mse(model, x_hold, y_hold), torch.full((m,), -1.0, device=device)
+    else:
+        best_mse, best_epoch = torch.full((m,), math.inf, device=device), torch.zeros(m, device=device)
     epoch = updates = stale = 0
     train_loss = train_nll = torch.zeros((), device=device)
     while (cfg.max_epochs == 0 or epoch < cfg.max_epochs) and stale < cfg.patience:
         budget = cfg.max_updates - updates if cfg.max_updates else -1
         if budget == 0:
             break
-        order = _shuffle_rows(idx, generator).to(device)
+        order = _shuffle_rows(idx, generator, cfg.shared_batches).to(device)
         train_loss, train_nll, done = _train_epoch(model, optimizer, x_train, y_train, order, cfg, budget)
         with torch.no_grad():
-            train_loss = train_loss + weight_decay_loss(model, cfg.weight_decay)
+            train_loss = train_loss + weight_decay_loss(model, cfg.weight_decay, cfg.decay_form)
         updates += done
         mse = _holdout_mse(model, x_hold, y_hold)
         if on_epoch is not None:

@@ -68,13 +68,15 @@ def _flat(d: dict[str, Any], prefix: str = "") -> dict[str, Any]:
 
 def _from_sweep(sweep_dir: Path) -> list[RunData]:
     manifest = json.loads((sweep_dir / "manifest.json").read_text())
+    overlays = [o.split("=", 1)[1] for o in manifest.get("overrides", []) if o.startswith("overlay=")]
+    suffix = f" (overlay={','.join(overlays)})" if overlays else ""  # which overlay every cell used
     runs = []
     for r in manifest["runs"]:
         d = sweep_dir / "runs" / r["name"]
         cols = _columns(d)
         if not cols:
             continue
-        label = r["group"] + "".join(f" {k}={v}" for k, v in r["axes"].items())
+        label = r["group"] + "".join(f" {k}={v}" for k, v in r["axes"].items()) + suffix
         match = {"group": r["group"], **{k: str(v) for k, v in r["axes"].items()}}
         runs.append(RunData(r["name"], label, r["task"], int(r["seed"]), d, cols, match, manifest.get("preset", ""),
                             (d / RunDir.DONE).exists()))

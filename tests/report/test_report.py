@@ -84,3 +84,15 @@ def test_report_of_nothing_is_one_line_exit_2(tmp_path, capsys):
     with pytest.raises(SystemExit) as exc:
         main(["report", str(tmp_path / "missing")])
     assert exc.value.code == 2 and len(capsys.readouterr().err.strip().splitlines()) == 1
+
+
+def test_the_report_says_which_overlay_a_cell_used(tmp_path):
+    from primacy.report.load import load_runs
+
+    root = _sweep(tmp_path / "sweep")
+    manifest = json.loads((root / "manifest.json").read_text())
+    manifest["overrides"] = ["overlay=paper_code"]
+    (root / "manifest.json").write_text(json.dumps(manifest))
+    labels = {r.setting for r in load_runs([root])}
+    assert labels == {"mbpo model.utd_mult=10 reset.target=none (overlay=paper_code)",
+                      "mbpo model.utd_mult=10 reset.target=model (overlay=paper_code)"}

@@ -242,3 +242,12 @@ def test_sec42_measures_model_error_on_the_10x_runs():
     assert len(mbpo) == 40 and all("model.utd_mult=10" in r.settings for r in mbpo)
     settings = [s for s in mbpo[0].settings if "reserved_buffer" not in s]
     assert build_config("mbpo", settings, check=False).model.interval == 25
+
+
+def test_every_sweep_preset_accepts_the_paper_code_overlay():
+    from primacy.sweep.runner import validate_runs
+
+    for name in PAPER:
+        spec = expand(f"{name}-smoke", ["overlay=paper_code"])
+        validate_runs(spec)
+        assert all("overlay=paper_code" in r.settings for r in spec.runs), name
