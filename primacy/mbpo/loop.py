@@ -12,7 +12,7 @@ from typing import Any
 
 import torch
 
-from primacy.agents.offpolicy import AGENT_METRICS, OffPolicyLearner, plasticity_metrics
+from primacy.agents.offpolicy import AGENT_METRICS, OffPolicyLearner, plasticity_metrics, transition_bytes
 from primacy.data.replay import ReplayBuffer
 from primacy.data.replay_file import load_replay
 from primacy.envs import target_entropy, termination_fn
@@ -20,11 +20,12 @@ from primacy.mbpo.cadence import Cadence
 from primacy.mbpo.config import MBPOConfig, ResetTarget, Termination
 from primacy.mbpo.dynamics import ProbabilisticEnsemble, make_optimizer, train_ensemble
 from primacy.mbpo.mixing import BatchMixer
-from primacy.mbpo.rollout import branched_rollout, model_buffer_capacity, rollout_length
+from primacy.mbpo.rollout import branched_rollout, model_buffer_capacity, rollout_batch, rollout_length
 from primacy.metrics.model_error import model_errors
 from primacy.metrics.plasticity import plasticity
 from primacy.nn.reset import ResetSpec, reset_
 from primacy.run.counters import Counters
+from primacy.run.memory import human
 from primacy.run.metrics import Metric
 from primacy.run.rundir import RunDir
 from primacy.run.shell import RunShell
@@ -106,8 +107,11 @@ class MBPO:
         rollout_every = model_every if cfg.rollout.coupled else cfg.rollout.every
         self.cadence = Cadence.build(cfg.warmup_steps, model_every, rollout_every, reset_every)
         self.term_fn = termination_fn("never" if cfg.termination is Termination.never else cfg.env)
-        self.model_buffer = ReplayBuffer(o, a, model_buffer_capacity(cfg.rollout.max_length, cfg.rollout,
-                                                                     rollout_every), dev)
+        capacity = model_buffer_capacity(cfg.rollout.max_length, cfg.rollout, rollout_every)
+        self.model_buffer = ReplayBuffer(o, a, capacity, dev)
+        per = transition_bytes(o, a)
+        shell.notes.append(f"buffers: D_env {human(cfg.total_steps * per)} ({cfg.total_steps:,} transitions), "
+                           f"D_model at its peak {human(capacity * per)} ({capacity:,} at k={cfg.rollout.max_length})")
         self.model = ProbabilisticEnsemble(o, a, cfg.model).to(dev)
         self.model_optim = make_optimizer(self.model, cfg.model)
         self.mixer = BatchMixer(learner.env_buffer, self.model_buffer, cfg.real_ratio, cfg.agent.batch_size)
@@ -163,7 +167,7 @@ class MBPO:
         k = rollout_length(self.shell.step - self.cfg.warmup_steps, self.cfg.rollout)  # epochs from warm-up end
         self.model_buffer.set_capacity(model_buffer_capacity(k, self.cfg.rollout, self.cadence.rollout.every))
         out = branched_rollout(self.model, self.learner.agent.act, self.learner.env_buffer, self.model_buffer,
-                               self.cfg.rollout.batch, k, self.term_fn, self.gen)
+                               rollout_batch(self.cfg.rollout, self.cadence.rollout.every), k, self.term_fn, self.gen)
         return {**metrics, "rollout_length": k, "rollout_mean_length": out["mean_length"],
                 "rollout_buffer_size": len(self.model_buffer)}
 

@@ -17,7 +17,8 @@ from primacy.data.replay import ReplayBuffer
 from primacy.fields import at_least, need, positive, setting
 from primacy.run.schedule import Linear
 
-__all__ = ["RolloutConfig", "branched_rollout", "model_buffer_capacity", "rollout_length"]
+__all__ = ["RolloutConfig", "branched_rollout", "events_per_epoch", "model_buffer_capacity", "rollout_batch",
+           "rollout_length"]
 
 
 @dataclass(frozen=True)
@@ -33,6 +34,8 @@ class RolloutConfig:
     max_length: int = setting(15, "rollout length k after max_epoch")
     epoch_length: int = setting(1000, "env steps per epoch of the schedule and of the model buffer size")
     retain_epochs: int = setting(1, "epochs of rollouts the model buffer keeps")
+    batch_per_epoch: bool = setting(False, "rollout.batch counts start states per epoch, shared by its rollout "
+                                           "events: D_model's size then does not grow with the model UTD")
 
     def __post_init__(self) -> None:
         for name in ("batch", "every", "epoch_length", "retain_epochs", "min_length", "max_length"):
@@ -54,10 +57,22 @@ def rollout_length(steps: int, cfg: RolloutConfig) -> int:
     return cfg.length_schedule(max(0, steps) // cfg.epoch_length)
 
 
+def events_per_epoch(cfg: RolloutConfig, rollout_interval: int) -> int:
+    """Rollout events in one epoch of ``epoch_length`` env steps."""
+    return max(1, math.ceil(cfg.epoch_length / rollout_interval))
+
+
+def rollout_batch(cfg: RolloutConfig, rollout_interval: int) -> int:
+    """Start states per rollout event: ``batch``, or with ``batch_per_epoch`` its share of the epoch's."""
+    if not cfg.batch_per_epoch:
+        return cfg.batch
+    return max(1, math.ceil(cfg.batch / events_per_epoch(cfg, rollout_interval)))
+
+
 def model_buffer_capacity(length: int, cfg: RolloutConfig, rollout_interval: int) -> int:
-    """Official MBPO's model buffer size: retain_epochs × k × batch × rollouts per epoch."""
-    per_epoch = max(1, math.ceil(cfg.epoch_length / rollout_interval))
-    return cfg.retain_epochs * length * cfg.batch * per_epoch
+    """Official MBPO's model buffer size: retain_epochs × k × start states per event × rollouts per epoch."""
+    per_epoch = events_per_epoch(cfg, rollout_interval)
+    return cfg.retain_epochs * length * rollout_batch(cfg, rollout_interval) * per_epoch
 
 
 @torch.no_grad()

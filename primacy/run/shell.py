@@ -89,6 +89,7 @@ class RunShell:
         self.watched: dict[str, Callable[[], Iterable[torch.Tensor]]] = {}
         self.summary: Callable[[Metrics], str] = lambda row: ""
         self.after_save: list[Callable[[], None]] = []  # e.g. policy.pt beside each checkpoint
+        self.notes: list[str] = []  # printed when the run starts (e.g. the buffers' planned sizes)
         self.clock = Stopwatch()
         self.log: RunLogger | None = None
         self._checkpoint = checkpoint
@@ -113,6 +114,8 @@ class RunShell:
         self.log = RunLogger(self.dir.file(RunDir.METRICS), self.dir.file(RunDir.EVENTS),
                              self.dir.file(RunDir.TENSORBOARD) if self.cfg.run.tensorboard else None,
                              self.metrics, self.total_steps, self.step, progress=self.cfg.run.progress)
+        for note in self.notes:
+            self.log.print(note)
 
     def _restore(self, s: dict[str, Any]) -> None:
         missing = self.parts.keys() - s["parts"].keys()

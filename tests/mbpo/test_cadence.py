@@ -47,3 +47,16 @@ def test_the_run_builds_the_same_cadence(tmp_path):
                             "run.tensorboard=false"])
     run.shell.close()
     assert run.cadence == Cadence.build(200, 100, 100, 130)
+
+
+def test_humanoid_rolls_out_at_every_model_training_with_official_mbpos_model_buffer():
+    from primacy.mbpo.rollout import model_buffer_capacity, rollout_batch
+
+    for mult in (1, 10):
+        cfg = build_config("mbpo", ["env=Humanoid-v5", f"model.utd_mult={mult}"], check=False)
+        c = _cadence("env=Humanoid-v5", f"model.utd_mult={mult}")
+        window = range(10_001, 11_001)
+        assert sum(c.rollout(s) for s in window) == sum(c.model(s) for s in window) == 4 * mult
+        per_event = rollout_batch(cfg.rollout, c.rollout.every)
+        assert per_event * 4 * mult == 100_000  # 100k start states per 1000-step epoch, as official MBPO
+        assert model_buffer_capacity(25, cfg.rollout, c.rollout.every) == 12_500_000

@@ -1,13 +1,16 @@
 # MBPO on Humanoid-v5 (45-D observation, as official MBPO): 200k env steps (paper Appendix B),
 # model UTD 1/250 (paper Table 6; official MBPO trains every 1000 steps), agent UTD 20 (default).
-# Deviation: rollouts decoupled from model training and run every 1000 steps with 5 retained
-# epochs (official MBPO's Humanoid values). Coupling them to the 250-step training would need
-# a 50M-transition (~22 GB) model buffer; this keeps official MBPO's 12.5M (~5.4 GB).
+# Every model training is followed by a rollout, as on the other tasks (the default coupling),
+# so a reset reaches D_model as soon as on Hopper at any model UTD.
+# D_model: official MBPO's Humanoid size, 5 retained epochs x k x 100k start states per epoch
+# (12.5M transitions, ~5.4 GB at k = 25): rollout.batch counts start states per epoch
+# (batch_per_epoch), shared by its rollout events: 25k per event at 1x dUTD, 2.5k at 10x.
+# Deviation: official MBPO rolls out 100k states once per 1000 steps; here the same 100k are
+# spread over the epoch's model trainings (a buffer of 100k per event at 10x would be ~54 GB).
 # Rollout schedule of official MBPO: k grows 1 -> 25 over epochs 20-300.
 total_steps: 200000
 rollout:
-  coupled: false
-  every: 1000
+  batch_per_epoch: true
   retain_epochs: 5
   max_epoch: 300
   max_length: 25

@@ -19,9 +19,11 @@ model:
   # Weight decay as USB writes it: coefficient x sum(w^2), without official MBPO's 1/2.
   decay_form: full
 envs:
-  # USB trains and rolls out Humanoid every 1,000 env steps (one event does both).
+  # USB trains and rolls out Humanoid every 1,000 env steps (one event does both), with
+  # 100k start states per event.
   Humanoid-v5:
     model:
       train_every: 1000
     rollout:
       coupled: true
+      batch_per_epoch: false
