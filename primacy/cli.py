@@ -115,7 +115,8 @@ def cmd_sweep(args: argparse.Namespace) -> None:
         return
     try:
         status = run_sweep(spec, sweep_dir, args.settings, backend=args.backend, jobs=args.jobs,
-                           address=args.address, threads=args.threads, echo=lambda line: print(line, flush=True))
+                           address=args.address, threads=args.threads, echo=lambda line: print(line, flush=True),
+                           reuse=not args.no_reuse)
     except (ConfigError, DirectoryBusy) as exc:
         _fail(str(exc))
     except KeyboardInterrupt:
@@ -206,6 +207,8 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--threads", type=int, default=0, help="torch threads per run (default: cores / jobs; 1 on Ray)")
     s.add_argument("--dir", default="", help="sweep directory (default: sweeps/PRESET)")
     s.add_argument("--dry-run", action="store_true", help="print the expanded runs and exit")
+    s.add_argument("--no-reuse", action="store_true",
+                   help="train every run even when a finished run with an identical config and seed exists")
     s.add_argument("--list", action="store_true", help="list the presets")
     s.set_defaults(func=cmd_sweep)
     rp = sub.add_parser("report", help="curves, paper-style tables and aggregates of sweeps or runs")

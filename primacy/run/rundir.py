@@ -22,6 +22,7 @@ is written, so a user's own ``metrics.csv`` or ``policy.pt`` is never overwritte
 
 from __future__ import annotations
 
+import hashlib
 import json
 import sys
 import tempfile
@@ -35,7 +36,7 @@ from primacy.errors import ConfigError
 from primacy.run.checkpoint import CheckpointError, atomic_write_text, load_safe, save_safe
 from primacy.run.lock import DirectoryBusy, hold_lock
 
-__all__ = ["CHECKPOINT_FORMAT", "RunDir", "check_writable_dir"]
+__all__ = ["CHECKPOINT_FORMAT", "RunDir", "check_writable_dir", "result_key"]
 
 CHECKPOINT_FORMAT = "primacy-checkpoint-2"
 
@@ -132,6 +133,14 @@ class RunDir:
         if not self.path.is_dir() or not all(self.file(n).exists() for n in need):
             raise ConfigError(f"{self.path} is not a resumable run directory (needs {', '.join(need)})")
 
+    def result_key(self) -> str | None:
+        """What identifies this run's result: a hash of the algorithm and its resolved config
+        without ``run.*`` and ``device`` (where and how it ran, not what); ``None`` if unreadable."""
+        try:
+            return result_key(self.read_meta()["algo"], self.read_config())
+        except ConfigError:
+            return None
+
     # ------------------------------------------------------------------ lifecycle
     def lock(self) -> None:
         """Take the directory's lock for the life of this process (``ConfigError`` if busy)."""
@@ -172,6 +181,13 @@ class RunDir:
     def write_done(self, env_step: int, wall_s: float) -> None:
         done = {"env_step": env_step, "wall_s": wall_s, "finished": time.strftime("%Y-%m-%dT%H:%M:%S")}
         atomic_write_text(self.file(self.DONE), json.dumps(done))
+
+
+def result_key(algo: str, config: dict[str, Any]) -> str:
+    """Content hash of a run's result: its algorithm and resolved config, ``run.*`` and ``device`` left out."""
+    what = {k: v for k, v in config.items() if k not in ("run", "device")}
+    text = json.dumps({"algo": algo, "config": what}, sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()
 
 
 def _first_line(exc: BaseException) -> str:

@@ -28,7 +28,7 @@ from typing import Any
 from primacy.config import ConfigError, build_config
 from primacy.run.checkpoint import atomic_write_text
 from primacy.run.lock import hold_lock
-from primacy.run.rundir import RunDir
+from primacy.run.rundir import RunDir, result_key
 from primacy.sweep.spec import RunSpec, SweepSpec
 
 __all__ = ["command_for", "plan", "run_sweep", "validate_runs"]
@@ -65,6 +65,47 @@ def validate_runs(spec: SweepSpec) -> None:
             build_config(run.algo, settings)
         except ConfigError as exc:
             raise ConfigError(f"run {run.name}: {exc}") from None
+
+
+def _key_of(run: RunSpec) -> str | None:
+    """The result key (``run/rundir.result_key``) ``run`` would have, from its resolved config."""
+    import yaml
+
+    from primacy.config import to_yaml
+
+    try:
+        cfg = build_config(run.algo, run.settings, check=False)
+    except ConfigError:
+        return None
+    return result_key(run.algo, yaml.safe_load(to_yaml(cfg)))
+
+
+def finished_runs(sweep_dir: Path) -> dict[str, Path]:
+    """Result key → directory of every finished run in this sweep or a sibling sweep directory
+    (``sweep_dir/../*/runs/*``), e.g. Table 9's 10x reset run that Tables 11-14 share."""
+    index: dict[str, Path] = {}
+    for done in sorted(sweep_dir.parent.glob(f"*/runs/*/{RunDir.DONE}")):
+        d = done.parent.resolve()
+        key = RunDir(d).result_key()
+        if key is not None:
+            index.setdefault(key, d)
+    return index
+
+
+def _reuse(sweep_dir: Path, run: RunSpec, index: dict[str, Path]) -> Path | None:
+    """Link ``runs/<name>`` to a finished run with the same result key, if there is one and the
+    run has no directory of its own yet; returns the run linked to."""
+    link = run_dir(sweep_dir, run)
+    if link.exists() and (link.is_symlink() or any(link.iterdir())):
+        return None
+    other = index.get(_key_of(run) or "")
+    if other is None or other == link.resolve():
+        return None
+    if link.exists():
+        link.rmdir()
+    link.parent.mkdir(parents=True, exist_ok=True)
+    link.symlink_to(os.path.relpath(other, link.parent))
+    return other
 
 
 def plan(spec: SweepSpec, sweep_dir: Path) -> list[tuple[RunSpec, str]]:
@@ -230,8 +271,12 @@ def run_sweep(
     address: str | None = None,
     threads: int = 0,
     echo: Callable[[str], None] = print,
+    reuse: bool = True,
 ) -> dict[str, dict[str, Any]]:
     """Run (or continue) every run of ``spec`` under ``sweep_dir``; returns ``status.json``'s content.
+
+    A run that would start anew is instead linked to a finished run with an identical
+    resolved config and seed (in this sweep or a sibling sweep directory) when ``reuse``.
 
     Args:
         jobs: runs at once on the local pool (0 = number of cores).
@@ -261,6 +306,7 @@ def run_sweep(
         raise ConfigError(f"unknown backend {backend!r}; choose local or ray")
     failed_groups: set[str] = set()
     total, finished = len(spec.runs), 0
+    index = finished_runs(sweep_dir) if reuse else {}
     try:
         for stage in _stages(spec.runs):
             batch = []
@@ -275,6 +321,12 @@ def run_sweep(
                     failed_groups.add(r.group)  # and so on down the chain
                     status.set(r.name, state="failed", error=f"needs group(s) {r.after}, which had failures")
                     echo(f"[sweep] {r.name}: not started, a run it depends on failed")
+                    continue
+                other = _reuse(sweep_dir, r, index) if reuse and state == "new" else None
+                if other is not None:
+                    finished += 1
+                    status.set(r.name, state="done", note=f"reused {other} (identical config and seed)")
+                    echo(f"[sweep] reuse  {r.name} <- {other} (identical config and seed)")
                     continue
                 if backend == "ray":
                     echo(f"[sweep] submit {r.name} ({state})")

@@ -251,3 +251,31 @@ def test_every_sweep_preset_accepts_the_paper_code_overlay():
         spec = expand(f"{name}-smoke", ["overlay=paper_code"])
         validate_runs(spec)
         assert all("overlay=paper_code" in r.settings for r in spec.runs), name
+
+
+def test_a_finished_run_with_the_same_config_and_seed_is_reused_across_sweeps(tmp_path, capsys):
+    base = "seeds: [0]\nsettings: [overlay=tiny, run.tensorboard=false, total_steps=200]\ngroups:\n"
+    first = tmp_path / "table9.yaml"
+    first.write_text(base + "  mbpo:\n    algo: sac\n    tasks: [InvertedPendulum-v5]\n")
+    second = tmp_path / "table11.yaml"  # the same run under another group name, plus one new run
+    second.write_text(base + "  shared:\n    algo: sac\n    tasks: [InvertedPendulum-v5]\n"
+                      "  new:\n    algo: sac\n    tasks: [InvertedPendulum-v5]\n    settings: [agent.utd=1]\n")
+    root = tmp_path / "sweeps"
+    run_sweep(expand(str(first), sweep_dir=root / "table9"), root / "table9", jobs=1, threads=1, echo=lambda _: None)
+    lines: list[str] = []
+    status = run_sweep(expand(str(second), sweep_dir=root / "table11"), root / "table11", jobs=1, threads=1,
+                       echo=lines.append)
+    link = root / "table11" / "runs" / "shared-InvertedPendulum-v5-s0"
+    original = root / "table9" / "runs" / "mbpo-InvertedPendulum-v5-s0"
+    assert link.is_symlink() and link.resolve() == original.resolve()
+    assert status["shared-InvertedPendulum-v5-s0"]["state"] == "done" and "reused" in status[link.name]["note"]
+    assert any(ln.startswith("[sweep] reuse  shared-") for ln in lines)
+    assert not any(ln.startswith("[sweep] start  shared-") for ln in lines)
+    assert status["new-InvertedPendulum-v5-s0"]["state"] == "done"
+    assert not (root / "table11" / "runs" / "new-InvertedPendulum-v5-s0").is_symlink()  # agent.utd differs
+    main(["report", str(root / "table11"), "-o", str(tmp_path / "report")])
+    assert "shared" in (tmp_path / "report" / "tables.md").read_text()
+    fresh = run_sweep(expand(str(second), sweep_dir=root / "again"), root / "again", jobs=1, threads=1,
+                      echo=lambda _: None, reuse=False)
+    assert "note" not in fresh["shared-InvertedPendulum-v5-s0"]
+    assert not (root / "again" / "runs" / "shared-InvertedPendulum-v5-s0").is_symlink()
