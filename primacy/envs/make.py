@@ -126,14 +126,10 @@ def box_env_facts(env_id: str) -> tuple[int, int, str]:
         env.close()
 
 
-@cache
 def obs_act_dims(env_id: str) -> tuple[int, int]:
     """Flat observation and action sizes of ``make_env(env_id)`` (builds the env once; cached).
 
     A ``Discrete(n)`` action space counts as ``n`` (its one-hot size, ``gymnasium.spaces.flatdim``).
     """
-    env = make_env(env_id)
-    try:
-        return spaces.flatdim(env.observation_space), spaces.flatdim(env.action_space)
-    finally:
-        env.close()
+    obs_dim, act_dim, _ = box_env_facts(env_id)
+    return obs_dim, act_dim

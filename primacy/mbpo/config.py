@@ -83,6 +83,11 @@ class MBPOConfig(OffPolicySettings):
     init: InitConfig = field(default_factory=InitConfig)
     run: RunConfig = field(default_factory=RunConfig)
 
+    @property
+    def rollout_interval(self) -> int:
+        """Env steps between rollout events: each model training when coupled, else ``rollout.every``."""
+        return self.model.interval if self.rollout.coupled else self.rollout.every
+
     def __post_init__(self) -> None:
         super().__post_init__()
         in_range("real_ratio", self.real_ratio, 0.0, 1.0)

@@ -23,7 +23,7 @@ from primacy.mbpo.mixing import BatchMixer
 from primacy.mbpo.rollout import branched_rollout, model_buffer_capacity, rollout_batch, rollout_length
 from primacy.metrics.model_error import model_errors
 from primacy.metrics.plasticity import plasticity
-from primacy.nn.reset import ResetSpec, reset_
+from primacy.nn.reset import reset_
 from primacy.run.counters import Counters
 from primacy.run.memory import human
 from primacy.run.metrics import Metric
@@ -104,7 +104,7 @@ class MBPO:
         o, a = learner.obs_dim, learner.act_dim
         model_every = cfg.model.interval
         reset_every = 0 if cfg.reset.target is ResetTarget.none else cfg.reset.interval
-        rollout_every = model_every if cfg.rollout.coupled else cfg.rollout.every
+        rollout_every = cfg.rollout_interval
         self.cadence = Cadence.build(cfg.warmup_steps, model_every, rollout_every, reset_every)
         self.term_fn = termination_fn("never" if cfg.termination is Termination.never else cfg.env)
         capacity = model_buffer_capacity(cfg.rollout.max_length, cfg.rollout, rollout_every)
@@ -181,9 +181,8 @@ class MBPO:
         """Reset the world model (the paper's method) or the agent, and log the event."""
         if self.cfg.reset.target is ResetTarget.agent:
             return self.learner.reset_agent()
-        r = self.cfg.reset
-        spec = ResetSpec(layers=r.layers, members=r.members, alpha=r.alpha, optimizer=r.optimizer)
-        report = reset_(self.model.net, spec, generator=self.gen, optimizer=self.model_optim)
+        # the reset config is a ResetSpec (layers, members, alpha, optimizer)
+        report = reset_(self.model.net, self.cfg.reset, generator=self.gen, optimizer=self.model_optim)
         self.counters.stale = True
         return self.learner.record_reset("model", report.describe())
 

@@ -15,8 +15,7 @@ __all__ = ["check_mbpo"]
 def check_mbpo(cfg: MBPOConfig) -> None:
     """A termination function exists (or ``termination=never``), the env fits SAC, the reserved
     buffer fits the env, and D_env plus D_model fit the device's memory."""
-    rollout_every = cfg.model.interval if cfg.rollout.coupled else cfg.rollout.every
-    d_model = model_buffer_capacity(cfg.rollout.max_length, cfg.rollout, rollout_every)
+    d_model = model_buffer_capacity(cfg.rollout.max_length, cfg.rollout, cfg.rollout_interval)
     dims = check_offpolicy(cfg, {"D_model": d_model})
     need(cfg.termination is Termination.never or has_termination_fn(cfg.env),
          f"no termination function for {cfg.env}; pass termination=never if it never terminates")

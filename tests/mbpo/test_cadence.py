@@ -7,7 +7,7 @@ def _cadence(*overrides: str) -> Cadence:
     cfg = build_config("mbpo", ["env=Hopper-v5", *overrides], check=False)
     model = cfg.model.interval
     reset = 0 if cfg.reset.target == "none" else cfg.reset.interval
-    return Cadence.build(cfg.warmup_steps, model, model if cfg.rollout.coupled else cfg.rollout.every, reset)
+    return Cadence.build(cfg.warmup_steps, model, cfg.rollout_interval, reset)
 
 
 def test_model_trains_at_warmup_end_then_every_interval():
