@@ -230,7 +230,7 @@ class ProbabilisticEnsemble(nn.Module):
         groups = -(-n // e)
         rng_device = generator.device if generator is not None else obs.device
         perm = torch.randperm(n, generator=generator, device=rng_device).to(obs.device)
-        padded = torch.cat([perm, perm[: groups * e - n]])
+        padded = perm[torch.arange(groups * e, device=perm.device) % n]  # repeats cyclically, also when n < E
         slots = padded.view(groups, e).t()  # slots[j] = the states of elite j
         noise = torch.randn(e, groups, self.target_dim, generator=generator, device=rng_device, dtype=obs.dtype)
         sample = noise.to(obs.device)

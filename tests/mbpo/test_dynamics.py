@@ -93,7 +93,7 @@ def _distinguishable(generator: torch.Generator) -> ProbabilisticEnsemble:
     return model
 
 
-@pytest.mark.parametrize("n", [99, 103])
+@pytest.mark.parametrize("n", [1, 2, 99, 103])  # 1, 2: fewer states than padding slots (late in a rollout)
 def test_step_routes_each_state_through_one_elite(generator, n):
     model = _distinguishable(generator)
     obs, act = torch.randn(n, OBS, generator=generator), torch.randn(n, ACT, generator=generator)
