@@ -111,7 +111,8 @@ class MBPO:
         self.model_buffer = ReplayBuffer(o, a, capacity, dev)
         per = transition_bytes(o, a)
         shell.notes.append(f"buffers: D_env {human(cfg.total_steps * per)} ({cfg.total_steps:,} transitions), "
-                           f"D_model at its peak {human(capacity * per)} ({capacity:,} at k={cfg.rollout.max_length})")
+                           f"D_model up to {human(capacity * per)} ({capacity:,} at k={cfg.rollout.max_length}), "
+                           "allocated as they fill")
         self.model = ProbabilisticEnsemble(o, a, cfg.model).to(dev)
         self.model_optim = make_optimizer(self.model, cfg.model)
         self.mixer = BatchMixer(learner.env_buffer, self.model_buffer, cfg.real_ratio, cfg.agent.batch_size)

@@ -13,7 +13,6 @@ and decoded on load: no NumPy type needs to be allow-listed.
 from __future__ import annotations
 
 import errno
-import io
 import os
 import tempfile
 from collections.abc import Callable
@@ -88,10 +87,12 @@ def _decode(x: Any) -> Any:
 
 
 def save_safe(path: str | Path, state: dict[str, Any]) -> None:
-    """``torch.save`` ``state`` (tensors, NumPy arrays, plain containers) to ``path`` atomically."""
-    buf = io.BytesIO()
-    torch.save(_encode(state), buf)
-    atomic_write(Path(path), lambda f: f.write(buf.getbuffer()))
+    """``torch.save`` ``state`` (tensors, NumPy arrays, plain containers) to ``path`` atomically.
+
+    Written straight into the temporary file, not staged in memory: a checkpoint holding a
+    multi-GB model buffer then costs no second copy of it."""
+    encoded = _encode(state)
+    atomic_write(Path(path), lambda f: torch.save(encoded, f))
 
 
 def load_safe(path: str | Path, map_location: str | torch.device = "cpu") -> dict[str, Any]:

@@ -79,7 +79,8 @@ def test_sac_batches_mix_real_and_model_data(tmp_path, monkeypatch):
     run = _run(tmp_path, "total_steps=250", "real_ratio=0.25", "agent.batch_size=64")
     run.train()
     # mark model-buffer transitions so they can be told apart from real ones
-    run.model_buffer.data["rew"][: len(run.model_buffer)] = 1234.0
+    for chunk in run.model_buffer.chunks:
+        chunk["rew"].fill_(1234.0)
     seen = []
     monkeypatch.setattr(run.learner.agent, "update", lambda batch: seen.append(batch["rew"].clone()) or {})
     run.update_agent(3)

@@ -14,6 +14,7 @@ from primacy.api import open_run
 from primacy.mbpo.loop import MBPO
 from primacy.run.logger import read_metrics
 
+ORIGINAL_UPDATE_AGENT = MBPO.update_agent
 SETTINGS = ["overlay=tiny", "reset.target=model", "reset.interval=300", "total_steps=600"]
 
 
@@ -105,6 +106,25 @@ def test_resume_from_a_checkpoint_taken_right_after_a_reset(reference, tmp_path,
     run.train()
     run.shell.close()
     assert _metrics(tmp_path) == _metrics(ref_dir)
+
+
+def test_buffers_in_many_small_chunks_train_and_resume_as_one(reference, tmp_path, monkeypatch):
+    # chunks of 1000 bytes (~22 transitions): D_env and D_model span dozens of chunks
+    import primacy.data.replay as replay
+
+    ref_dir, ref_params = reference
+    monkeypatch.setattr(replay, "CHUNK_BYTES", 1000)
+    _crash_at(monkeypatch, 450)
+    with pytest.raises(KeyboardInterrupt):
+        _train(tmp_path)
+    monkeypatch.setattr(MBPO, "update_agent", ORIGINAL_UPDATE_AGENT)  # no more crash; chunks stay small
+    run = _open(tmp_path, resume=True)
+    assert len(run.model_buffer.chunks) >= 10 and len(run.learner.env_buffer.chunks) >= 10
+    run.train()
+    run.shell.close()
+    assert _metrics(tmp_path) == _metrics(ref_dir)
+    for k, v in _params(run).items():
+        assert torch.equal(v, ref_params[k]), k
 
 
 def _sigkill_at_random_points(ref_dir: Path, run_dir: Path, algo: str, settings: list[str], kills: list[float]):
