@@ -1,0 +1,1 @@
+"""DreamerV2 with transition-predictor resetting (the paper, Sec. 4.1 and Appendix B)."""
