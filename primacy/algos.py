@@ -14,7 +14,7 @@ from typing import Any
 
 from primacy.errors import ConfigError
 
-__all__ = ["ALGORITHMS", "Algorithm", "algorithm", "gym_preset_name"]
+__all__ = ["ALGORITHMS", "Algorithm", "algorithm", "domain_preset_name", "gym_preset_name"]
 
 
 def gym_preset_name(env_id: str) -> str:
@@ -61,7 +61,19 @@ def _check_sac(cfg: Any) -> None:
     check_offpolicy(cfg)
 
 
+def _check_dreamer(cfg: Any) -> None:
+    from primacy.dreamer.validate import check_dreamer
+
+    check_dreamer(cfg)
+
+
+def domain_preset_name(env_id: str) -> str:
+    """Preset file stem for ``dmc/walker-walk`` → ``dmc``, ``atari/pong`` → ``atari``."""
+    return env_id.split("/", 1)[0].lower()
+
+
 def _registry() -> dict[str, Algorithm]:
+    from primacy.dreamer.config import DreamerConfig
     from primacy.mbpo.config import MBPOConfig
     from primacy.modelfree.config import SACRunConfig
 
@@ -70,6 +82,9 @@ def _registry() -> dict[str, Algorithm]:
                           "primacy.mbpo.loop:MBPO", "mbpo", gym_preset_name, _check_mbpo),
         "sac": Algorithm("sac", "SAC alone with high UTD and agent resets (Fig. 2)", SACRunConfig,
                          "primacy.modelfree.loop:SACAlone", "sac", gym_preset_name, _check_sac),
+        "dreamer": Algorithm("dreamer", "DreamerV2 with transition-predictor resetting (DMC, Atari 100k)",
+                             DreamerConfig, "primacy.dreamer.loop:Dreamer", "dreamer", domain_preset_name,
+                             _check_dreamer),
     }
 
 

@@ -25,7 +25,7 @@ from primacy.errors import ConfigError
 __all__ = ["ENV_SECTION", "ConfigError", "build_config", "describe", "load_preset", "overlay_names", "to_yaml"]
 
 ENV_SECTION = "envs"
-"""An overlay's ``envs: {ENV_ID: {...}}`` mapping: settings applied only when the run's env is ENV_ID."""
+"""A preset's or overlay's ``envs: {ENV_ID: {...}}`` mapping: settings applied only when the run's env is ENV_ID."""
 
 
 def _preset_dir(folder: str) -> Path:
@@ -88,8 +88,10 @@ def build_config(algo: str, overrides: list[str] | None = None, base: dict | Non
         if base is not None:
             cfg = OmegaConf.merge(schema, base)
         else:
-            env = cli.get("env", schema.env)
-            cfg = OmegaConf.merge(schema, load_preset(entry.presets, entry.preset_for(str(env))))
+            env = str(cli.get("env", schema.env))
+            preset = load_preset(entry.presets, entry.preset_for(env))
+            per_env = preset.pop(ENV_SECTION, None) or {}
+            cfg = OmegaConf.merge(schema, preset, per_env.get(env, {}))  # a preset may also hold envs: sections
         for name in overlays:
             if name not in overlay_names(entry.presets):
                 raise ConfigError(f"unknown overlay {name!r}; choose from {overlay_names(entry.presets)}")

@@ -12,6 +12,8 @@ from dataclasses import dataclass, field
 from enum import Enum
 
 from primacy.data.sequence import SequenceReplayConfig
+from primacy.envs.atari import AtariConfig
+from primacy.envs.dmc import DMCConfig
 from primacy.errors import ConfigError
 from primacy.fields import at_least, in_range, need, positive, setting
 from primacy.nn.ensemble import Precision
@@ -19,7 +21,7 @@ from primacy.nn.reset import ResetSpec
 from primacy.run.config import RunConfig, RunSettings
 
 __all__ = ["ActorGrad", "AtariConfig", "BehaviourConfig", "DMCConfig", "DreamerConfig", "DreamerEvalConfig",
-           "DreamerResetConfig", "ObsKind", "ResetUnit", "WorldModelConfig"]
+           "DreamerResetConfig", "ObsKind", "ResetUnit", "RewardTransform", "WorldModelConfig"]
 
 
 class ObsKind(str, Enum):
@@ -31,6 +33,11 @@ class ActorGrad(str, Enum):
     auto = "auto"  # reinforce for discrete actions, dynamics for continuous (DreamerV2)
     reinforce = "reinforce"
     dynamics = "dynamics"
+
+
+class RewardTransform(str, Enum):
+    identity = "identity"
+    tanh = "tanh"  # DreamerV2 Atari (clip_rewards: tanh)
 
 
 class ResetUnit(str, Enum):
@@ -109,36 +116,6 @@ class BehaviourConfig:
 
 
 @dataclass(frozen=True)
-class DMCConfig:
-    """DeepMind Control from pixels (``dmc.*``)."""
-
-    size: int = setting(64, "image height and width")
-    camera: int = setting(-1, "camera id; -1 = the domain's default (quadruped 2, else 0)")
-    fast_render: bool = setting(True, "shadow size 512, no multisampling, 64×64 offscreen buffer (~4× faster "
-                                      "renders, images within ~1/255 on average; REFERENCE §5)")
-
-    def __post_init__(self) -> None:
-        need(self.size == 64, "dmc.size must be 64 (the conv encoder and decoder are built for 64×64)")
-        at_least("dmc.camera", self.camera, -1)
-
-
-@dataclass(frozen=True)
-class AtariConfig:
-    """Atari 100k protocol (``atari.*``)."""
-
-    noop_max: int = setting(30, "random no-ops at each reset, up to this many")
-    sticky: float = setting(0.0, "sticky-action probability (100k protocol: 0; ALE v5 default 0.25)")
-    max_frames: int = setting(108_000, "episode cap in frames (27,000 agent steps at frame skip 4)")
-    grayscale: bool = setting(True, "grayscale images (DreamerV2 Atari)")
-    terminal_on_life_loss: bool = setting(False, "end training episodes at a life loss (100k protocol: no)")
-
-    def __post_init__(self) -> None:
-        at_least("atari.noop_max", self.noop_max, 0)
-        in_range("atari.sticky", self.sticky, 0.0, 1.0)
-        positive("atari.max_frames", self.max_frames)
-
-
-@dataclass(frozen=True)
 class DreamerResetConfig(ResetSpec):
     """The paper's DreamerV2 reset (``reset.*``): EMA toward fresh values, φ ← (1−α)φ + α·φ_fresh,
     of the transition predictor's hidden layer, every 2×10⁵ env steps (Sec. 4.1)."""
@@ -189,6 +166,8 @@ class DreamerConfig(RunSettings):
     prefill: int = setting(1000, "agent steps of uniform random actions before learning")
     pretrain: int = setting(100, "updates on the prefill data before the first env step of learning")
     max_episode_steps: int = setting(0, "agent steps per training episode; 0 = the env's own limit")
+    reward_transform: RewardTransform = setting(RewardTransform.identity, "reward the world model learns: "
+                                                "identity | tanh (DreamerV2 Atari)")
     model: WorldModelConfig = field(default_factory=WorldModelConfig)
     behaviour: BehaviourConfig = field(default_factory=BehaviourConfig)
     dmc: DMCConfig = field(default_factory=DMCConfig)

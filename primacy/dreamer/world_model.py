@@ -34,12 +34,17 @@ def make_adam(params, lr: float, eps: float) -> torch.optim.Adam:
     return torch.optim.Adam(params, lr=lr, eps=eps)
 
 
-def preprocess(batch: dict[str, np.ndarray], device: torch.device, discount: float) -> dict[str, torch.Tensor]:
-    """Replay arrays → tensors: images to [−0.5, 0.5] floats, the discount target ``γ(1 − terminal)``."""
+def preprocess(batch: dict[str, np.ndarray], device: torch.device, discount: float,
+               reward_transform: str = "identity") -> dict[str, torch.Tensor]:
+    """Replay arrays → tensors: images to [−0.5, 0.5] floats; with ``is_terminal``, the discount
+    target ``γ(1 − terminal)``; rewards squashed by ``tanh`` when asked (DreamerV2 Atari)."""
     out = {k: torch.as_tensor(v, device=device) for k, v in batch.items()}
     obs = out["obs"]
     out["obs"] = obs.float() / 255.0 - 0.5 if obs.dtype == torch.uint8 else obs.float()
-    out["discount"] = discount * (1.0 - out["is_terminal"])
+    if "is_terminal" in out:
+        out["discount"] = discount * (1.0 - out["is_terminal"])
+    if "reward" in out and reward_transform == "tanh":
+        out["reward"] = torch.tanh(out["reward"])
     return out
 
 

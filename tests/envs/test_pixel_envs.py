@@ -1,0 +1,97 @@
+import numpy as np
+import pytest
+
+from primacy.envs.atari import AtariConfig, AtariEnv
+from primacy.envs.dmc import DMCConfig, DMCEnv
+
+
+def _run(env, actions):
+    return [env.step(a) for a in actions]
+
+
+def _same(a, b):
+    return all(np.array_equal(x[0], y[0]) and x[1:] == y[1:] for x, y in zip(a, b, strict=True))
+
+
+@pytest.mark.parametrize("pixels", [True, False])
+def test_dmc_snapshot_restores_bit_for_bit(pixels):
+    env = DMCEnv("cartpole-swingup", 3, DMCConfig(), 2, pixels)
+    obs = env.reset()
+    assert obs.shape == ((3, 64, 64) if pixels else (5,)) and obs.dtype == (np.uint8 if pixels else np.float32)
+    rng = np.random.default_rng(0)
+    _run(env, rng.uniform(-1, 1, (30, 1)))
+    snap = env.snapshot()
+    actions = rng.uniform(-1, 1, (40, 1))
+    ref = _run(env, actions)
+    other = DMCEnv("cartpole-swingup", 99, DMCConfig(), 2, pixels)  # another seed: everything comes from the snapshot
+    other.reset()
+    other.restore(snap)
+    assert _same(_run(other, actions), ref)
+
+
+def test_dmc_episode_lasts_the_suite_limit_in_agent_steps():
+    env = DMCEnv("cartpole-balance", 0, DMCConfig(), 2, pixels=False)
+    env.reset()
+    steps, last = 0, False
+    while not last:
+        _, reward, terminal, last = env.step(np.zeros(1))
+        steps += 1
+        assert not terminal and 0 <= reward <= 2
+    assert steps == 500  # 1000 env steps at action repeat 2
+
+
+def test_atari_preprocessing_on_real_frames():
+    cfg = AtariConfig()
+    env = AtariEnv("breakout", 0, cfg, frame_skip=4)
+    obs = env.reset()
+    assert obs.shape == (1, 64, 64) and obs.dtype == np.uint8 and env.act_dim == 4  # minimal action set
+    assert env.ale.getFloat("repeat_action_probability") == 0.0
+    starts = set()
+    for seed in range(6):  # random no-ops: different start frames per seed
+        e = AtariEnv("breakout", seed, cfg, 4)
+        e.reset()
+        starts.add(e.ale.getEpisodeFrameNumber())
+    assert len(starts) > 1 and max(starts) <= 30
+    frame0 = env.ale.getFrameNumber()
+    obs, reward, terminal, last = env.step(1)  # FIRE
+    assert env.ale.getFrameNumber() - frame0 == 4  # frame skip
+    # the observation is the max over the last two raw frames, resized to 64x64
+    import cv2
+
+    pooled = np.maximum(env._frames[0], env._frames[1])[:, :, 0]
+    assert np.array_equal(obs[0], cv2.resize(pooled, (64, 64), interpolation=cv2.INTER_AREA))
+
+
+def test_atari_episode_cap_truncates_without_a_terminal():
+    env = AtariEnv("pong", 0, AtariConfig(max_frames=400), 4)
+    env.reset()
+    steps, last = 0, False
+    while not last and steps < 200:
+        _, _, terminal, last = env.step(0)
+        steps += 1
+    assert last and not terminal and steps == 100  # 400 frames at frame skip 4
+
+
+def test_atari_snapshot_restores_bit_for_bit_with_sticky_actions():
+    cfg = AtariConfig(sticky=0.25)
+    env = AtariEnv("breakout", 1, cfg, 4)
+    env.reset()
+    rng = np.random.default_rng(0)
+    _run(env, rng.integers(0, 4, 50))
+    snap = env.snapshot()
+    actions = rng.integers(0, 4, 200)
+    ref = _run(env, actions)
+    other = AtariEnv("breakout", 7, cfg, 4)
+    other.reset()
+    other.restore(snap)
+    assert _same(_run(other, actions), ref)
+
+
+def test_unknown_games_and_tasks_are_refused():
+    from primacy.envs.dmc import split_task
+    from primacy.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="ROMs"):
+        AtariEnv("notagame", 0, AtariConfig(), 4)
+    with pytest.raises(ConfigError, match="DOMAIN-TASK"):
+        split_task("walker")
