@@ -69,7 +69,7 @@ def test_atari_episode_cap_truncates_without_a_terminal():
     while not last and steps < 200:
         _, _, terminal, last = env.step(0)
         steps += 1
-    assert last and not terminal and steps == 100  # 400 frames at frame skip 4
+    assert last and not terminal and env.ale.getEpisodeFrameNumber() == 400 and steps < 100  # no-ops count too
 
 
 def test_atari_snapshot_restores_bit_for_bit_with_sticky_actions():
