@@ -145,9 +145,11 @@ class OneHotDist:
 
     def sample(self, generator: torch.Generator | None = None) -> torch.Tensor:
         """A one-hot sample with straight-through gradient: ``onehot + probs − sg(probs)``."""
-        flat = self.probs.reshape(-1, self.probs.shape[-1])
-        idx = torch.multinomial(flat.detach(), 1, generator=generator).view(self.probs.shape[:-1])
-        onehot = F.one_hot(idx, self.probs.shape[-1]).to(self.probs.dtype)
+        probs, k = self.probs.detach(), self.probs.shape[-1]
+        dev = generator.device if generator is not None else probs.device
+        u = torch.rand(probs.shape[:-1], generator=generator, device=dev).to(probs.device)
+        idx = (probs.cumsum(-1) < u.unsqueeze(-1)).sum(-1).clamp_max(k - 1)  # inverse CDF (multinomial is slow)
+        onehot = F.one_hot(idx, k).to(self.probs.dtype)
         return onehot + self.probs - self.probs.detach()
 
     def mode(self) -> torch.Tensor:

@@ -25,8 +25,10 @@ ATARI_SCORES: dict[str, tuple[float, float]] = {
 
 
 def _game(task: str) -> str:
-    """``ALE/Pong-v5`` or ``PongNoFrameskip-v4`` → ``Pong``."""
+    """``ALE/Pong-v5``, ``PongNoFrameskip-v4`` or ``atari/pong`` → ``Pong``; ``atari/ms_pacman`` → ``MsPacman``."""
     name = task.split("/")[-1].split("-")[0]
+    if task.startswith("atari/"):
+        name = "".join(w.capitalize() for w in name.split("_"))
     return name.removesuffix("NoFrameskip").removesuffix("Deterministic")
 
 

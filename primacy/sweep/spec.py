@@ -210,7 +210,7 @@ def expand(name: str, overrides: list[str] | None = None, sweep_dir: str | Path 
         for task, combo, seed in itertools.product(tasks, itertools.product(*axes.values()), group_seeds):
             point = {k: ("+".join(map(_fmt, v)) if "+" in k else v) for k, v in zip(axes, combo, strict=True)}
             tag = ",".join(f"{k}={_fmt(v)}" for k, v in point.items())
-            run_name = "-".join(p for p in (group, task, tag, f"s{seed}") if p)
+            run_name = "-".join(p for p in (group, task.replace("/", "-"), tag, f"s{seed}") if p)  # dmc/x: one folder
             fill = {"sweep": str(sweep_dir), "task": task, "seed": seed}
             settings = [f"env={task}", *(_fill(s, fill, f"groups.{group}") for s in group_settings),
                         *(_fill(s, fill, "settings") for s in common), *_axis_settings(point), *overrides,
