@@ -156,7 +156,7 @@ def test_members_get_their_own_minibatches(generator):
 
 
 def test_early_stopping_restores_each_members_best_weights(generator):
-    cfg = small_cfg(lr=0.03, patience=3, max_epochs=60, batch_size=16, improvement=0.01)
+    cfg = small_cfg(lr=0.03, patience=3, max_epochs=400, batch_size=16, improvement=0.01)  # patience stops it
     model = ProbabilisticEnsemble(OBS, ACT, cfg)
     history: list[tuple[torch.Tensor, dict[str, torch.Tensor]]] = []
 
