@@ -24,11 +24,14 @@ import numpy as np
 
 from primacy.report.figures import curve_figure, settings_by_task
 from primacy.report.load import RunData, load_runs
-from primacy.report.paper import human_normalised, paper_cell
+from primacy.report.paper import human_normalised, paper_aggregate, paper_cell, paper_note
 from primacy.report.stats import RESAMPLES, aggregate, bootstrap_ci, final_score, probability_of_improvement
 from primacy.report.tables import Cell, Table, to_latex, to_markdown
 
 __all__ = ["write_report"]
+
+UTD_AXES = ("utd_mult", "model.utd_mult")
+"""Axes that set the model UTD ratio (DreamerV2, MBPO): what the best-over-ratios view maximises over."""
 
 ERROR_COLUMNS = {
     "model_mmse_recent": "MMSE (recent D_env)", "model_mmse_uniform": "MMSE (uniform D_env)",
@@ -66,10 +69,13 @@ def _final_table(runs: list[RunData], last: int, resamples: int) -> tuple[Table,
     return table, finals
 
 
-def _normalised(finals: dict[str, dict[str, list[float]]]) -> tuple[dict[str, np.ndarray], str]:
-    """setting → ``[runs, tasks]`` normalised scores (human-normalised on Atari, else / best setting)."""
+def _normalised(finals: dict[str, dict[str, list[float]]]) -> tuple[dict[str, np.ndarray], str, bool]:
+    """setting → ``[runs, tasks]`` scores for aggregation: human-normalised on Atari, raw returns on DMC
+    (0-1000, as the paper aggregates them), else divided by the best setting's mean on each task. The flag
+    says whether the scores are raw returns."""
     tasks = sorted({t for per in finals.values() for t in per})
     atari = all(human_normalised(t, 0.0) is not None for t in tasks)
+    dmc = all(t.startswith("dmc/") for t in tasks)
     best = {t: max(np.mean(per[t]) for per in finals.values() if t in per) for t in tasks}
     out = {}
     for label, per in finals.items():
@@ -79,22 +85,68 @@ def _normalised(finals: dict[str, dict[str, list[float]]]) -> tuple[dict[str, np
         cols = []
         for t in tasks:
             s = np.asarray(per[t][:n], dtype=float)
-            cols.append(np.array([human_normalised(t, x) for x in s]) if atari else s / (abs(best[t]) or 1.0))
+            if atari:
+                s = np.array([human_normalised(t, x) for x in s])
+            elif not dmc:
+                s = s / (abs(best[t]) or 1.0)
+            cols.append(s)
         out[label] = np.stack(cols, axis=1)
     how = ("human-normalised scores ((score - random) / (human - random))" if atari else
-           "scores divided by the best setting's mean score on each task")
-    return out, how
+           "raw DMC returns (0-1000)" if dmc else "scores divided by the best setting's mean score on each task")
+    return out, how, dmc and not atari
 
 
-def _aggregates(finals: dict[str, dict[str, list[float]]], resamples: int) -> tuple[str, dict[str, Any]]:
-    scores, how = _normalised(finals)
+def _best_over_utd(finals: dict[str, dict[str, list[float]]], matches: dict[str, dict[str, str]]
+                   ) -> tuple[dict[str, dict[str, list[float]]], dict[str, dict[str, str]]]:
+    """The paper's DMC-table view: per setting without its model-UTD value, on each task the scores of the
+    ratio with the best mean. Empty when the settings do not vary a model-UTD axis."""
+    axis = next((a for a in UTD_AXES if all(a in matches.get(label, {}) for label in finals)), None)
+    if axis is None or len({matches[label][axis] for label in finals}) < 2:
+        return {}, {}
+    out: dict[str, dict[str, list[float]]] = {}
+    keys: dict[str, dict[str, str]] = {}
+    best_mean: dict[tuple[str, str], float] = {}
+    for label, per in finals.items():
+        rest = {k: v for k, v in matches[label].items() if k != axis}
+        key = " ".join([rest.get("group", "")] + [f"{k}={v}" for k, v in rest.items() if k != "group"]).strip()
+        key = f"{key} (best {axis})"
+        keys[key] = rest
+        for task, scores in per.items():
+            m = float(np.mean(scores))
+            if m > best_mean.get((key, task), -np.inf):
+                best_mean[key, task] = m
+                out.setdefault(key, {})[task] = scores
+    return out, keys
+
+
+def _aggregate_lines(scores: dict[str, np.ndarray], resamples: int, raw: bool, paper: dict[str, dict] | None
+                     ) -> tuple[list[str], dict[str, Any]]:
+    agg = aggregate(scores, resamples=min(resamples, 2_000))
+    fmt = "{:.0f} ({:.0f}, {:.0f})" if raw else "{:.3f} ({:.3f}, {:.3f})"
+    head = "| setting | IQM | Median | Mean |" + (" paper IQM | paper Median | paper Mean |" if paper else "")
+    lines = [head, "|---|---|---|---|" + ("---|---|---|" if paper else "")]
+    for label, m in agg.items():
+        row = f"| {label} | " + " | ".join(fmt.format(p, lo, hi) for p, lo, hi in m.values()) + " |"
+        if paper:
+            cell = paper.get(label)
+            row += (" " + " | ".join("{:.0f} ({:.0f}, {:.0f})".format(*cell[k]) for k in ("iqm", "median", "mean"))
+                    + " |") if cell else " | | |"
+        lines.append(row)
+    return lines, agg
+
+
+def _aggregates(finals: dict[str, dict[str, list[float]]], resamples: int, matches: dict[str, dict[str, str]],
+                preset: str) -> tuple[str, dict[str, Any]]:
+    scores, how, raw = _normalised(finals)
     if not scores:
         return "", {}
-    agg = aggregate(scores, resamples=min(resamples, 2_000))
-    lines = [f"**Aggregates over tasks** ({how}; rliable, stratified bootstrap 95% CIs)", "",
-             "| setting | IQM | Median | Mean |", "|---|---|---|---|"]
-    for label, m in agg.items():
-        lines.append(f"| {label} | " + " | ".join(f"{p:.3f} ({lo:.3f}, {hi:.3f})" for p, lo, hi in m.values()) + " |")
+    per_utd = {label: paper_aggregate(preset, "per_utd", matches.get(label, {})) for label in scores}
+    per_utd = {k: v for k, v in per_utd.items() if v}
+    lines = [f"**Aggregates over tasks** ({how}; rliable, stratified bootstrap 95% CIs)", ""]
+    if per_utd:
+        lines[0] += "; beside it the paper's " + _paper_name(next(iter(per_utd.values())))
+    rows, agg = _aggregate_lines(scores, resamples, raw, per_utd or None)
+    lines += rows
     labels = list(scores)
     pairs = list(itertools.combinations(labels, 2)) if len(labels) <= 6 else [(labels[0], x) for x in labels[1:]]
     poi = {}
@@ -104,7 +156,27 @@ def _aggregates(finals: dict[str, dict[str, list[float]]], resamples: int) -> tu
             p, lo, hi = probability_of_improvement(scores[x], scores[y], resamples=min(resamples, 2_000))
             poi[f"{x} > {y}"] = (p, lo, hi)
             lines.append(f"| {x} | {y} | {p:.3f} ({lo:.3f}, {hi:.3f}) |")
-    return "\n".join(lines) + "\n", {"normalisation": how, "aggregates": agg, "probability_of_improvement": poi}
+    out = {"normalisation": how, "aggregates": agg, "probability_of_improvement": poi}
+    best, keys = _best_over_utd(finals, matches)
+    best_scores, _, _ = _normalised(best) if best else ({}, "", False)
+    if best_scores:
+        paper = {label: paper_aggregate(preset, "best_utd", keys[label]) for label in best_scores}
+        paper = {k: v for k, v in paper.items() if v}
+        lines += ["", "**Best over model UTD ratios** (on each task the ratio with the best mean, as the paper's "
+                  "DMC table reports)" + ("; beside it the paper's " + _paper_name(next(iter(paper.values())))
+                                          if paper else ""), ""]
+        rows, best_agg = _aggregate_lines(best_scores, resamples, raw, paper or None)
+        lines += rows
+        out["aggregates_best_over_utd"] = best_agg
+    if per_utd or best_scores:
+        note = paper_note(preset)
+        if note:
+            lines += ["", note]
+    return "\n".join(lines) + "\n", out
+
+
+def _paper_name(cell: dict[str, Any]) -> str:
+    return "DMC table (main text)" if cell["table"] == "dmc" else f"Table {cell['table']}"
 
 
 def write_report(paths: list[str | Path], out: str | Path, last: int = 5, resamples: int = RESAMPLES,
@@ -138,7 +210,8 @@ def write_report(paths: list[str | Path], out: str | Path, last: int = 5, resamp
     (out / "tables.md").write_text(md)
     (out / "tables.tex").write_text(tex)
     try:
-        agg_md, agg = _aggregates(finals, resamples)
+        matches = {r.setting: r.match for r in runs}
+        agg_md, agg = _aggregates(finals, resamples, matches, runs[0].preset or "")
     except ImportError:
         agg_md, agg = "Aggregates need rliable: pip install 'primacy[report]'\n", {}
     (out / "aggregates.md").write_text(agg_md)

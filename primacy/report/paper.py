@@ -8,7 +8,8 @@ from typing import Any
 
 import yaml
 
-__all__ = ["ATARI_SCORES", "human_normalised", "paper_cell", "paper_cells"]
+__all__ = ["ATARI_SCORES", "human_normalised", "paper_aggregate", "paper_aggregates", "paper_cell", "paper_cells",
+           "paper_note"]
 
 # Atari 100k (the paper's Table 4: 26 games): (random, human) scores of the usual protocol
 # (Mnih et al. 2015 / Badia et al. 2020), used for human-normalised scores.
@@ -60,3 +61,36 @@ def paper_cell(table: str, task: str, match: dict[str, str]) -> dict[str, Any] |
         ):
             return cell
     return None
+
+
+AXIS_DEFAULTS = {"utd_mult": "1", "model.utd_mult": "1"}
+"""Values a sweep leaves at their default when it has no such axis (``dmc`` runs the default ratio)."""
+
+_AGGREGATE_TABLES = {"dmc": ("10",), "dmc-utd": ("10", "dmc")}  # sweep preset -> the paper's aggregate tables
+
+
+@cache
+def paper_aggregates() -> list[dict[str, Any]]:
+    """The paper's DMC aggregates: the main-text DMC table and appendix Table 10."""
+    path = resources.files("primacy") / "report" / "paper_results.yaml"
+    return yaml.safe_load(path.read_text()).get("aggregates", [])
+
+
+def paper_aggregate(preset: str, view: str, match: dict[str, str]) -> dict[str, Any] | None:
+    """The paper's aggregate row (``iqm``/``median``/``mean`` as ``[point, lo, hi]``) for a setting of ``preset``."""
+    tables = _AGGREGATE_TABLES.get(preset.removesuffix("-smoke"), ())
+    for row in paper_aggregates():
+        if row["table"] in tables and row["view"] == view and all(
+            str(match.get(k, AXIS_DEFAULTS.get(k))) == str(v) for k, v in row["match"].items()
+        ):
+            return row
+    return None
+
+
+def paper_note(preset: str) -> str:
+    """What a reader must know about the paper's numbers for ``preset``."""
+    if preset.removesuffix("-smoke") in _AGGREGATE_TABLES:
+        return ("Note: the paper's main-text DMC table (IQM 762 without, 783 with reset, best over model UTD ratios) "
+                "and its appendix Table 10 disagree: the best IQMs in Table 10 are 687 (without reset, 1x) and 700 "
+                "(with reset, 5x).")
+    return ""

@@ -2017,3 +2017,26 @@ cells:
     group: reset
     model.utd_mult: 10
     reset.interval: 50000
+# The paper's DMC aggregates (20 tasks of Table 3, raw returns, 5 seeds; point estimate and 95% CI). `view`:
+# best_utd = the main-text DMC table, "the best results over different model UTD ratios" per method;
+# per_utd = appendix Table 10, one subtable per model UTD (1x, 5x, 10x of the default 1/5).
+# NOTE: the two disagree. The main text gives IQM 762 (without reset) and 783 (with reset) as the best over
+# ratios, but the best IQMs of Table 10 are 687 (without reset, at 1x) and 700 (with reset, at 5x).
+# `match`: the sweep axis values (presets/sweeps/dmc-utd.yaml; dmc.yaml runs the default ratio only).
+aggregates:
+- {table: dmc, view: best_utd, row: DreamerV2, match: {reset.target: none},
+   iqm: [762, 716, 796], median: [772, 732, 814], mean: [765, 722, 801]}
+- {table: dmc, view: best_utd, row: DreamerV2 + reset, match: {reset.target: model},
+   iqm: [783, 732, 805], median: [791, 740, 819], mean: [786, 734, 810]}
+- {table: '10', view: per_utd, row: without reset, match: {utd_mult: 1, reset.target: none},
+   iqm: [687, 669, 720], mean: [702, 671, 719], median: [672, 652, 698]}
+- {table: '10', view: per_utd, row: with reset, match: {utd_mult: 1, reset.target: model},
+   iqm: [633, 621, 649], mean: [644, 630, 652], median: [639, 627, 660]}
+- {table: '10', view: per_utd, row: without reset, match: {utd_mult: 5, reset.target: none},
+   iqm: [617, 604, 629], mean: [631, 597, 661], median: [632, 611, 649]}
+- {table: '10', view: per_utd, row: with reset, match: {utd_mult: 5, reset.target: model},
+   iqm: [700, 674, 728], mean: [709, 688, 732], median: [676, 670, 691]}
+- {table: '10', view: per_utd, row: without reset, match: {utd_mult: 10, reset.target: none},
+   iqm: [534, 509, 551], mean: [620, 594, 644], median: [615, 600, 639]}
+- {table: '10', view: per_utd, row: with reset, match: {utd_mult: 10, reset.target: model},
+   iqm: [673, 660, 687], mean: [678, 669, 685], median: [674, 666, 680]}

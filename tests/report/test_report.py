@@ -96,3 +96,31 @@ def test_the_report_says_which_overlay_a_cell_used(tmp_path):
     labels = {r.setting for r in load_runs([root])}
     assert labels == {"mbpo model.utd_mult=10 reset.target=none (overlay=paper_code)",
                       "mbpo model.utd_mult=10 reset.target=model (overlay=paper_code)"}
+
+
+def test_dmc_report_has_raw_aggregates_the_best_over_utd_view_and_the_papers_numbers(tmp_path):
+    from primacy.report.build import write_report
+
+    root, runs = tmp_path / "sweep", []
+    score = {("1", "none"): 500, ("5", "none"): 400, ("1", "model"): 450, ("5", "model"): 600}
+    for task in ("dmc/cartpole-balance", "dmc/walker-walk"):
+        for (utd, target), base in score.items():
+            for seed in (0, 1, 2):
+                name = f"dreamer-{task.replace('/', '-')}-utd_mult={utd},reset.target={target}-s{seed}"
+                d = root / "runs" / name
+                d.mkdir(parents=True)
+                rows = [f"{step},{base + seed}" for step in range(10_000, 60_001, 10_000)]
+                (d / "metrics.csv").write_text("env_step,eval_return\n" + "\n".join(rows) + "\n")
+                (d / "done.json").write_text("{}")
+                runs.append({"name": name, "group": "dreamer", "algo": "dreamer", "task": task, "seed": seed,
+                             "axes": {"utd_mult": int(utd), "reset.target": target}, "settings": [], "after": []})
+    (root / "manifest.json").write_text(json.dumps({"preset": "dmc-utd", "runs": runs, "overrides": []}))
+    write_report([root], tmp_path / "report", last=2, resamples=200)
+    agg = (tmp_path / "report" / "aggregates.md").read_text()
+    assert "raw DMC returns" in agg
+    # per ratio, with the paper's Table 10 beside: 1x without reset is 687 (669, 720) there
+    assert re.search(r"\| dreamer utd_mult=1 reset.target=none \| 501 \(500, 502\) .*\| 687 \(669, 720\) \|", agg), agg
+    # best over ratios: without reset 1x (500s), with reset 5x (600s); the paper's main-text DMC table beside
+    assert re.search(r"\| dreamer reset.target=none \(best utd_mult\) \| 501 \(500, 502\) .*\| 762 \(716, 796\)", agg)
+    assert re.search(r"\| dreamer reset.target=model \(best utd_mult\) \| 601 \(600, 602\) .*\| 783 \(732, 805\)", agg)
+    assert "disagree" in agg
