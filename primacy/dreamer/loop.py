@@ -21,6 +21,7 @@ from primacy.dreamer.behaviour import ActorCritic
 from primacy.dreamer.config import DreamerConfig, ObsKind, ResetUnit
 from primacy.dreamer.rssm import State
 from primacy.dreamer.world_model import WorldModel, autocast, make_adam, preprocess
+from primacy.envs.snapshot import backend_for, restore_env, snapshot_env
 from primacy.metrics.plasticity import dormant_fraction, effective_rank, parameter_norm
 from primacy.nn.reset import ResetSpec, reset_
 from primacy.run.counters import Counters
@@ -98,11 +99,11 @@ class Acting:
     def state_dict(self) -> dict[str, Any]:
         latent = None if self.latent is None else {"deter": self.latent.deter, "stoch": self.latent.stoch,
                                                     "logits": self.latent.logits}
-        return {"env": self.env.snapshot(), "obs": self.obs, "latent": latent,
+        return {"env": snapshot_env(self.env), "obs": self.obs, "latent": latent,
                 "episode_return": self.episode_return, "episode_length": self.episode_length}
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
-        self.env.restore(state["env"])
+        restore_env(self.env, state["env"])
         self.obs = np.asarray(state["obs"])
         lat = state["latent"]
         self.latent = None if lat is None else State(lat["deter"], lat["stoch"], lat["logits"])
@@ -123,6 +124,7 @@ class Dreamer:
         self.shell = shell = RunShell(run_dir, cfg, METRICS, cfg.eval.every, checkpoint)
         self.gen, dev = shell.seeds["main"], shell.device
         env = make_env(cfg, cfg.seed)
+        backend_for(env)  # an env that cannot be snapshotted is refused now, not at the first checkpoint
         self.discrete, self.act_dim = env.discrete, env.act_dim
         self.wm = WorldModel(env.obs_shape, env.act_dim, cfg.model).to(dev)
         self.wm_optim = make_adam(self.wm.parameters(), cfg.model.lr, cfg.model.eps)

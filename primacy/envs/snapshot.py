@@ -10,8 +10,13 @@ time-limit counters of its wrappers; a :class:`Backend` adds the simulator's own
 - ``classic`` (gymnasium classic-control envs with Box actions, e.g. Pendulum): the
   ``state`` vector and the last action.
 
+- ``dm_control`` and ``ale`` (DreamerV2's :class:`~primacy.envs.dmc.DMCEnv` and
+  :class:`~primacy.envs.atari.AtariEnv`, which wrap those simulators directly rather than
+  through gymnasium): the env's own ``snapshot()``/``restore()`` (MuJoCo's full integration
+  state with the task's random state and step counter; ALE's system state with its RNG).
+
 An env no backend knows raises :class:`SnapshotError` when the run is built, instead of
-resuming inexactly later. dm_control and ALE add their backends here.
+resuming inexactly later.
 """
 
 from __future__ import annotations
@@ -47,7 +52,7 @@ class MujocoBackend:
     def handles(self, env: gym.Env) -> bool:
         from gymnasium.envs.mujoco.mujoco_env import MujocoEnv
 
-        return isinstance(env.unwrapped, MujocoEnv)
+        return isinstance(env, gym.Env) and isinstance(env.unwrapped, MujocoEnv)
 
     def snapshot(self, env: gym.Env) -> dict[str, Any]:
         data = env.unwrapped.data
@@ -69,7 +74,7 @@ class ClassicBackend:
     fields = ("state", "last_u")
 
     def handles(self, env: gym.Env) -> bool:
-        return type(env.unwrapped).__module__.startswith("gymnasium.envs.classic_control")
+        return isinstance(env, gym.Env) and type(env.unwrapped).__module__.startswith("gymnasium.envs.classic_control")
 
     def snapshot(self, env: gym.Env) -> dict[str, Any]:
         u = env.unwrapped
@@ -80,7 +85,24 @@ class ClassicBackend:
             setattr(env.unwrapped, k, copy.deepcopy(v))
 
 
-BACKENDS: list[Backend] = [MujocoBackend(), ClassicBackend()]
+class OwnSnapshotBackend:
+    """An env of this package that snapshots itself, tagged ``backend = name`` (not a gymnasium env)."""
+
+    def __init__(self, name: str):
+        self.name = name
+
+    def handles(self, env: Any) -> bool:
+        return not isinstance(env, gym.Env) and getattr(env, "backend", None) == self.name
+
+    def snapshot(self, env: Any) -> dict[str, Any]:
+        return env.snapshot()
+
+    def restore(self, env: Any, state: dict[str, Any]) -> None:
+        env.restore(state)
+
+
+BACKENDS: list[Backend] = [MujocoBackend(), ClassicBackend(), OwnSnapshotBackend("dm_control"),
+                           OwnSnapshotBackend("ale")]
 
 
 def backend_for(env: gym.Env) -> Backend:
@@ -88,9 +110,10 @@ def backend_for(env: gym.Env) -> Backend:
     for b in BACKENDS:
         if b.handles(env):
             return b
-    raise SnapshotError(f"{env.spec.id if env.spec else type(env.unwrapped).__name__}: no snapshot backend for "
-                        f"{type(env.unwrapped).__name__} (known: {', '.join(b.name for b in BACKENDS)}), "
-                        "so a resumed run could not continue exactly")
+    base = env.unwrapped if isinstance(env, gym.Env) else env
+    name = env.spec.id if isinstance(env, gym.Env) and env.spec else type(base).__name__
+    raise SnapshotError(f"{name}: no snapshot backend for {type(base).__name__} (known: "
+                        f"{', '.join(b.name for b in BACKENDS)}), so a resumed run could not continue exactly")
 
 
 def _time_limits(env: gym.Env) -> list[Any]:
@@ -105,6 +128,8 @@ def _time_limits(env: gym.Env) -> list[Any]:
 def snapshot_env(env: gym.Env) -> dict[str, Any]:
     """Everything the env's next steps depend on, as plain NumPy/Python objects."""
     b = backend_for(env)
+    if not isinstance(env, gym.Env):
+        return {"backend": b.name, "sim": b.snapshot(env)}
     return {
         "backend": b.name,
         "np_random": copy.deepcopy(env.unwrapped.np_random.bit_generator.state),
@@ -118,6 +143,9 @@ def restore_env(env: gym.Env, state: dict[str, Any]) -> None:
     b = backend_for(env)
     if state["backend"] != b.name:
         raise SnapshotError(f"the snapshot is of a {state['backend']} env, this env is {b.name}")
+    if not isinstance(env, gym.Env):
+        b.restore(env, state["sim"])
+        return
     env.unwrapped.np_random.bit_generator.state = copy.deepcopy(state["np_random"])
     b.restore(env, state["sim"])
     for w, n in zip(_time_limits(env), state["elapsed"], strict=True):

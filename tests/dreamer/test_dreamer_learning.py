@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 import primacy.dreamer.loop as loop
+import primacy.envs.snapshot as snapshot
 from primacy.api import open_run
 from primacy.run.logger import read_metrics
 
@@ -46,6 +47,7 @@ class OneStateTask:
                                                       (True, 1e-3, 1)])
 def test_dreamer_learns_the_best_action(tmp_path, monkeypatch, discrete, actor_lr, seed):
     monkeypatch.setattr(loop, "make_env", lambda cfg, s: OneStateTask(discrete))
+    monkeypatch.setattr(snapshot, "BACKENDS", [*snapshot.BACKENDS, snapshot.OwnSnapshotBackend("test")])
     env = ["env=atari/pong"] if discrete else ["env=dmc/cartpole-balance", "obs=state"]
     run = open_run("dreamer", [*env, "overlay=tiny", "total_steps=600", "prefill=100", "train_every=2",
                                "model.lr=1e-3", f"behaviour.actor_lr={actor_lr}", "behaviour.critic_lr=3e-4" if not

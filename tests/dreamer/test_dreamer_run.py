@@ -83,14 +83,11 @@ def test_tiny_dmc_run_resumes_exactly_after_a_crash(dmc_reference, tmp_path, mon
     assert (tmp_path / "reset_events.jsonl").read_text().count("\n") == 1
 
 
-def test_tiny_atari_run_resumes_bit_for_bit_after_sigkill(tmp_path):
-    ref_dir = tmp_path / "ref"
-    _train(ref_dir, ATARI)
-    assert [e["env_step"] for e in _events(ref_dir)] == [100]  # not at the last step (200)
-    run_dir = tmp_path / "run"
+def _sigkill_then_resume(ref_dir: Path, run_dir: Path, settings: list[str], seed: int) -> None:
+    """Start a CLI run, SIGKILL it at a random moment, resume it, and compare with the reference."""
     env = {**os.environ, "OMP_NUM_THREADS": "1"}
-    cmd = [sys.executable, "-m", "primacy.cli", "train", "dreamer", *ATARI, f"run.dir={run_dir}", "run.threads=1"]
-    delay = __import__("random").Random(int(time.time())).uniform(6.0, 10.0)  # start-up ~4 s, run ~10 s
+    cmd = [sys.executable, "-m", "primacy.cli", "train", "dreamer", *settings, f"run.dir={run_dir}", "run.threads=1"]
+    delay = __import__("random").Random(int(time.time()) + seed).uniform(6.0, 10.0)  # start-up ~4 s, run ~10 s
     proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     time.sleep(delay)
     proc.send_signal(signal.SIGKILL)
@@ -100,6 +97,18 @@ def test_tiny_atari_run_resumes_bit_for_bit_after_sigkill(tmp_path):
     subprocess.run(cmd, env=env, check=True, capture_output=True)
     assert _metrics(run_dir) == _metrics(ref_dir)
     assert (run_dir / "reset_events.jsonl").read_text() == (ref_dir / "reset_events.jsonl").read_text()
+    assert not list(run_dir.glob("**/*.tmp")), "a temporary file was left behind"
+
+
+def test_tiny_dmc_run_resumes_bit_for_bit_after_sigkill(dmc_reference, tmp_path):
+    _sigkill_then_resume(dmc_reference[0], tmp_path / "run", DMC, 0)
+
+
+def test_tiny_atari_run_resumes_bit_for_bit_after_sigkill(tmp_path):
+    ref_dir = tmp_path / "ref"
+    _train(ref_dir, ATARI)
+    assert [e["env_step"] for e in _events(ref_dir)] == [100]  # not at the last step (200)
+    _sigkill_then_resume(ref_dir, tmp_path / "run", ATARI, 1)
 
 
 @pytest.mark.parametrize("env, unit, interval, fires", [

@@ -95,3 +95,26 @@ def test_unknown_games_and_tasks_are_refused():
         AtariEnv("notagame", 0, AtariConfig(), 4)
     with pytest.raises(ConfigError, match="DOMAIN-TASK"):
         split_task("walker")
+
+
+def test_both_envs_snapshot_through_the_backend_protocol_and_others_are_refused():
+    from primacy.envs.snapshot import SnapshotError, restore_env, snapshot_env
+
+    env = DMCEnv("cartpole-balance", 0, DMCConfig(), 2, pixels=False)
+    env.reset()
+    state = snapshot_env(env)
+    assert state["backend"] == "dm_control"
+    ref = _run(env, np.full((5, 1), 0.3))
+    restore_env(env, state)
+    assert _same(_run(env, np.full((5, 1), 0.3)), ref)
+    atari = AtariEnv("pong", 0, AtariConfig(), 4)
+    atari.reset()
+    assert snapshot_env(atari)["backend"] == "ale"
+    with pytest.raises(SnapshotError, match="the snapshot is of a dm_control env"):
+        restore_env(atari, state)
+
+    class Unknown:
+        backend = "mystery"
+
+    with pytest.raises(SnapshotError, match="no snapshot backend for Unknown"):
+        snapshot_env(Unknown())
