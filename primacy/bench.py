@@ -9,6 +9,9 @@ Measures (Hopper sizes: obs 11, act 3, batch 256), each for about ``seconds``:
   where the time goes;
 - ``eager``: the same SAC update and ensemble step written as plain PyTorch
   (``bench_eager.py``), so the speed-up over eager is read on the same machine;
+- ``dreamer``: DreamerV2 world-model updates/s and actor-critic updates/s at the DMC and
+  Atari presets' sizes (and DMC with ``overlay=official_dmc``), and env agent steps/s with
+  rendering (DMC walker-walk from pixels, fast and default render settings; Atari Pong);
 - ``memory``: peak RSS of the Hopper and Humanoid presets once their buffers are filled to
   capacity, and of Hopper at 10× model UTD with D_model taken through the last epochs of
   the k schedule (each k increase resizes a full buffer) and checkpointed.
@@ -36,7 +39,7 @@ from primacy.run.rundir import RunDir
 
 __all__ = ["BENCHMARKS", "run_benchmarks"]
 
-BENCHMARKS = ("sac", "model", "rollout", "loop", "eager", "memory")
+BENCHMARKS = ("sac", "model", "rollout", "loop", "eager", "memory", "dreamer")
 
 OBS, ACT, BATCH = 11, 3, 256
 
@@ -214,6 +217,70 @@ def bench_memory_schedule(env: str = "Hopper-v5", utd_mult: float = 10.0, length
         return out
 
 
+def bench_dreamer(env: str, device: torch.device, seconds: float, precision: str = "fp32",
+                  overlays: tuple[str, ...] = ()) -> dict[str, float]:
+    """World-model and actor-critic updates/s of a DreamerV2 preset on a replay of random steps."""
+    from primacy.dreamer.loop import Dreamer
+    from primacy.dreamer.world_model import preprocess
+
+    with tempfile.TemporaryDirectory() as tmp:
+        cfg = build_config("dreamer", [f"env={env}", f"device={device.type}", f"model.precision={precision}",
+                                       f"behaviour.precision={precision}", *overlays, f"run.dir={tmp}",
+                                       "run.progress=false", "run.tensorboard=false", "run.checkpoint_every=0"])
+        run = Dreamer(cfg, RunDir(tmp))
+        run.shell.start()
+        while len(run.replay) < 2 * cfg.batch_length:
+            run.env_step()  # uniform random actions (the prefill)
+
+        def batch():
+            raw = run.replay.sample(cfg.batch_size, cfg.batch_length, run.gen)
+            return preprocess(raw, device, cfg.behaviour.discount, cfg.reward_transform.value)
+
+        def model_update() -> int:
+            data = batch()
+            loss, _, _ = run.wm.loss(data, run.gen)
+            run.wm_optim.zero_grad(set_to_none=True)
+            loss.backward()
+            run.wm_optim.step()
+            return 1
+
+        data = batch()
+        with torch.no_grad():
+            _, post, _ = run.wm.loss(data, run.gen)
+
+        def behaviour_update() -> int:
+            run.ac.update(run.wm, post, data["is_terminal"], run.gen)
+            return 1
+
+        out = {"model": _rate(model_update, seconds, device), "behaviour": _rate(behaviour_update, seconds, device),
+               "full": _rate(lambda: (run.update(), 1)[1], seconds, device),
+               "params": float(sum(p.numel() for p in run.wm.parameters()))}
+        run.shell.close()
+        return out
+
+
+def bench_pixel_env(env: str, seconds: float, fast_render: bool = True) -> float:
+    """Agent steps/s of a DreamerV2 env with uniform random actions, rendering included."""
+    from primacy.dreamer.loop import make_env
+
+    cfg = build_config("dreamer", [f"env={env}", f"dmc.fast_render={str(fast_render).lower()}"])
+    e = make_env(cfg, 0)
+    rng = torch.Generator().manual_seed(0)
+    e.reset()
+
+    def step() -> int:
+        for _ in range(10):
+            if e.discrete:
+                a = torch.nn.functional.one_hot(torch.randint(e.act_dim, (1,), generator=rng), e.act_dim)[0]
+            else:
+                a = torch.rand(e.act_dim, generator=rng) * 2 - 1
+            if e.step(a.numpy())[3]:
+                e.reset()
+        return 10
+
+    return _rate(step, seconds, torch.device("cpu"))
+
+
 def _ten(fn: Callable[[], None]) -> Callable[[], int]:
     """``fn`` called ten times per call, returning 10 (the items :func:`_rate` counts)."""
 
@@ -242,6 +309,20 @@ def _eager_baselines(dev: torch.device, seconds: float) -> None:
         tuned = bench_model(dev, seconds, width, act)
         print(f"model   [eager] {rate:9.1f} steps/s     (plain bmm ensemble 7 x 4x{width} {act}; tuned fp32 just "
               f"now: {tuned:.1f}, x{tuned / rate:.2f})")
+
+
+def _print_dreamer(dev: torch.device, seconds: float, precisions: tuple[str, ...]) -> None:
+    for env, overlays, what in (("dmc/walker-walk", (), "DMC preset: deter 600, batch 50x50, depth 48"),
+                                ("dmc/walker-walk", ("overlay=official_dmc",), "DMC official: deter 200, 16x50"),
+                                ("atari/pong", (), "Atari preset: deter 600, batch 50x50, grayscale")):
+        for prec in precisions:
+            r = bench_dreamer(env, dev, seconds, prec, overlays)
+            print(f"dreamer [{prec}] {r['model']:8.3f} model updates/s, {r['behaviour']:8.3f} behaviour updates/s, "
+                  f"{r['full']:8.3f} full updates/s ({what}; {r['params'] / 1e6:.1f}M model parameters)")
+    for env, fast in (("dmc/walker-walk", True), ("dmc/walker-walk", False), ("atari/pong", True)):
+        rate = bench_pixel_env(env, seconds, fast)
+        how = "" if env.startswith("atari") else (" fast render" if fast else " default render")
+        print(f"env     {rate:10.0f} agent steps/s ({env}, 64x64{how}, random actions)")
 
 
 def run_benchmarks(only: list[str] | None, threads: int = 0, device: str = "cpu", seconds: float = 5.0,
@@ -273,6 +354,8 @@ def run_benchmarks(only: list[str] | None, threads: int = 0, device: str = "cpu"
             shares = ", ".join(f"{k[6:]} {v:.0%}" for k, v in r.items() if k.startswith("share_"))
             print(f"loop    [{prec}] {r['steps_per_s']:8.2f} env steps/s (Hopper preset, steps 5000-5249: "
                   f"{r['seconds']:.0f} s; {shares})")
+    if "dreamer" in names:
+        _print_dreamer(dev, seconds, precisions)
     if "memory" in names:
         for env in ("Hopper-v5", "Humanoid-v5"):  # one process each, so each peak is its own
             code = f"from primacy.bench import bench_memory; print(bench_memory({env!r}))"

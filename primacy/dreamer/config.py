@@ -68,6 +68,7 @@ class WorldModelConfig:
     clip: float = setting(100.0, "gradient norm clip (DreamerV2)")
     weight_decay: float = setting(1e-6, "weight decay of weight matrices per update, w *= 1 - wd (DreamerV2)")
     precision: Precision = setting(Precision.fp32, "matmul precision: fp32 | bf16 (autocast)")
+    channels_last: bool = setting(True, "channels-last convolutions on CUDA (no effect on the CPU)")
 
     def __post_init__(self) -> None:
         for name in ("deter", "hidden", "stoch", "classes", "predictor_layers", "depth", "mlp_layers", "mlp_units"):

@@ -19,6 +19,7 @@ import torch
 from primacy.data.sequence import SequenceReplay, step_spec
 from primacy.dreamer.behaviour import ActorCritic
 from primacy.dreamer.config import DreamerConfig, ObsKind, ResetUnit
+from primacy.dreamer.networks import use_channels_last
 from primacy.dreamer.rssm import State
 from primacy.dreamer.world_model import WorldModel, autocast, make_adam, preprocess
 from primacy.envs.snapshot import backend_for, restore_env, snapshot_env
@@ -127,6 +128,8 @@ class Dreamer:
         backend_for(env)  # an env that cannot be snapshotted is refused now, not at the first checkpoint
         self.discrete, self.act_dim = env.discrete, env.act_dim
         self.wm = WorldModel(env.obs_shape, env.act_dim, cfg.model).to(dev)
+        if dev.type == "cuda" and cfg.model.channels_last:
+            use_channels_last(self.wm)
         self.wm_optim = make_adam(self.wm.parameters(), cfg.model.lr, cfg.model.eps)
         self.ac = ActorCritic(cfg.model.feat_dim, env.act_dim, env.discrete, cfg.behaviour).to(dev)
         self.replay = SequenceReplay(run_dir.path / REPLAY_DIR, step_spec(env.obs_shape, env.obs_dtype, env.act_dim),

@@ -16,7 +16,8 @@ from torch.nn import functional as F
 
 from primacy.nn.init import set_initialiser
 
-__all__ = ["ConvDecoder", "ConvEncoder", "LayerNormGRUCell", "MLP", "OneHotDist", "TruncatedNormal", "glorot"]
+__all__ = ["ConvDecoder", "ConvEncoder", "LayerNormGRUCell", "MLP", "OneHotDist", "TruncatedNormal", "glorot",
+           "use_channels_last"]
 
 
 def _glorot_values(module: nn.Module, generator: torch.Generator | None) -> dict[str, torch.Tensor]:
@@ -72,12 +73,15 @@ class ConvEncoder(nn.Module):
         self.convs = nn.Sequential(*[m for a, b in zip(widths, widths[1:], strict=False)
                                      for m in (nn.Conv2d(a, b, 4, 2), nn.ELU())])
         self.out_dim = 32 * depth
+        self.channels_last = False  # set by :func:`use_channels_last`
 
     def forward(self, image: torch.Tensor) -> torch.Tensor:
         """``image [..., C, 64, 64]`` in [-0.5, 0.5] → ``[..., 32·depth]``."""
         lead = image.shape[:-3]
-        x = self.convs(image.reshape(-1, *image.shape[-3:]))
-        return x.reshape(*lead, -1)
+        x = image.reshape(-1, *image.shape[-3:])
+        if self.channels_last:
+            x = x.contiguous(memory_format=torch.channels_last)
+        return self.convs(x).reshape(*lead, -1)
 
 
 class FirstDeconv(nn.Module):
@@ -110,10 +114,23 @@ class ConvDecoder(nn.Module):
                                      nn.ConvTranspose2d(depth, channels, 6, 2))
         self.channels = channels
 
+        self.channels_last = False
+
     def forward(self, feat: torch.Tensor) -> torch.Tensor:
         lead = feat.shape[:-1]
-        x = self.deconvs(self.first(self.embed(feat.reshape(-1, feat.shape[-1]))))
-        return x.reshape(*lead, self.channels, 64, 64)
+        x = self.first(self.embed(feat.reshape(-1, feat.shape[-1])))
+        if self.channels_last:
+            x = x.contiguous(memory_format=torch.channels_last)
+        return self.deconvs(x).reshape(*lead, self.channels, 64, 64)
+
+
+def use_channels_last(module: nn.Module) -> nn.Module:
+    """Channels-last convolutions (faster with cuDNN's tensor-core kernels): weights and activations."""
+    for m in module.modules():
+        if isinstance(m, ConvEncoder | ConvDecoder):
+            m.to(memory_format=torch.channels_last)
+            m.channels_last = True
+    return module
 
 
 class LayerNormGRUCell(nn.Module):

@@ -140,3 +140,15 @@ def test_ema_reset_of_the_transition_predictor_touches_only_its_hidden_layer():
     noop = {k: v.clone() for k, v in wm.state_dict().items()}
     reset_(wm, ResetSpec(layers="rssm.transition_predictor.hidden", alpha=0.0), torch.Generator())
     assert all(torch.equal(v, wm.state_dict()[k]) for k, v in noop.items())
+
+
+def test_channels_last_convolutions_compute_the_same_images():
+    wm = WorldModel((3, 64, 64), 2, SMALL)
+    data = _batch()
+    ref, _, _ = wm.loss(data, torch.Generator().manual_seed(0))
+    from primacy.dreamer.networks import use_channels_last
+
+    use_channels_last(wm)
+    assert wm.encoder.convs[0].weight.is_contiguous(memory_format=torch.channels_last)
+    out, _, _ = wm.loss(data, torch.Generator().manual_seed(0))
+    torch.testing.assert_close(out, ref, rtol=1e-4, atol=1e-3)
