@@ -8,7 +8,7 @@ per-domain values and name where they differ from the official code.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from enum import Enum
 
 from primacy.data.sequence import SequenceReplayConfig
@@ -138,6 +138,11 @@ class DreamerResetConfig(ResetSpec):
         positive("reset.interval", self.interval)
         need(self.parsed_layers[0] in ("names", "all"), "reset.layers for dreamer takes module names (or all), "
                                                          f"got {self.layers!r}")
+        if self.target == "none":
+            for f in fields(ResetSpec):
+                default = next(g.default for g in fields(DreamerResetConfig) if g.name == f.name)
+                need(getattr(self, f.name) == default,
+                     f"reset.{f.name} applies to reset.target=model only (reset.target=none)")
 
 
 @dataclass(frozen=True)
