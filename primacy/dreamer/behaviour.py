@@ -23,7 +23,7 @@ from torch import nn
 from primacy.dreamer.config import ActorGrad, BehaviourConfig
 from primacy.dreamer.networks import MLP, OneHotDist, TruncatedNormal, glorot
 from primacy.dreamer.rssm import State
-from primacy.dreamer.world_model import WorldModel, autocast, make_adam
+from primacy.dreamer.world_model import WorldModel, autocast, clip_decay_step, make_adam
 
 __all__ = ["ActorCritic", "lambda_return"]
 
@@ -134,15 +134,13 @@ class ActorCritic(nn.Module):
             actor_loss = -(weight[:-2] * (objective + cfg.entropy * entropy)).mean()
         self.actor_optim.zero_grad(set_to_none=True)
         actor_loss.backward()
-        actor_norm = nn.utils.clip_grad_norm_(self.actor.parameters(), cfg.clip)
-        self.actor_optim.step()
+        actor_norm = clip_decay_step(self.actor_optim, cfg.clip, cfg.weight_decay)
         with autocast(cfg.precision, dev):
             critic = self.critic(feat[:-1].detach()).squeeze(-1).float()
             critic_loss = (weight[:-1] * 0.5 * (critic - target.detach()).square()).mean()
         self.critic_optim.zero_grad(set_to_none=True)
         critic_loss.backward()
-        critic_norm = nn.utils.clip_grad_norm_(self.critic.parameters(), cfg.clip)
-        self.critic_optim.step()
+        critic_norm = clip_decay_step(self.critic_optim, cfg.clip, cfg.weight_decay)
         self.updates += 1
         if self.updates % cfg.slow_every == 0:
             self.slow_critic.load_state_dict(self.critic.state_dict())

@@ -66,7 +66,7 @@ class WorldModelConfig:
     lr: float = setting(2e-4, "Adam learning rate (paper Table 8: 2e-4)")
     eps: float = setting(1e-5, "Adam epsilon (DreamerV2)")
     clip: float = setting(100.0, "gradient norm clip (DreamerV2)")
-    weight_decay: float = setting(1e-6, "weight decay of weight matrices per update, w *= 1 - wd (DreamerV2)")
+    weight_decay: float = setting(1e-6, "decay of every parameter before each step, p *= 1 - wd (DreamerV2)")
     precision: Precision = setting(Precision.fp32, "matmul precision: fp32 | bf16 (autocast)")
     channels_last: bool = setting(True, "channels-last convolutions on CUDA (no effect on the CPU)")
 
@@ -98,6 +98,7 @@ class BehaviourConfig:
     critic_lr: float = setting(1e-4, "critic learning rate (paper Table 8: 1e-4)")
     eps: float = setting(1e-5, "Adam epsilon")
     clip: float = setting(100.0, "gradient norm clip")
+    weight_decay: float = setting(1e-6, "decay of every actor and critic parameter before each step (DreamerV2)")
     actor_grad: ActorGrad = setting(ActorGrad.auto, "auto (reinforce: discrete, dynamics: continuous) | reinforce | "
                                                     "dynamics")
     entropy: float = setting(1e-4, "actor entropy bonus (DreamerV2: DMC 1e-4, Atari 1e-3)")
@@ -114,6 +115,7 @@ class BehaviourConfig:
         for name in ("actor_lr", "critic_lr", "eps", "clip", "min_std"):
             positive(f"behaviour.{name}", getattr(self, name))
         at_least("behaviour.entropy", self.entropy, 0.0)
+        at_least("behaviour.weight_decay", self.weight_decay, 0.0)
 
 
 @dataclass(frozen=True)

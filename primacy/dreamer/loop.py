@@ -21,7 +21,7 @@ from primacy.dreamer.behaviour import ActorCritic
 from primacy.dreamer.config import DreamerConfig, ObsKind, ResetUnit
 from primacy.dreamer.networks import use_channels_last
 from primacy.dreamer.rssm import State
-from primacy.dreamer.world_model import WorldModel, autocast, make_adam, preprocess
+from primacy.dreamer.world_model import WorldModel, autocast, clip_decay_step, make_adam, preprocess
 from primacy.envs.snapshot import backend_for, restore_env, snapshot_env
 from primacy.metrics.plasticity import dormant_fraction, effective_rank, parameter_norm
 from primacy.nn.reset import ResetSpec, reset_
@@ -111,6 +111,20 @@ class Acting:
         self.episode_return, self.episode_length = float(state["episode_return"]), int(state["episode_length"])
 
 
+class Probe:
+    """Deterministic states of the last training batch, on which the transition predictor's
+    plasticity is measured (checkpointed, so a resumed run logs the same numbers)."""
+
+    def __init__(self):
+        self.deter: torch.Tensor | None = None
+
+    def state_dict(self) -> dict[str, Any]:
+        return {"deter": self.deter}
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        self.deter = state["deter"]
+
+
 class Dreamer:
     """The parts of one DreamerV2 run and the steps :func:`train` calls.
 
@@ -137,9 +151,9 @@ class Dreamer:
         self.acting = Acting(env)
         self.counters = Counters(updates=0, resets=0, episodes=0, evaluations=0)
         self.reset_spec = ResetSpec(cfg.reset.layers, cfg.reset.members, cfg.reset.alpha, cfg.reset.optimizer)
-        self._last_deter: torch.Tensor | None = None
+        self.probe = Probe()
         shell.declare(world_model=self.wm, model_optim=self.wm_optim, behaviour=self.ac, replay=self.replay,
-                      acting=self.acting, counters=self.counters)
+                      acting=self.acting, counters=self.counters, probe=self.probe)
         shell.watch("world model", self.wm.parameters)
         shell.watch("actor-critic", self.ac.parameters)
         shell.after_save.append(self.replay.prune)  # chunks dropped for capacity go once no checkpoint needs them
@@ -225,16 +239,9 @@ class Dreamer:
             loss, post, metrics = self.wm.loss(data, self.gen)
         self.wm_optim.zero_grad(set_to_none=True)
         loss.backward()
-        norm = torch.nn.utils.clip_grad_norm_(self.wm.parameters(), cfg.model.clip)
-        self.wm_optim.step()
-        if cfg.model.weight_decay > 0:
-            with torch.no_grad():
-                for p in self.wm.parameters():
-                    if p.dim() > 1:
-                        p.mul_(1 - cfg.model.weight_decay)
-        metrics["model_grad_norm"] = norm.detach()
+        metrics["model_grad_norm"] = clip_decay_step(self.wm_optim, cfg.model.clip, cfg.model.weight_decay)
         metrics |= self.ac.update(self.wm, post, data["is_terminal"], self.gen)
-        self._last_deter = post.deter.detach().reshape(-1, post.deter.shape[-1])[:1024]
+        self.probe.deter = post.deter.detach().reshape(-1, post.deter.shape[-1])[:1024].clone()
         self.counters.updates += 1
         return {**metrics, "updates": self.counters.updates}
 
@@ -262,10 +269,10 @@ class Dreamer:
     @torch.no_grad()
     def predictor_plasticity(self) -> dict[str, float]:
         """Dormant fraction, effective rank and norm of the transition predictor on the last batch's states."""
-        if not self.cfg.plasticity or self._last_deter is None:
+        if not self.cfg.plasticity or self.probe.deter is None:
             return {}
         hidden = self.wm.rssm.transition_predictor.hidden
-        x, acts = self._last_deter, []
+        x, acts = self.probe.deter, []
         for layer in hidden:
             x = layer(x)
             if isinstance(layer, torch.nn.ELU):

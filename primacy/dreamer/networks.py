@@ -134,12 +134,12 @@ def use_channels_last(module: nn.Module) -> nn.Module:
 
 
 class LayerNormGRUCell(nn.Module):
-    """DreamerV2's GRU cell: one linear map of ``[input, state]`` to the three gates (no bias),
+    """DreamerV2's GRU cell: one linear map of ``[input, state]`` to the three gates,
     layer-normalised; the update gate biased by −1 toward keeping the state."""
 
     def __init__(self, inp: int, size: int):
         super().__init__()
-        self.linear = nn.Linear(inp + size, 3 * size, bias=False)
+        self.linear = nn.Linear(inp + size, 3 * size)
         self.norm = nn.LayerNorm(3 * size, eps=1e-3)
         self.size = size
 

@@ -8,7 +8,8 @@ The module names here are those: ``recurrent`` (input layer + GRU cell),
 ``representation`` and ``transition_predictor`` (``hidden`` layers, then ``logits``).
 
 The transition predictor has ``predictor_layers`` hidden layers: 1 by default, as the
-paper's text says; its cited code has 2 (``model.predictor_layers=2``). With one, the
+paper's text says and official DreamerV2 has; the paper's cited PyTorch code
+(vincent-thevenin/DreamerV2-Pytorch) has 2 (``model.predictor_layers=2``). With one, the
 layer the paper resets is ``transition_predictor.hidden.0``.
 """
 

@@ -20,7 +20,7 @@ from primacy.dreamer.networks import MLP, ConvDecoder, ConvEncoder, glorot
 from primacy.dreamer.rssm import RSSM, State, kl_balanced
 from primacy.nn.ensemble import Precision
 
-__all__ = ["WorldModel", "autocast", "make_adam", "preprocess"]
+__all__ = ["WorldModel", "autocast", "clip_decay_step", "make_adam", "preprocess"]
 
 
 def autocast(precision: Precision, device: torch.device):
@@ -32,6 +32,18 @@ def autocast(precision: Precision, device: torch.device):
 
 def make_adam(params, lr: float, eps: float) -> torch.optim.Adam:
     return torch.optim.Adam(params, lr=lr, eps=eps)
+
+
+@torch.no_grad()
+def clip_decay_step(optimizer: torch.optim.Optimizer, clip: float, weight_decay: float) -> torch.Tensor:
+    """DreamerV2's optimiser step: clip the gradient norm, decay every parameter (``p *= 1 − wd``, before
+    the update, as its ``Optimizer`` does), then Adam. Returns the norm before clipping."""
+    params = [p for group in optimizer.param_groups for p in group["params"]]
+    norm = torch.nn.utils.clip_grad_norm_(params, clip)
+    if weight_decay > 0:
+        torch._foreach_mul_(params, 1.0 - weight_decay)
+    optimizer.step()
+    return norm
 
 
 def preprocess(batch: dict[str, np.ndarray], device: torch.device, discount: float,

@@ -141,6 +141,8 @@ class AtariEnv:
                     if i < self.skip - 2:
                         self._frames[0] = self._frames[1]
                 break
+        if self.skip == 1:  # one frame per step: it is pooled with itself
+            self._frames[0] = self._frames[1]
         over = self.ale.game_over()
         lives = self.ale.lives()
         lost = self.cfg.terminal_on_life_loss and lives < self.lives

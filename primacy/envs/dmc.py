@@ -11,8 +11,9 @@ before dm_control is imported). With ``fast_render`` the offscreen buffer is 64ร
 about 1/255 on average (REFERENCE ยง5). Quadruped renders from camera 2, as in DreamerV2.
 
 A snapshot holds MuJoCo's full integration state (time, positions, velocities,
-activations, controls, warm start), the task's random state and the step counters, so a
-restored env continues bit for bit.
+activations, controls, warm start), the model arrays tasks re-draw at each episode start
+(e.g. reacher's and finger-turn's target positions and sizes: :data:`MODEL_FIELDS`), the
+task's random state and the step counters, so a restored env continues bit for bit.
 """
 
 from __future__ import annotations
@@ -26,7 +27,11 @@ import numpy as np
 from primacy.errors import ConfigError
 from primacy.fields import at_least, need, setting
 
-__all__ = ["DMCConfig", "DMCEnv", "dmc_tasks", "split_task"]
+__all__ = ["DMCConfig", "DMCEnv", "MODEL_FIELDS", "dmc_tasks", "split_task"]
+
+MODEL_FIELDS = ("body_pos", "body_quat", "body_mass", "geom_pos", "geom_quat", "geom_size", "geom_rgba",
+                "geom_friction", "site_pos", "site_quat", "site_size", "site_rgba", "hfield_data")
+"""MuJoCo model arrays that suite tasks may change in ``initialize_episode`` (snapshotted with the state)."""
 
 
 @dataclass(frozen=True)
@@ -127,14 +132,17 @@ class DMCEnv:
         state = np.empty(mujoco.mj_stateSize(model, kind), np.float64)
         mujoco.mj_getState(model, data, state, kind)
         name, keys, pos, has_gauss, gauss = self.env.task.random.get_state()
-        return {"sim": state, "random": {"name": name, "keys": keys, "pos": int(pos), "has_gauss": int(has_gauss),
-                                          "gauss": float(gauss)},
-                "step_count": int(self.env._step_count), "reset_next": bool(self.env._reset_next_step)}
+        model_arrays = {k: np.array(getattr(self.physics.model, k)) for k in MODEL_FIELDS}
+        random = {"name": name, "keys": keys, "pos": int(pos), "has_gauss": int(has_gauss), "gauss": float(gauss)}
+        return {"sim": state, "model": model_arrays, "random": random, "step_count": int(self.env._step_count),
+                "reset_next": bool(self.env._reset_next_step)}
 
     def restore(self, state: dict[str, Any]) -> None:
         import mujoco
 
         model, data = self.physics.model.ptr, self.physics.data.ptr
+        for k, v in state["model"].items():
+            getattr(self.physics.model, k)[...] = v
         mujoco.mj_setState(model, data, np.asarray(state["sim"], np.float64), mujoco.mjtState.mjSTATE_INTEGRATION)
         mujoco.mj_forward(model, data)
         r = state["random"]

@@ -13,17 +13,19 @@ def _same(a, b):
     return all(np.array_equal(x[0], y[0]) and x[1:] == y[1:] for x, y in zip(a, b, strict=True))
 
 
-@pytest.mark.parametrize("pixels", [True, False])
-def test_dmc_snapshot_restores_bit_for_bit(pixels):
-    env = DMCEnv("cartpole-swingup", 3, DMCConfig(), 2, pixels)
+@pytest.mark.parametrize("task, pixels", [("cartpole-swingup", True), ("cartpole-swingup", False),
+                                          ("reacher-hard", True), ("finger-turn_hard", False)])
+def test_dmc_snapshot_restores_bit_for_bit(task, pixels):
+    # reacher and finger-turn draw their target into the *model* at each episode start
+    env = DMCEnv(task, 3, DMCConfig(), 2, pixels)
     obs = env.reset()
-    assert obs.shape == ((3, 64, 64) if pixels else (5,)) and obs.dtype == (np.uint8 if pixels else np.float32)
+    assert obs.dtype == (np.uint8 if pixels else np.float32) and (obs.shape == (3, 64, 64) or not pixels)
     rng = np.random.default_rng(0)
-    _run(env, rng.uniform(-1, 1, (30, 1)))
+    _run(env, rng.uniform(-1, 1, (30, env.act_dim)))
     snap = env.snapshot()
-    actions = rng.uniform(-1, 1, (40, 1))
+    actions = rng.uniform(-1, 1, (40, env.act_dim))
     ref = _run(env, actions)
-    other = DMCEnv("cartpole-swingup", 99, DMCConfig(), 2, pixels)  # another seed: everything comes from the snapshot
+    other = DMCEnv(task, 99, DMCConfig(), 2, pixels)  # another seed: everything comes from the snapshot
     other.reset()
     other.restore(snap)
     assert _same(_run(other, actions), ref)
@@ -60,6 +62,17 @@ def test_atari_preprocessing_on_real_frames():
 
     pooled = np.maximum(env._frames[0], env._frames[1])[:, :, 0]
     assert np.array_equal(obs[0], cv2.resize(pooled, (64, 64), interpolation=cv2.INTER_AREA))
+
+
+def test_atari_frame_skip_one_pools_the_frame_with_itself():
+    env = AtariEnv("breakout", 0, AtariConfig(), frame_skip=1)
+    env.reset()
+    for _ in range(5):
+        obs, *_ = env.step(1)
+    import cv2
+
+    frame = env.ale.getScreenGrayscale()
+    assert np.array_equal(obs[0], cv2.resize(frame, (64, 64), interpolation=cv2.INTER_AREA))
 
 
 def test_atari_episode_cap_truncates_without_a_terminal():
