@@ -1,0 +1,59 @@
+"""The three MBPO settings an AutoMBPO controller moves, and how each action moves them.
+
+Actions per head (Lai et al. 2021's public code, read for facts): 0 / 1 / 2 =
+- real ratio: ÷1.2 / keep / ×1.2, capped at 1. The original has no floor and can reach zero
+  real samples per batch; here the floor is one real transition per SAC batch (``1 / batch``);
+- agent UTD: −1 / 0 / +1 within [1, 20];
+- rollout length: −1 / 0 / +1 within [1, max_length], applied only at the first decision of
+  an epoch (the other decisions of an epoch leave it).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+__all__ = ["HEADS", "Knobs", "KnobBounds", "apply_actions"]
+
+HEADS = ("real_ratio", "agent_utd", "rollout_length")
+"""The controller's heads, in the order of its action vector."""
+
+RATIO_STEP = 1.2
+
+
+@dataclass(frozen=True)
+class KnobBounds:
+    """Limits of the controlled settings."""
+
+    batch_size: int = 256
+    max_utd: int = 20
+    max_length: int = 15
+
+    @property
+    def min_ratio(self) -> float:
+        """At least one real transition in each SAC batch."""
+        return 1.0 / self.batch_size
+
+
+@dataclass(frozen=True)
+class Knobs:
+    """Current values of the controlled settings (AutoMBPO starts at real ratio 0.05)."""
+
+    real_ratio: float = 0.05
+    agent_utd: int = 20
+    rollout_length: int = 1
+
+
+def apply_actions(knobs: Knobs, actions: dict[str, int], bounds: KnobBounds, first_of_epoch: bool) -> Knobs:
+    """The settings after one decision: each head's action moves its setting by one step, within bounds."""
+    if set(actions) != set(HEADS):
+        raise ValueError(f"actions name {sorted(actions)}; a decision has one action per head {HEADS}")
+    for head, a in actions.items():
+        if a not in (0, 1, 2):
+            raise ValueError(f"action {head}={a!r}: heads are {HEADS}, actions 0, 1, 2")
+    ratio = knobs.real_ratio * (RATIO_STEP ** (actions["real_ratio"] - 1))
+    ratio = min(1.0, max(bounds.min_ratio, ratio))
+    utd = min(bounds.max_utd, max(1, knobs.agent_utd + actions["agent_utd"] - 1))
+    length = knobs.rollout_length
+    if first_of_epoch:
+        length = min(bounds.max_length, max(1, length + actions["rollout_length"] - 1))
+    return replace(knobs, real_ratio=ratio, agent_utd=utd, rollout_length=length)

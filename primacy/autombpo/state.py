@@ -1,0 +1,43 @@
+"""The AutoMBPO controller's state (Lai et al. 2021): eight numbers, each clipped to [−1, 1].
+
+1. training progress: env steps / the run's budget;
+2. the last model holdout loss / ``scales.model_loss``;
+3. the mean SAC critic loss on a large batch mixed at the current real ratio / ``scales.q_loss``;
+4. the policy shift, mean |π_old(a|s) − π(a|s)| over the newest real transitions / ``scales.policy_shift``;
+5. the last evaluation return / 3,000;
+6. agent UTD / 20; 7. real ratio; 8. rollout length / its maximum.
+
+Scales for Hopper from the original: 0.01 / 100 / 10.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+
+from primacy.autombpo.knobs import KnobBounds, Knobs
+
+__all__ = ["STATE_DIM", "Scales", "state_vector"]
+
+STATE_DIM = 8
+RETURN_SCALE = 3000.0
+
+
+@dataclass(frozen=True)
+class Scales:
+    """Divisors of the three loss-like features (Hopper: the original's values)."""
+
+    model_loss: float = 0.01
+    q_loss: float = 100.0
+    policy_shift: float = 10.0
+
+
+def state_vector(progress: float, model_loss: float, q_loss: float, policy_shift: float, eval_return: float,
+                 knobs: Knobs, bounds: KnobBounds, scales: Scales) -> torch.Tensor:
+    """The controller's input ``[8]`` (see the module docstring), each entry clipped to [−1, 1]."""
+    raw = torch.tensor([progress, model_loss / scales.model_loss, q_loss / scales.q_loss,
+                        policy_shift / scales.policy_shift, eval_return / RETURN_SCALE,
+                        knobs.agent_utd / bounds.max_utd, knobs.real_ratio, knobs.rollout_length / bounds.max_length],
+                       dtype=torch.float32)
+    return raw.clamp(-1.0, 1.0)
