@@ -83,3 +83,44 @@ def test_state_vector_against_hand_values():
     expected = torch.tensor([0.25, 0.4, 1.0, 0.2, 0.5, 0.5, 0.1, 3 / 15])  # q_loss 2.5 is clipped to 1
     torch.testing.assert_close(v, expected)
     assert v.shape == (STATE_DIM,)
+
+
+def _sac_batch(n=64, obs=3, act=2, seed=0):
+    g = torch.Generator().manual_seed(seed)
+    return {"obs": torch.randn(n, obs, generator=g), "act": torch.rand(n, act, generator=g) * 2 - 1,
+            "rew": torch.randn(n, generator=g), "next_obs": torch.randn(n, obs, generator=g),
+            "done": (torch.rand(n, generator=g) < 0.1).float()}
+
+
+def test_q_loss_is_the_critic_loss_sac_would_step_on():
+    from primacy.agents.sac import SAC, SACConfig
+    from primacy.autombpo.measures import q_loss
+
+    agent, batch = SAC(3, 2, SACConfig(hidden=[16, 16]), target_entropy=-2.0), _sac_batch()
+    before = {k: v.clone() for k, v in agent.critic.state_dict().items()}
+    torch.manual_seed(5)
+    measured = q_loss(agent, batch)
+    assert all(torch.equal(v, agent.critic.state_dict()[k]) for k, v in before.items())  # no step taken
+    torch.manual_seed(5)  # the same next-action noise
+    assert agent.update(batch)["critic_loss"].item() == pytest.approx(measured, rel=1e-6)
+
+
+def test_policy_shift_is_the_mean_density_difference_of_the_stored_actions():
+    from primacy.agents.sac import SAC, SACConfig
+    from primacy.autombpo.measures import action_log_prob, policy_shift
+
+    agent, batch = SAC(3, 1, SACConfig(hidden=[8]), target_entropy=-1.0), _sac_batch(act=1)
+    old = __import__("copy").deepcopy(agent.actor)
+    assert policy_shift(old, agent.actor, batch["obs"], batch["act"]) == 0.0
+    # the density against torch.distributions' tanh-transformed normal
+    mean, log_std = agent.actor(batch["obs"]).squeeze(0).chunk(2, -1)
+    dist = torch.distributions.TransformedDistribution(
+        torch.distributions.Normal(mean, log_std.clamp(-20, 2).exp()), [torch.distributions.TanhTransform()])
+    torch.testing.assert_close(action_log_prob(agent.actor, batch["obs"], batch["act"]),
+                               dist.log_prob(batch["act"]).sum(-1).detach(), rtol=1e-4, atol=1e-4)
+    with torch.no_grad():
+        agent.actor.head.bias.add_(0.3)
+    shift = policy_shift(old, agent.actor, batch["obs"], batch["act"])
+    manual = (action_log_prob(old, batch["obs"], batch["act"]).exp()
+              - action_log_prob(agent.actor, batch["obs"], batch["act"]).exp()).abs().mean()
+    assert shift > 0 and shift == pytest.approx(float(manual))
