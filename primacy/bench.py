@@ -252,8 +252,12 @@ def bench_dreamer(env: str, device: torch.device, seconds: float, precision: str
             run.ac.update(run.wm, post, data["is_terminal"], run.gen)
             return 1
 
+        def full_update() -> int:
+            run.update()
+            return 1
+
         out = {"model": _rate(model_update, seconds, device), "behaviour": _rate(behaviour_update, seconds, device),
-               "full": _rate(lambda: (run.update(), 1)[1], seconds, device),
+               "full": _rate(full_update, seconds, device),
                "params": float(sum(p.numel() for p in run.wm.parameters()))}
         run.shell.close()
         return out

@@ -14,6 +14,7 @@ from enum import Enum
 from primacy.data.sequence import SequenceReplayConfig
 from primacy.envs.atari import AtariConfig
 from primacy.envs.dmc import DMCConfig
+from primacy.envs.stepper import EvalConfig
 from primacy.errors import ConfigError
 from primacy.fields import at_least, in_range, need, positive, setting
 from primacy.nn.ensemble import Precision
@@ -141,22 +142,19 @@ class DreamerResetConfig(ResetSpec):
         need(self.parsed_layers[0] in ("names", "all"), "reset.layers for dreamer takes module names (or all), "
                                                          f"got {self.layers!r}")
         if self.target == "none":
-            for f in fields(ResetSpec):
-                default = next(g.default for g in fields(DreamerResetConfig) if g.name == f.name)
-                need(getattr(self, f.name) == default,
-                     f"reset.{f.name} applies to reset.target=model only (reset.target=none)")
+            spec = {f.name for f in fields(ResetSpec)}
+            for f in fields(self):
+                if f.name in spec:
+                    need(getattr(self, f.name) == f.default,
+                         f"reset.{f.name} applies to reset.target=model only (reset.target=none)")
 
 
 @dataclass(frozen=True)
-class DreamerEvalConfig:
-    """Evaluation with the actor's mode (``eval.*``)."""
+class DreamerEvalConfig(EvalConfig):
+    """Evaluation with the actor's mode (``eval.*``); the checks are :class:`EvalConfig`'s."""
 
     every: int = setting(10_000, "agent steps between evaluations (one metrics.csv row each)")
     episodes: int = setting(5, "evaluation episodes, acting with the actor's mode")
-
-    def __post_init__(self) -> None:
-        positive("eval.every", self.every)
-        positive("eval.episodes", self.episodes)
 
 
 @dataclass(frozen=True)

@@ -260,8 +260,8 @@ class Dreamer:
         report = reset_(self.wm.rssm, self.reset_spec, generator=self.gen, optimizer=self.wm_optim)
         self.counters.resets += 1
         after = self.predictor_plasticity()
-        if before:
-            self.shell.scalars({f"{k}": v for k, v in after.items()})
+        if after:
+            self.shell.scalars(after)
         self.shell.event(report.describe(), target="transition_predictor", count=self.counters.resets,
                          **{f"{k}_before": v for k, v in before.items()}, **{f"{k}_after": v for k, v in after.items()})
         return {"reset_count": self.counters.resets}
@@ -291,8 +291,8 @@ class Dreamer:
         env, gen = make_env(cfg, seed), torch.Generator(device=self.gen.device).manual_seed(seed)
         returns = []
         for _ in range(cfg.eval.episodes):
-            obs, latent, action, total, steps, last = env.reset(), None, torch.zeros(1, self.act_dim, device=dev), \
-                0.0, 0, False
+            obs, latent, action = env.reset(), None, torch.zeros(1, self.act_dim, device=dev)
+            total, steps, last = 0.0, 0, False
             while not last:
                 latent = self._filter(latent, action, obs, gen)
                 action = self.ac.act(latent.feat, explore=False)

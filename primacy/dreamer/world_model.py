@@ -16,7 +16,7 @@ from torch import nn
 from torch.nn import functional as F
 
 from primacy.dreamer.config import WorldModelConfig
-from primacy.dreamer.networks import MLP, ConvDecoder, ConvEncoder, glorot
+from primacy.dreamer.networks import MLP, ConvDecoder, ConvEncoder, OneHotDist, glorot
 from primacy.dreamer.rssm import RSSM, State, kl_balanced
 from primacy.nn.ensemble import Precision
 
@@ -109,12 +109,7 @@ class WorldModel(nn.Module):
             loss = loss + cfg.discount_scale * disc
             metrics["discount_loss"] = disc
             metrics["model_loss"] = loss
-        post_ent = _entropy(post.logits).mean()
-        prior_ent = _entropy(prior_logits).mean()
-        metrics.update(post_entropy=post_ent, prior_entropy=prior_ent)
+        metrics.update(post_entropy=OneHotDist(post.logits).entropy().sum(-1).mean(),
+                       prior_entropy=OneHotDist(prior_logits).entropy().sum(-1).mean())
         return loss, post, {k: v.detach() for k, v in metrics.items()}
 
-
-def _entropy(logits: torch.Tensor) -> torch.Tensor:
-    lp = torch.log_softmax(logits.float(), -1)
-    return -(lp.exp() * lp).sum((-2, -1))
