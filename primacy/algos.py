@@ -67,12 +67,19 @@ def _check_dreamer(cfg: Any) -> None:
     check_dreamer(cfg)
 
 
+def _check_autombpo(cfg: Any) -> None:
+    from primacy.autombpo.training import check_autombpo
+
+    check_autombpo(cfg)
+
+
 def domain_preset_name(env_id: str) -> str:
     """Preset file stem for ``dmc/walker-walk`` → ``dmc``, ``atari/pong`` → ``atari``."""
     return env_id.split("/", 1)[0].lower()
 
 
 def _registry() -> dict[str, Algorithm]:
+    from primacy.autombpo.config import AutoMBPOTrainConfig
     from primacy.dreamer.config import DreamerConfig
     from primacy.mbpo.config import MBPOConfig
     from primacy.modelfree.config import SACRunConfig
@@ -85,6 +92,9 @@ def _registry() -> dict[str, Algorithm]:
         "dreamer": Algorithm("dreamer", "DreamerV2 with transition-predictor resetting (DMC, Atari 100k)",
                              DreamerConfig, "primacy.dreamer.loop:Dreamer", "dreamer", domain_preset_name,
                              _check_dreamer),
+        "autombpo": Algorithm("autombpo", "AutoMBPO controller training, the scheduling baseline (Sec. 4.3, Fig. 15)",
+                              AutoMBPOTrainConfig, "primacy.autombpo.training:ControllerTraining", "autombpo",
+                              lambda env: "default", _check_autombpo),
     }
 
 

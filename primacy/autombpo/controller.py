@@ -32,7 +32,7 @@ class Controller(nn.Module):
 
     def __init__(self, state_dim: int, hidden: int = 256):
         super().__init__()
-        self.state_dim = state_dim
+        self.state_dim, self.hidden = state_dim, hidden
         self.heads = nn.ModuleDict({h: nn.Sequential(nn.Linear(state_dim, hidden), nn.Tanh(), nn.Linear(hidden, 3))
                                     for h in HEADS})
         with torch.no_grad():

@@ -12,29 +12,19 @@ Scales for Hopper from the original: 0.01 / 100 / 10.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import torch
 
+from primacy.autombpo.config import ScalesConfig
 from primacy.autombpo.knobs import KnobBounds, Knobs
 
-__all__ = ["STATE_DIM", "Scales", "state_vector"]
+__all__ = ["STATE_DIM", "state_vector"]
 
 STATE_DIM = 8
 RETURN_SCALE = 3000.0
 
 
-@dataclass(frozen=True)
-class Scales:
-    """Divisors of the three loss-like features (Hopper: the original's values)."""
-
-    model_loss: float = 0.01
-    q_loss: float = 100.0
-    policy_shift: float = 10.0
-
-
 def state_vector(progress: float, model_loss: float, q_loss: float, policy_shift: float, eval_return: float,
-                 knobs: Knobs, bounds: KnobBounds, scales: Scales) -> torch.Tensor:
+                 knobs: Knobs, bounds: KnobBounds, scales: ScalesConfig) -> torch.Tensor:
     """The controller's input ``[8]`` (see the module docstring), each entry clipped to [−1, 1]."""
     raw = torch.tensor([progress, model_loss / scales.model_loss, q_loss / scales.q_loss,
                         policy_shift / scales.policy_shift, eval_return / RETURN_SCALE,

@@ -13,6 +13,8 @@ from typing import Any
 import torch
 
 from primacy.agents.offpolicy import AGENT_METRICS, OffPolicyLearner, plasticity_metrics, transition_bytes
+from primacy.autombpo.knobs import KnobBounds, Knobs
+from primacy.autombpo.schedule import DECISIONS_FILE, SCHEDULE_METRICS, AutoSchedule
 from primacy.data.replay import ReplayBuffer
 from primacy.data.replay_file import load_replay
 from primacy.envs import target_entropy, termination_fn
@@ -69,7 +71,9 @@ def train(run: MBPO) -> None:
     the paper's code does; or every ``rollout.every`` steps), and only then the agent updates,
     so the agent always learns from rollouts of the freshest model. The reset comes last, as in
     the listing; a rollout that finds the reset (stale) model retrains it first, so a reset
-    model is never rolled out before it has been retrained (REFERENCE §1).
+    model is never rolled out before it has been retrained (REFERENCE §1). With an AutoMBPO
+    controller (``autombpo.controller``), its decisions come after the model training, so
+    they see the newest holdout loss and act on this step's rollout and agent updates.
     """
     cfg, when, shell = run.cfg, run.cadence, run.shell
     while shell.step < cfg.total_steps:
@@ -77,10 +81,12 @@ def train(run: MBPO) -> None:
         step = shell.step
         if when.model(step):
             metrics |= run.train_model()  # maximum likelihood on D_env, early stopping, elites
+        if run.schedule is not None and run.schedule.due(step):
+            metrics |= run.schedule.decide(step, run, metrics)  # AutoMBPO: the controller moves ratio, UTD, k
         if when.rollout(step):
             metrics |= run.rollout()  # k-step branched rollouts from D_env into D_model
         if when.learning(step):
-            metrics |= run.update_agent(cfg.agent.utd)  # U_a SAC updates on D_env ∪ D_model
+            metrics |= run.update_agent(run.agent_utd)  # U_a SAC updates on D_env ∪ D_model
         if when.reset(step):
             metrics |= run.reset()  # the paper's world model reset (or the agent reset)
         shell.end_step(metrics, run.evaluate)  # evaluation, metrics row, checkpoint, progress
@@ -98,7 +104,9 @@ class MBPO:
 
     def __init__(self, cfg: MBPOConfig, run_dir: RunDir, checkpoint: dict[str, Any] | None = None):
         self.cfg = cfg
-        self.shell = shell = RunShell(run_dir, cfg, METRICS, cfg.eval.every, checkpoint)
+        auto = cfg.autombpo
+        metrics = METRICS + (SCHEDULE_METRICS if auto.enabled else [])
+        self.shell = shell = RunShell(run_dir, cfg, metrics, cfg.eval.every, checkpoint)
         self.learner = learner = OffPolicyLearner(cfg, shell, target_entropy)  # official MBPO's per-env targets
         self.gen, self.diag_gen, dev = learner.gen, learner.diag_gen, shell.device
         o, a = learner.obs_dim, learner.act_dim
@@ -122,6 +130,15 @@ class MBPO:
                       model_counters=self.counters)
         shell.watch("model", self.model.parameters)
         shell.summary = self.summary
+        self.schedule: AutoSchedule | None = None
+        if auto.enabled:
+            bounds = KnobBounds(cfg.agent.batch_size, auto.max_utd, auto.max_length or cfg.rollout.max_length)
+            initial = Knobs(cfg.real_ratio, cfg.agent.utd, cfg.rollout.min_length)
+            self.schedule = AutoSchedule(auto, max(cfg.warmup_steps, 1), cfg.rollout.epoch_length, initial, bounds,
+                                         learner.agent.actor, cfg.seed)
+            self.mixer.real_ratio = self.schedule.knobs.real_ratio
+            shell.declare(autombpo=self.schedule)
+            shell.after_save.append(lambda: self.schedule.write_log(run_dir.file(DECISIONS_FILE)))
 
     def train(self) -> None:
         """Algorithm 1 from the current step (what the run launcher calls)."""
@@ -163,9 +180,13 @@ class MBPO:
         return out
 
     def rollout(self) -> dict[str, Any]:
-        """Branched rollouts of length k(step) into D_model (retrains a stale model first)."""
+        """Branched rollouts of length k into D_model (retrains a stale model first); k follows the
+        schedule of epochs, or the controller's setting in a controller-driven run."""
         metrics = self.train_model() if self.counters.stale else {}
-        k = rollout_length(self.shell.step - self.cfg.warmup_steps, self.cfg.rollout)  # epochs from warm-up end
+        if self.schedule is not None:
+            k = self.schedule.knobs.rollout_length
+        else:
+            k = rollout_length(self.shell.step - self.cfg.warmup_steps, self.cfg.rollout)  # epochs from warm-up end
         self.model_buffer.set_capacity(model_buffer_capacity(k, self.cfg.rollout, self.cadence.rollout.every))
         out = branched_rollout(self.model, self.learner.agent.act, self.learner.env_buffer, self.model_buffer,
                                rollout_batch(self.cfg.rollout, self.cadence.rollout.every), k, self.term_fn, self.gen)
@@ -173,6 +194,11 @@ class MBPO:
                 "rollout_buffer_size": len(self.model_buffer)}
 
     # ------------------------------------------------------------------ agent
+    @property
+    def agent_utd(self) -> int:
+        """SAC updates per env step: ``agent.utd``, or the controller's setting."""
+        return self.cfg.agent.utd if self.schedule is None else self.schedule.knobs.agent_utd
+
     def update_agent(self, n: int) -> dict[str, Any]:
         """``n`` SAC updates on batches of ``real_ratio`` D_env and the rest D_model data."""
         return self.learner.update(n, self.mixer)

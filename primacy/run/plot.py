@@ -1,4 +1,5 @@
-"""A learning-curve PNG of one run: evaluation return against env steps, resets marked."""
+"""A learning-curve PNG of one run: evaluation return against env steps, resets marked (for a
+controller training, ``primacy train autombpo``: its stage score against stages)."""
 
 from __future__ import annotations
 
@@ -20,19 +21,23 @@ def plot_learning_curve(run_dir: str | Path, out: str | Path | None = None) -> P
     run_dir = Path(run_dir)
     rows = read_metrics(run_dir / RunDir.METRICS)
     out = Path(out) if out else run_dir / RunDir.CURVE
+    y, x_label, y_label = "eval_return", "env steps", "return"
+    if rows and y not in rows[0] and "stage_score" in rows[0]:
+        y, x_label, y_label = "stage_score", "stage", "stage score (return above the baseline / scale)"
     steps = [int(float(r["env_step"])) for r in rows]
-    ret = [float(r["eval_return"]) for r in rows]
-    std = [float(r["eval_return_std"] or 0) for r in rows]
+    ret = [float(r[y]) for r in rows]
+    std = [float(r[f"{y}_std"] or 0) for r in rows]
     fig, ax = plt.subplots(figsize=(6, 3.6), dpi=120)
-    ax.plot(steps, ret, color="C0", lw=1.6, label="eval return")
+    ax.plot(steps, ret, color="C0", lw=1.6, label=y.replace("_", " "))
     lo = [m - s for m, s in zip(ret, std, strict=True)]
     hi = [m + s for m, s in zip(ret, std, strict=True)]
-    ax.fill_between(steps, lo, hi, color="C0", alpha=0.2, lw=0, label="± std over episodes")
+    spread = "± std over episodes" if y == "eval_return" else "± std over runs"
+    ax.fill_between(steps, lo, hi, color="C0", alpha=0.2, lw=0, label=spread)
     resets = [s for s, r in zip(steps, rows, strict=True) if r.get("reset_events")]
     for i, s in enumerate(resets):
         ax.axvline(s, color="C3", ls="--", lw=0.8, label="reset" if i == 0 else None)
-    ax.set_xlabel("env steps")
-    ax.set_ylabel("return")
+    ax.set_xlabel(x_label)
+    ax.set_ylabel(y_label)
     ax.set_title(run_dir.name, fontsize=9)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="lower right")

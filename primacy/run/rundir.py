@@ -60,7 +60,8 @@ class RunDir:
     DONE = "done.json"
     LOCK = ".lock"
     LOG = "log.txt"  # written by a sweep beside the run's own files
-    OWN = {CONFIG, META, METRICS, EVENTS, TENSORBOARD, "checkpoints", POLICY, REPLAY, CURVE, DONE, LOCK, LOG}
+    OWN = {CONFIG, META, METRICS, EVENTS, TENSORBOARD, "checkpoints", POLICY, REPLAY, CURVE, DONE, LOCK, LOG,
+           "autombpo_decisions.json", "controller.pt", "stages"}  # AutoMBPO runs and controller training
 
     def __init__(self, path: str | Path):
         self.path = Path(path)

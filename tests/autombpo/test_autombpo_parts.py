@@ -5,9 +5,10 @@ import math
 import pytest
 import torch
 
+from primacy.autombpo.config import ScalesConfig as Scales
 from primacy.autombpo.controller import Controller, ppo_clip_loss
 from primacy.autombpo.knobs import KnobBounds, Knobs, apply_actions
-from primacy.autombpo.state import STATE_DIM, Scales, state_vector
+from primacy.autombpo.state import STATE_DIM, state_vector
 
 BOUNDS = KnobBounds(batch_size=256, max_utd=20, max_length=15)
 KEEP = {"real_ratio": 1, "agent_utd": 1, "rollout_length": 1}
