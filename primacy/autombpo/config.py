@@ -119,8 +119,6 @@ class AutoMBPOTrainConfig:
         for name in ("stages", "runs", "epochs", "threads"):
             positive(name, getattr(self, name))
         at_least("jobs", self.jobs, 0)
-        need(bool(self.baseline), "baseline is required: the run dir of a finished MBPO run on this env "
-                                  "(e.g. `primacy train mbpo env=Hopper-v5 model.utd_mult=10`)")
         for item in self.mbpo:
             key = item.split("=", 1)[0].strip()
             need("=" in item, f"mbpo: {item!r} is not key=value")

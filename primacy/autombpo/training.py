@@ -37,7 +37,7 @@ from primacy.autombpo.episodes import Curve, Episode, baseline_curve, read_episo
 from primacy.autombpo.knobs import HEADS
 from primacy.autombpo.state import STATE_DIM
 from primacy.config import build_config
-from primacy.errors import RunError
+from primacy.errors import ConfigError, RunError
 from primacy.run.counters import Counters
 from primacy.run.logger import read_metrics
 from primacy.run.metrics import Metric
@@ -76,6 +76,9 @@ def _episode_budget(cfg: AutoMBPOTrainConfig) -> tuple[int, int]:
 
 def check_autombpo(cfg: AutoMBPOTrainConfig) -> None:
     """The MBPO settings resolve (and fit the env), and the baseline covers the training runs."""
+    if not cfg.baseline:
+        raise ConfigError("baseline is required: the run dir of a finished MBPO run on this env "
+                          f"(e.g. `primacy train mbpo env={cfg.env} model.utd_mult=10`)")
     settings = episode_settings(cfg)
     build_config("mbpo", settings, check=True)
     _, steps = _episode_budget(cfg)

@@ -3,6 +3,8 @@
 Output directory::
 
     curves/<task>-return.{png,svg}     eval return, mean and 95% CI over seeds, one line per setting
+    curves/panels-return.{png,svg}     the same, one panel per task in a row (two or more tasks)
+    curves/<task>-controller.{png,svg} AutoMBPO controller training: stage score against stages
     curves/<task>-<error>.{png,svg}    MMSE / VME (recent, uniform, reserved) where logged
     tables.md, tables.tex              final performance mean(lo,hi), best bolded, paper's cell beside
     aggregates.md                      IQM / median / mean (stratified bootstrap CIs), P(improvement)
@@ -22,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from primacy.report.figures import curve_figure, settings_by_task
+from primacy.report.figures import curve_figure, panel_figure, settings_by_task
 from primacy.report.load import RunData, load_runs
 from primacy.report.paper import human_normalised, paper_aggregate, paper_cell, paper_note
 from primacy.report.stats import RESAMPLES, aggregate, bootstrap_ci, final_score, probability_of_improvement
@@ -179,6 +181,30 @@ def _paper_name(cell: dict[str, Any]) -> str:
     return "DMC table (main text)" if cell["table"] == "dmc" else f"Table {cell['table']}"
 
 
+def _figures(runs: list[RunData], trainings: list[RunData], out: Path) -> list[tuple[str, Path]]:
+    """Every figure of the report (PNG paths, titled): controller trainings, the multi-task panels,
+    then per task its return and model-error curves."""
+    figures: list[tuple[str, Path]] = []
+    for task, settings in settings_by_task(trainings).items():
+        for p in curve_figure(task, settings, "stage_score", "stage score", out / "curves" /
+                              f"{task.replace('/', '_')}-controller", xlabel="stage"):
+            if p.suffix == ".png":
+                figures.append((f"{task}: AutoMBPO controller training", p))
+    for p in panel_figure(settings_by_task(runs), "eval_return", "eval return", out / "curves" / "panels-return"):
+        if p.suffix == ".png":
+            figures.append(("all tasks: return", p))
+    for task, settings in settings_by_task(runs).items():
+        safe = task.replace("/", "_")
+        for p in curve_figure(task, settings, "eval_return", "eval return", out / "curves" / f"{safe}-return"):
+            if p.suffix == ".png":
+                figures.append((f"{task}: return", p))
+        for col, name in ERROR_COLUMNS.items():
+            for p in curve_figure(task, settings, col, name, out / "curves" / f"{safe}-{col[6:]}", log_y=True):
+                if p.suffix == ".png":
+                    figures.append((f"{task}: {name}", p))
+    return figures
+
+
 def write_report(paths: list[str | Path], out: str | Path, last: int = 5, resamples: int = RESAMPLES,
                  partial: bool = False) -> Path:
     """Write the report of the runs under ``paths`` to ``out``; returns the path of ``index.html``.
@@ -195,16 +221,11 @@ def write_report(paths: list[str | Path], out: str | Path, last: int = 5, resamp
         raise ValueError(f"no {what} in " + ", ".join(map(str, paths)))
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    figures: list[tuple[str, Path]] = []
-    for task, settings in settings_by_task(runs).items():
-        safe = task.replace("/", "_")
-        for p in curve_figure(task, settings, "eval_return", "eval return", out / "curves" / f"{safe}-return"):
-            if p.suffix == ".png":
-                figures.append((f"{task}: return", p))
-        for col, name in ERROR_COLUMNS.items():
-            for p in curve_figure(task, settings, col, name, out / "curves" / f"{safe}-{col[6:]}", log_y=True):
-                if p.suffix == ".png":
-                    figures.append((f"{task}: {name}", p))
+    trainings = [r for r in runs if "stage_score" in r.columns]  # `primacy train autombpo`: no eval returns
+    runs = [r for r in runs if "stage_score" not in r.columns]
+    if not runs:
+        raise ValueError("only controller trainings found: a report needs runs with evaluation returns")
+    figures = _figures(runs, trainings, out)
     table, finals = _final_table(runs, last, resamples)
     md, tex = to_markdown(table), to_latex(table)
     (out / "tables.md").write_text(md)

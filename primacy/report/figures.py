@@ -10,7 +10,7 @@ import numpy as np
 from primacy.report.load import RunData
 from primacy.report.stats import curve_band
 
-__all__ = ["curve_figure", "settings_by_task"]
+__all__ = ["curve_figure", "panel_figure", "settings_by_task"]
 
 
 def settings_by_task(runs: list[RunData]) -> dict[str, dict[str, list[RunData]]]:
@@ -34,18 +34,8 @@ def _aligned(runs: list[RunData], column: str) -> tuple[np.ndarray, np.ndarray] 
     return np.array(common), np.array([[d[s] for s in common] for d in per_run])
 
 
-def curve_figure(task: str, settings: dict[str, list[RunData]], column: str, ylabel: str, out: Path,
-                 log_y: bool = False) -> list[Path]:
-    """Plot ``column`` against env steps, one line (mean) and band (95% CI) per setting; PNG and SVG.
-
-    Returns the written files ([] when no setting logged ``column``).
-    """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(6.4, 4.0), dpi=120)
+def _draw(ax, settings: dict[str, list[RunData]], column: str) -> int:
+    """One line (mean) and band (95% CI over seeds) per setting that logged ``column``; how many."""
     drawn = 0
     for label, runs in settings.items():
         aligned = _aligned(runs, column)
@@ -56,20 +46,65 @@ def curve_figure(task: str, settings: dict[str, list[RunData]], column: str, yla
         (line,) = ax.plot(steps, mean, label=f"{label} (n={len(runs)})", lw=1.6)
         ax.fill_between(steps, lo, hi, color=line.get_color(), alpha=0.2, lw=0)
         drawn += 1
-    if not drawn:
-        plt.close(fig)
-        return []
-    ax.set_title(task)
-    ax.set_xlabel("env steps")
-    ax.set_ylabel(ylabel)
-    if log_y:
-        ax.set_yscale("log")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, frameon=False)
-    fig.tight_layout()
+    return drawn
+
+
+def _save(fig, out: Path, rect: tuple[float, float, float, float] = (0, 0, 1, 1)) -> list[Path]:
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout(rect=rect)
     out.parent.mkdir(parents=True, exist_ok=True)
     paths = [out.with_suffix(".png"), out.with_suffix(".svg")]
     for p in paths:
         fig.savefig(p)
     plt.close(fig)
     return paths
+
+
+def curve_figure(task: str, settings: dict[str, list[RunData]], column: str, ylabel: str, out: Path,
+                 log_y: bool = False, xlabel: str = "env steps") -> list[Path]:
+    """Plot ``column`` against env steps, one line (mean) and band (95% CI) per setting; PNG and SVG.
+
+    Returns the written files ([] when no setting logged ``column``).
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.0), dpi=120)
+    if not _draw(ax, settings, column):
+        plt.close(fig)
+        return []
+    ax.set_title(task)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    if log_y:
+        ax.set_yscale("log")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, frameon=False)
+    return _save(fig, out)
+
+
+def panel_figure(by_task: dict[str, dict[str, list[RunData]]], column: str, ylabel: str, out: Path) -> list[Path]:
+    """One panel per task in a row (the paper's multi-task figures, e.g. Fig. 15), one legend;
+    PNG and SVG. Returns the written files ([] when fewer than two tasks logged ``column``)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    tasks = [t for t, settings in by_task.items() if any(_aligned(r, column) is not None for r in settings.values())]
+    if len(tasks) < 2:
+        return []
+    fig, axes = plt.subplots(1, len(tasks), figsize=(3.4 * len(tasks), 3.3), dpi=120, squeeze=False)
+    for ax, task in zip(axes[0], tasks, strict=True):
+        _draw(ax, by_task[task], column)
+        ax.set_title(task, fontsize=9)
+        ax.set_xlabel("env steps")
+        ax.grid(alpha=0.3)
+    axes[0][0].set_ylabel(ylabel)
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=min(4, len(labels)), fontsize=7, frameon=False,
+               bbox_to_anchor=(0.5, 0.0))
+    return _save(fig, out, rect=(0, 0.12, 1, 1))

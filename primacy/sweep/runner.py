@@ -56,13 +56,17 @@ def command_for(sweep_dir: Path, run: RunSpec, threads: int, keep_threads: bool 
     return ["train", run.algo, *run.settings, f"run.dir={d}", f"run.threads={threads}", "run.progress=false"]
 
 
+DEPENDENT_KEYS = ("init.policy", "diag.reserved_buffer", "baseline", "autombpo.controller")
+"""Settings that may name what a run of an ``after:`` group writes (checked when the run starts)."""
+
+
 def validate_runs(spec: SweepSpec) -> None:
     """Resolve every run's config (as ``primacy train`` would) so a bad setting stops the sweep
     before anything starts. Settings naming files a dependency will write are checked later."""
     for run in spec.runs:
-        settings = [s for s in run.settings if not (run.after and ("init.policy=" in s or "reserved_buffer=" in s))]
-        try:
-            build_config(run.algo, settings)
+        settings = [s for s in run.settings if not (run.after and s.split("=", 1)[0] in DEPENDENT_KEYS)]
+        try:  # without what a dependency writes, the env-dependent checks wait for the run's start
+            build_config(run.algo, settings, check=len(settings) == len(run.settings))
         except ConfigError as exc:
             raise ConfigError(f"run {run.name}: {exc}") from None
 
