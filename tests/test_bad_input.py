@@ -63,6 +63,14 @@ def _tree(d: Path) -> dict[str, bytes]:
         ("dreamer", ["prefill=5"], "prefill must be >= 10"),
         ("dreamer", ["behaviour.discount=1.5"], "behaviour.discount must be in"),
         ("dreamer", ["dmc.size=84"], "dmc.size must be 64"),
+        ("mbpo", ["autombpo.epsilon=0.5"], "autombpo.epsilon applies only to a controller-driven run"),
+        ("mbpo", ["autombpo.controller=/nonexistent/ctl"], "no controller there"),
+        ("mbpo", ["autombpo.controller=/nonexistent/ctl", "autombpo.interval=0"], "autombpo.interval must be positive"),
+        ("autombpo", [], "baseline is required"),
+        ("autombpo", ["baseline=/nonexistent/run"], "no metrics.csv there"),
+        ("autombpo", ["baseline=/x", "mbpo=[seed=3]"], "seed is set by the controller training"),
+        ("autombpo", ["baseline=/x", "ppo.clip=0"], "ppo.clip must be positive"),
+        ("autombpo", ["baseline=/x", "device=cuda"], "the controller trains on the CPU"),
     ],
 )
 def test_bad_settings(algo, args, needle, tmp_path, capsys):

@@ -49,7 +49,8 @@ def test_report_writes_curves_tables_aggregates_and_html(tmp_path, capsys):
     poi = summary["probability_of_improvement"]
     assert poi["mbpo model.utd_mult=10 reset.target=none > mbpo model.utd_mult=10 reset.target=model"][0] == 0.0
     page = (out / "index.html").read_text()
-    assert page.count("data:image/png;base64,") == 4 and "<b>710(700,720)</b>" in page
+    assert page.count("data:image/png;base64,") == 5 and "<b>710(700,720)</b>" in page  # 2 tasks x 2 + panels
+    assert (out / "curves" / "panels-return.png").stat().st_size > 1000  # one panel per task (as Fig. 15)
 
 
 def test_unfinished_runs_are_left_out_unless_partial(tmp_path):
@@ -124,3 +125,22 @@ def test_dmc_report_has_raw_aggregates_the_best_over_utd_view_and_the_papers_num
     assert re.search(r"\| dreamer reset.target=none \(best utd_mult\) \| 501 \(500, 502\) .*\| 762 \(716, 796\)", agg)
     assert re.search(r"\| dreamer reset.target=model \(best utd_mult\) \| 601 \(600, 602\) .*\| 783 \(732, 805\)", agg)
     assert "disagree" in agg
+
+
+def test_fig15_report_draws_the_controller_training_apart_from_the_returns(tmp_path):
+    from primacy.report.build import write_report
+
+    root = _sweep(tmp_path / "sweep", preset="fig15-smoke")
+    manifest = json.loads((root / "manifest.json").read_text())
+    d = root / "runs" / "controller-Hopper-v5-s0"
+    d.mkdir(parents=True)
+    (d / "metrics.csv").write_text("env_step,stage_score,stage_score_std\n1,-0.5,0.1\n2,0.25,0.2\n3,0.5,0.1\n")
+    (d / "done.json").write_text("{}")
+    manifest["runs"].append({"name": d.name, "group": "controller", "algo": "autombpo", "task": "Hopper-v5",
+                             "seed": 0, "axes": {}, "settings": [], "after": []})
+    (root / "manifest.json").write_text(json.dumps(manifest))
+    write_report([root], tmp_path / "report", last=2, resamples=200)
+    out = tmp_path / "report"
+    assert (out / "curves" / "Hopper-v5-controller.png").stat().st_size > 1000
+    assert "controller" not in (out / "tables.md").read_text()  # no eval returns: not a row of the table
+    assert (out / "curves" / "panels-return.png").exists()
