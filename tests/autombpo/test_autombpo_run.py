@@ -184,9 +184,18 @@ def baseline(tmp_path_factory):
     return d
 
 
-def test_controller_training_runs_stages_and_keeps_the_best_exploration_free_controller(baseline, tmp_path):
-    out = api.train("autombpo", [f"env={ENV}", "overlay=tiny", f"baseline={baseline}", "epochs=2",
-                                 f"run.dir={tmp_path / 'ctl'}", "jobs=2", "run.tensorboard=false"])
+def _train_controller(baseline: Path, run_dir: Path) -> Path:
+    return api.train("autombpo", [f"env={ENV}", "overlay=tiny", f"baseline={baseline}", "epochs=2",
+                                  f"run.dir={run_dir}", "jobs=2", "run.tensorboard=false"])
+
+
+@pytest.fixture(scope="module")
+def trained(baseline, tmp_path_factory):
+    return _train_controller(baseline, tmp_path_factory.mktemp("trained") / "ctl")
+
+
+def test_controller_training_runs_stages_and_keeps_the_best_exploration_free_controller(baseline, trained, tmp_path):
+    out = trained
     rows = read_metrics(out / "metrics.csv")
     assert [float(r["stage_epsilon"]) for r in rows] == [1.0, 0.0]
     stage0, stage1 = (out / "stages" / f"stage-0{k}" for k in (0, 1))
@@ -221,3 +230,24 @@ def test_a_failing_run_is_retried_once_then_stops_the_training(baseline, tmp_pat
                                f"run.dir={tmp_path / 'ctl'}", "run.tensorboard=false"])
     assert len(calls) == 2
     assert (tmp_path / "ctl" / "checkpoints").exists()  # resumable from the first stage
+
+
+def test_a_controller_training_killed_in_a_stage_resumes_to_the_same_controller(baseline, trained, tmp_path,
+                                                                                monkeypatch):
+    ppo = training.ControllerTraining._ppo
+
+    def crash(self, episodes):
+        if self.shell.step == 1:
+            raise KeyboardInterrupt("simulated crash")
+        return ppo(self, episodes)
+
+    monkeypatch.setattr(training.ControllerTraining, "_ppo", crash)
+    with pytest.raises(KeyboardInterrupt):
+        _train_controller(baseline, tmp_path / "ctl")
+    monkeypatch.setattr(training.ControllerTraining, "_ppo", ppo)
+    api.resume(tmp_path / "ctl")  # stage 1's runs finished before the crash: they are not run again
+    assert all(s["note"] == "finished earlier; skipped" for s in
+               json.loads((tmp_path / "ctl" / "stages" / "stage-01" / "status.json").read_text()).values())
+    assert _rows(tmp_path / "ctl") == _rows(trained)
+    kept, ref = read_controller(tmp_path / "ctl"), read_controller(trained)
+    assert all(torch.equal(kept.state[k], ref.state[k]) for k in ref.state)
