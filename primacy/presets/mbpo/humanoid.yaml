@@ -14,3 +14,6 @@ rollout:
   retain_epochs: 5
   max_epoch: 300
   max_length: 25
+# AutoMBPO (autombpo.controller runs only): the original decides every 500 env steps on Humanoid.
+autombpo:
+  interval: 500
