@@ -22,7 +22,7 @@ from primacy.autombpo.config import AutoMBPOConfig
 from primacy.autombpo.controller_file import read_controller
 from primacy.autombpo.knobs import HEADS, KnobBounds, Knobs, apply_actions
 from primacy.autombpo.measures import policy_shift, q_loss
-from primacy.autombpo.state import state_vector
+from primacy.autombpo.state import STATE_NAMES, state_vector
 from primacy.run.checkpoint import atomic_write_text
 from primacy.run.metrics import Metric
 from primacy.run.schedule import Periodic
@@ -40,6 +40,8 @@ SCHEDULE_METRICS = [
     Metric("autombpo_model_loss", "state feature: last model holdout MSE (unscaled)"),
     Metric("autombpo_q_loss", "state feature: SAC critic loss on a batch mixed at the real ratio (unscaled)"),
     Metric("autombpo_policy_shift", "state feature: policy shift over the last epoch (unscaled)"),
+    *[Metric(f"autombpo_state_{name}", f"controller input {i + 1}: {name.replace('_', ' ')}, scaled and clipped")
+      for i, name in enumerate(STATE_NAMES)],
 ]
 
 
@@ -101,10 +103,13 @@ class AutoSchedule:
         self.log.append({"step": step, "state": state.tolist(), "raw": raw, "before": asdict(before),
                          "actions": [actions[h] for h in HEADS], "logp": [logp[h] for h in HEADS],
                          "epsilon": self.cfg.epsilon, "first_of_epoch": first})
-        return {"autombpo_real_ratio": self.knobs.real_ratio, "autombpo_agent_utd": self.knobs.agent_utd,
-                "autombpo_rollout_length": self.knobs.rollout_length, "autombpo_decisions": len(self.log),
-                "autombpo_model_loss": raw["model_loss"], "autombpo_q_loss": raw["q_loss"],
-                "autombpo_policy_shift": raw["policy_shift"]}
+        out = {"autombpo_real_ratio": self.knobs.real_ratio, "autombpo_agent_utd": self.knobs.agent_utd,
+               "autombpo_rollout_length": self.knobs.rollout_length, "autombpo_decisions": len(self.log),
+               "autombpo_model_loss": raw["model_loss"], "autombpo_q_loss": raw["q_loss"],
+               "autombpo_policy_shift": raw["policy_shift"],
+               **{f"autombpo_state_{n}": float(v) for n, v in zip(STATE_NAMES, state.tolist(), strict=True)}}
+        run.shell.scalars(out)  # every decision in TensorBoard; metrics.csv keeps the newest at each row
+        return out
 
     def write_log(self, path: Any) -> None:
         """The decision log as JSON (atomic), with the controller's horizon and bounds."""

@@ -17,9 +17,11 @@ import torch
 from primacy.autombpo.config import ScalesConfig
 from primacy.autombpo.knobs import KnobBounds, Knobs
 
-__all__ = ["STATE_DIM", "state_vector"]
+__all__ = ["STATE_DIM", "STATE_NAMES", "state_vector"]
 
-STATE_DIM = 8
+STATE_NAMES = ("progress", "model_loss", "q_loss", "policy_shift", "eval_return", "agent_utd", "real_ratio",
+               "rollout_length")
+STATE_DIM = len(STATE_NAMES)
 RETURN_SCALE = 3000.0
 
 

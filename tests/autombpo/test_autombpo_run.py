@@ -16,7 +16,7 @@ from primacy.autombpo.controller_file import read_controller, write_controller
 from primacy.autombpo.episodes import Curve, read_episode
 from primacy.autombpo.knobs import HEADS, KnobBounds, Knobs, apply_actions
 from primacy.autombpo.schedule import DECISIONS_FILE
-from primacy.autombpo.state import RETURN_SCALE
+from primacy.autombpo.state import RETURN_SCALE, STATE_NAMES
 from primacy.errors import RunError
 from primacy.mbpo.loop import MBPO
 from primacy.run.logger import read_metrics
@@ -87,6 +87,7 @@ def test_state_vector_matches_hand_computed_values(driven):
         if not b["first_of_epoch"]:
             assert b["raw"]["policy_shift"] == a["raw"]["policy_shift"]
     last = rows[-1]
+    assert [float(last[f"autombpo_state_{n}"]) for n in STATE_NAMES] == pytest.approx(decisions[-1]["state"])
     assert float(last["autombpo_real_ratio"]) == pytest.approx(knobs.real_ratio)
     assert int(float(last["autombpo_agent_utd"])) == knobs.agent_utd
     assert int(float(last["autombpo_rollout_length"])) == knobs.rollout_length
