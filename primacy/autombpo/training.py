@@ -62,15 +62,18 @@ METRICS = [
 ]
 
 
+_PLACEHOLDER = "autombpo.controller=(each stage's controller)"  # lets autombpo.* settings resolve
+
+
 def episode_settings(cfg: AutoMBPOTrainConfig) -> list[str]:
     """The settings every MBPO run of the training shares (its budget: warm-up + ``epochs``)."""
-    base = build_config("mbpo", [f"env={cfg.env}", *cfg.mbpo], check=False)
+    base = build_config("mbpo", [f"env={cfg.env}", *cfg.mbpo, _PLACEHOLDER], check=False)
     steps = base.warmup_steps + cfg.epochs * base.rollout.epoch_length
     return [f"env={cfg.env}", *cfg.mbpo, f"total_steps={steps}"]
 
 
 def _episode_budget(cfg: AutoMBPOTrainConfig) -> tuple[int, int]:
-    mbpo = build_config("mbpo", episode_settings(cfg), check=False)
+    mbpo = build_config("mbpo", [*episode_settings(cfg), _PLACEHOLDER], check=False)
     return mbpo.warmup_steps, mbpo.total_steps
 
 
@@ -79,8 +82,8 @@ def check_autombpo(cfg: AutoMBPOTrainConfig) -> None:
     if not cfg.baseline:
         raise ConfigError("baseline is required: the run dir of a finished MBPO run on this env "
                           f"(e.g. `primacy train mbpo env={cfg.env} model.utd_mult=10`)")
-    settings = episode_settings(cfg)
-    build_config("mbpo", settings, check=True)
+    settings = episode_settings(cfg)  # every setting resolves (autombpo.* with a controller to come)
+    build_config("mbpo", [s for s in settings if not s.startswith("autombpo.")], check=True)  # fits the env
     _, steps = _episode_budget(cfg)
     baseline_curve(cfg.baseline, cfg.env, steps)
 
