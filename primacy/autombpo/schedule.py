@@ -88,7 +88,7 @@ class AutoSchedule:
             if self.old_actor is not None:
                 self.shift = policy_shift(self.old_actor, agent.actor, recent["obs"], recent["act"])
             self.old_actor = copy.deepcopy(agent.actor)
-        run.mixer.real_ratio = self.knobs.real_ratio
+        run.mixer.real_ratio = self.knobs.real_ratio  # the Q-loss batch is mixed at the current ratio
         n = max(1, self.cfg.q_batch // run.mixer.batch_size)
         batch = {k: v.flatten(0, 1) for k, v in run.mixer(n, self.gen).items()}
         latest = {**run.shell.latest, **fresh}
@@ -99,7 +99,6 @@ class AutoSchedule:
         actions, logp = self.controller.act(state, self.act_gen, self.cfg.epsilon, self.cfg.sample)
         before = self.knobs
         self.knobs = apply_actions(before, actions, self.bounds, first_of_epoch=first)
-        run.mixer.real_ratio = self.knobs.real_ratio
         self.log.append({"step": step, "state": state.tolist(), "raw": raw, "before": asdict(before),
                          "actions": [actions[h] for h in HEADS], "logp": [logp[h] for h in HEADS],
                          "epsilon": self.cfg.epsilon, "first_of_epoch": first})

@@ -136,7 +136,6 @@ class MBPO:
             initial = Knobs(cfg.real_ratio, cfg.agent.utd, cfg.rollout.min_length)
             self.schedule = AutoSchedule(auto, max(cfg.warmup_steps, 1), cfg.rollout.epoch_length, initial, bounds,
                                          learner.agent.actor, cfg.seed)
-            self.mixer.real_ratio = self.schedule.knobs.real_ratio
             shell.declare(autombpo=self.schedule)
             shell.after_save.append(lambda: self.schedule.write_log(run_dir.file(DECISIONS_FILE)))
 
@@ -201,6 +200,8 @@ class MBPO:
 
     def update_agent(self, n: int) -> dict[str, Any]:
         """``n`` SAC updates on batches of ``real_ratio`` D_env and the rest D_model data."""
+        if self.schedule is not None:  # the controller's ratio (restored with it on resume)
+            self.mixer.real_ratio = self.schedule.knobs.real_ratio
         return self.learner.update(n, self.mixer)
 
     # ------------------------------------------------------------------ reset

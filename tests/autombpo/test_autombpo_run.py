@@ -99,8 +99,9 @@ def test_the_controlled_settings_are_the_ones_the_run_uses(driven, tmp_path, mon
     update, rollout = MBPO.update_agent, MBPO.rollout
 
     def spy_update(self, n):
+        out = update(self, n)  # the ratio the mixer drew this step's batches with
         seen.append((self.shell.step, n, self.mixer.real_ratio, self.schedule.knobs.rollout_length))
-        return update(self, n)
+        return out
 
     lengths: list[tuple[int, int]] = []
 
@@ -139,8 +140,13 @@ def test_a_controller_that_always_says_raise_drives_the_real_ratio_to_its_cap(tm
     assert float(read_metrics(tmp_path / "run" / "metrics.csv")[-1]["autombpo_real_ratio"]) == 1.0
 
 
-def test_resume_inside_a_controller_driven_run_is_bit_identical(driven, tmp_path, monkeypatch):
+@pytest.mark.parametrize("controller", ["fresh", "raise"])
+def test_resume_inside_a_controller_driven_run_is_bit_identical(driven, tmp_path, monkeypatch, controller):
     ref, ctl = driven
+    if controller == "raise":  # the real ratio at the checkpoint is far from its start
+        ctl = _controller_file(tmp_path / "raise.pt", raise_ratio=True)
+        ref = tmp_path / "ref"
+        _train(ref, f"autombpo.controller={ctl}", "autombpo.interval=25")
     original = MBPO.update_agent
 
     def crash(self, n):
