@@ -115,6 +115,10 @@ def build_config(algo: str, overrides: list[str] | None = None, base: dict | Non
 def _one_line(exc: Exception, overrides: list[str]) -> str:
     if isinstance(exc, yaml.YAMLError):
         bad = next((o for o in overrides if o.count("[") != o.count("]") or o.count("{") != o.count("}")), "")
+        nested = next((o for o in overrides if "[" in o.partition("[")[2]), "")
+        if not bad and nested:  # e.g. mbpo=[model.hidden=[64,64]]: the inner item needs quotes
+            return (f"cannot parse {nested}: quote list items that hold brackets, "
+                    f"e.g. mbpo=['model.hidden=[64,64]']")
         return f"cannot parse {bad or 'a setting'}: {str(exc).splitlines()[0]}"
     lines = [ln.strip() for ln in str(exc).splitlines() if ln.strip()]
     msg = lines[0] if lines else type(exc).__name__

@@ -71,6 +71,7 @@ def _tree(d: Path) -> dict[str, bytes]:
         ("autombpo", ["baseline=/x", "mbpo=[seed=3]"], "seed is set by the controller training"),
         ("autombpo", ["baseline=/x", "ppo.clip=0"], "ppo.clip must be positive"),
         ("autombpo", ["baseline=/x", "device=cuda"], "the controller trains on the CPU"),
+        ("autombpo", ["baseline=/x", "mbpo=[model.hidden=[64,64]]"], "quote list items that hold brackets"),
     ],
 )
 def test_bad_settings(algo, args, needle, tmp_path, capsys):
