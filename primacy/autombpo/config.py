@@ -16,7 +16,8 @@ from primacy.run.seeding import MAX_SEED
 
 __all__ = ["PER_TASK", "AutoMBPOConfig", "AutoMBPOTrainConfig", "Backend", "PPOConfig", "ScalesConfig"]
 
-TRAINER_SET = ("env", "seed", "total_steps", "autombpo.epsilon", "autombpo.sample")
+TRAINER_SET = ("env", "seed", "total_steps", "autombpo.controller", "autombpo.epsilon", "autombpo.sample", "run.dir",
+               "run.threads", "run.progress")
 """MBPO settings the controller training sets per run."""
 
 PER_TASK = ("interval", "max_length", "scales")
@@ -122,5 +123,5 @@ class AutoMBPOTrainConfig:
         for item in self.mbpo:
             key = item.split("=", 1)[0].strip()
             need("=" in item, f"mbpo: {item!r} is not key=value")
-            need(key not in TRAINER_SET and not key.startswith(("run.", "autombpo.controller")),
+            need(key not in TRAINER_SET,
                  f"mbpo: {key} is set by the controller training for each run; leave it out")
