@@ -3,6 +3,8 @@
 Measures (Hopper sizes: obs 11, act 3, batch 256), each for about ``seconds``:
 - ``sac``: SAC updates/s (3×256 actor, fused twin 3×256 critics);
 - ``model``: ensemble training steps/s, 7×(4×400) ReLU (paper) and 7×(4×200) swish (official);
+- beside both, the floor: the step's matrix multiplies alone at the same shapes and precision,
+  and the ops it dispatches per step (``bench_floor.py``);
 - ``rollout``: model rollout states/s (100,000 states, one elite each, 7×(4×400));
 - ``loop``: full-loop env steps/s of the Hopper preset over the first model interval
   after warm-up (one model training, one rollout event, 20 SAC updates per step), with
@@ -60,7 +62,8 @@ def _sync(device: torch.device) -> None:
         torch.cuda.synchronize(device)
 
 
-def bench_sac(device: torch.device, seconds: float, precision: str = "fp32") -> float:
+def _sac_step(device: torch.device, precision: str) -> Callable[[], int]:
+    """Ten SAC updates (Hopper sizes) on a pool of four batches."""
     agent = SAC(OBS, ACT, SACConfig(precision=precision), target_entropy=-1.0, device=device)
     pool = [{"obs": torch.randn(BATCH, OBS, device=device), "act": torch.rand(BATCH, ACT, device=device) * 2 - 1,
              "rew": torch.randn(BATCH, device=device), "next_obs": torch.randn(BATCH, OBS, device=device),
@@ -71,10 +74,26 @@ def bench_sac(device: torch.device, seconds: float, precision: str = "fp32") -> 
             agent.update(pool[i % 4])
         return 10
 
-    return _rate(ten, seconds, device)
+    return ten
 
 
-def bench_model(device: torch.device, seconds: float, width: int, act: str, precision: str = "fp32") -> float:
+def bench_sac(device: torch.device, seconds: float, precision: str = "fp32") -> float:
+    return _rate(_sac_step(device, precision), seconds, device)
+
+
+def gemm_floor(ten: Callable[[], int], device: torch.device, seconds: float) -> dict[str, float]:
+    """Per item of ``ten`` (ten updates or steps): its matrix multiplies alone (ms), and the ops
+    (CPU: outermost aten ops; CUDA: kernels) it dispatches (``bench_floor.py``)."""
+    from primacy.bench_floor import matmul_floor, profile_step
+
+    ten()
+    prof = profile_step(ten, device)
+    return {"floor_ms": 1e3 * matmul_floor(prof, device, seconds) / 10, "ops": prof.ops / 10,
+            "kernels": prof.kernels / 10, "gflop": prof.flops / 10 / 1e9}
+
+
+def _model_step(device: torch.device, width: int, act: str, precision: str) -> Callable[[], int]:
+    """Ten minibatch steps of the real ensemble training epoch (7 members, batch 256 each)."""
     cfg = DynamicsConfig(hidden=[width] * 4, act=act, precision=precision)
     model = ProbabilisticEnsemble(OBS, ACT, cfg).to(device)
     opt = make_optimizer(model, cfg)
@@ -82,11 +101,15 @@ def bench_model(device: torch.device, seconds: float, width: int, act: str, prec
     y = torch.randn(20_000, 1 + OBS, device=device)
     gen = torch.Generator(device=device).manual_seed(0)
 
-    def ten() -> int:  # ten minibatch steps of the real training epoch
+    def ten() -> int:
         order = torch.randint(x.shape[0], (cfg.members, 10 * cfg.batch_size), generator=gen, device=device)
         return _train_epoch(model, opt, x, y, order, cfg, budget=10)[2]
 
-    return _rate(ten, seconds, device)
+    return ten
+
+
+def bench_model(device: torch.device, seconds: float, width: int, act: str, precision: str = "fp32") -> float:
+    return _rate(_model_step(device, width, act, precision), seconds, device)
 
 
 def bench_rollout(device: torch.device, seconds: float, width: int, act: str, precision: str = "fp32",
@@ -329,6 +352,14 @@ def _print_dreamer(dev: torch.device, seconds: float, precisions: tuple[str, ...
         print(f"env     {rate:10.0f} agent steps/s ({env}, 64x64{how}, random actions)")
 
 
+def _floor_text(rate: float, floor: dict[str, float]) -> str:
+    """``| 7.3 ms, GEMM floor 4.1 ms (1.8x), 129 ops`` for a rate in items/s."""
+    ms = 1e3 / rate
+    kernels = f", {floor['kernels']:.0f} kernels" if floor["kernels"] else ""
+    return (f"\n        {'':7s}{ms:10.2f} ms each; its matrix multiplies alone {floor['floor_ms']:.2f} ms "
+            f"({ms / floor['floor_ms']:.2f}x the floor, {floor['gflop']:.2f} GFLOP); {floor['ops']:.0f} ops{kernels}")
+
+
 def run_benchmarks(only: list[str] | None, threads: int = 0, device: str = "cpu", seconds: float = 5.0,
                    precisions: tuple[str, ...] = ("fp32", "bf16")) -> None:
     """Print the benchmarks named in ``only`` (default: all but memory), in each precision."""
@@ -341,12 +372,16 @@ def run_benchmarks(only: list[str] | None, threads: int = 0, device: str = "cpu"
     for prec in precisions:
         tag = f"[{prec}]"
         if "sac" in names:
-            rate = bench_sac(dev, seconds, prec)
-            print(f"sac     {tag:7s}{rate:10.1f} updates/s   (3x256 actor, fused twin 3x256 critics, batch 256)")
+            step = _sac_step(dev, prec)
+            rate, floor = _rate(step, seconds, dev), gemm_floor(step, dev, seconds)
+            print(f"sac     {tag:7s}{rate:10.1f} updates/s   (3x256 actor, fused twin 3x256 critics, batch 256)"
+                  f"{_floor_text(rate, floor)}")
         for width, act in ((400, "relu"), (200, "swish")):
             if "model" in names:
-                rate = bench_model(dev, seconds, width, act, prec)
-                print(f"model   {tag:7s}{rate:10.1f} steps/s     (7 x 4x{width} {act}, batch 256 per member)")
+                step = _model_step(dev, width, act, prec)
+                rate, floor = _rate(step, seconds, dev), gemm_floor(step, dev, seconds)
+                print(f"model   {tag:7s}{rate:10.1f} steps/s     (7 x 4x{width} {act}, batch 256 per member)"
+                      f"{_floor_text(rate, floor)}")
             if "rollout" in names:
                 rate = bench_rollout(dev, seconds, width, act, prec)
                 print(f"rollout {tag:7s}{rate:10.0f} states/s    (100k states, 5 elites of 7 x 4x{width} {act})")

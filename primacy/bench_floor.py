@@ -1,0 +1,98 @@
+"""The floor of an update: its matrix multiplies alone, and how many ops it dispatches.
+
+:func:`profile_step` records one call of a step (a SAC update, a model iteration) with the
+profiler and keeps every outermost matrix multiply (``mm``, ``addmm``, ``bmm``, ``baddbmm``,
+forward and backward) with its shapes and dtypes, and the number of ops the step dispatched
+(outermost ``aten::`` ops on the CPU; kernels launched on CUDA). :func:`matmul_floor` times
+those multiplies replayed back to back on fresh tensors of the same shapes and dtypes: the
+time this machine needs for the step's arithmetic, with nothing else (no elementwise ops,
+no optimizer, no Python). The ratio real step / floor says how much is left to win.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import torch
+
+__all__ = ["StepProfile", "matmul_floor", "profile_step"]
+
+MATMULS = ("aten::mm", "aten::addmm", "aten::bmm", "aten::baddbmm")
+
+_DTYPES = {"float": torch.float32, "c10::BFloat16": torch.bfloat16, "c10::Half": torch.float16,
+           "double": torch.float64}
+
+
+@dataclass(frozen=True)
+class StepProfile:
+    """The matrix multiplies of one step (name, shapes, dtype) and its op count."""
+
+    matmuls: list[tuple[str, list[list[int]], torch.dtype]]
+    ops: int
+    kernels: int
+
+    @property
+    def flops(self) -> float:
+        """Multiply-adds × 2 of all the step's matrix multiplies."""
+        total = 0.0
+        for name, shapes, _ in self.matmuls:
+            a, b = (shapes[1], shapes[2]) if name in ("aten::addmm", "aten::baddbmm") else (shapes[0], shapes[1])
+            batch = a[0] if len(a) == 3 else 1
+            total += 2.0 * batch * a[-2] * a[-1] * b[-1]
+        return total
+
+
+def _outermost(event) -> bool:
+    parent = event.cpu_parent
+    while parent is not None:
+        if parent.name in MATMULS:
+            return False
+        parent = parent.cpu_parent
+    return True
+
+
+def profile_step(step: Callable[[], object], device: torch.device) -> StepProfile:
+    """Profile one call of ``step`` (call it once before, so lazy state is built)."""
+    from torch.profiler import ProfilerActivity, profile
+
+    activities = [ProfilerActivity.CPU] + ([ProfilerActivity.CUDA] if device.type == "cuda" else [])
+    with profile(activities=activities, record_shapes=True) as prof:
+        step()
+        if device.type == "cuda":
+            torch.cuda.synchronize(device)
+    events = prof.events()
+    matmuls = []
+    for e in events:
+        if e.name in MATMULS and _outermost(e):
+            dtype = _DTYPES.get(next((d for d in e.input_dtypes if d), "float"), torch.float32)
+            matmuls.append((e.name, [list(s) for s in e.input_shapes], dtype))
+    ops = sum(1 for e in events if e.cpu_parent is None and e.name.startswith("aten::"))
+    kernels = sum(len(e.kernels) for e in events) if device.type == "cuda" else 0
+    return StepProfile(matmuls, ops, kernels)
+
+
+def matmul_floor(profile: StepProfile, device: torch.device, seconds: float = 2.0) -> float:
+    """Seconds per step of the step's matrix multiplies alone, replayed in order."""
+    calls = []
+    for name, shapes, dtype in profile.matmuls:
+        args = [torch.randn(s, device=device, dtype=dtype) for s in shapes if s]
+        fn = {"aten::mm": torch.mm, "aten::bmm": torch.bmm, "aten::addmm": torch.addmm,
+              "aten::baddbmm": torch.baddbmm}[name]
+        calls.append((fn, args[:3]))
+
+    def replay() -> None:
+        for fn, args in calls:
+            fn(*args)
+
+    replay()
+    if device.type == "cuda":
+        torch.cuda.synchronize(device)
+    n, start = 0, time.perf_counter()
+    while time.perf_counter() - start < seconds or n < 3:
+        replay()
+        n += 1
+    if device.type == "cuda":
+        torch.cuda.synchronize(device)
+    return (time.perf_counter() - start) / n
