@@ -3,3 +3,12 @@
 total_steps: 200000
 rollout:
   max_length: 1
+# AutoMBPO state scales (used by autombpo.controller runs only). The original gives Hopper's
+# (0.01 / 100 / 10 for model holdout loss / Q-loss / policy shift); here each is Hopper's times the
+# ratio of this task's median feature to Hopper's (medians 3.4 / 3.7 / 0.089 vs Hopper's 0.037 / 28 / 1.2),
+# measured by benchmarks/autombpo_scales.py (10x MBPO, 2,000 steps after a 1,000-step warm-up).
+autombpo:
+  scales:
+    model_loss: 0.92
+    q_loss: 13.0
+    policy_shift: 0.73
