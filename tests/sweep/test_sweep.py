@@ -29,6 +29,20 @@ def test_every_paper_preset_and_its_smoke_variant_expand_and_validate():
         assert 0 < len(smoke.runs) <= 12 and {r.seed for r in smoke.runs} <= {0, 1}
         assert all("overlay=tiny" in r.settings for r in smoke.runs)
         validate_runs(smoke)
+    fig15 = expand("fig15")  # per task: 1 baseline, 1 controller training, 5 driven runs, 5 reset runs
+    assert len(fig15.runs) == 48 and {r.algo for r in fig15.runs} == {"mbpo", "autombpo"}
+    validate_runs(expand("fig15-smoke"))
+
+
+def test_fig15_smoke_chains_baseline_controller_training_and_driven_runs(tmp_path):
+    status = run_sweep(expand("fig15-smoke", sweep_dir=tmp_path), tmp_path, jobs=2, echo=lambda s: None)
+    assert {s["state"] for s in status.values()} == {"done"} and len(status) == 6
+    runs = tmp_path / "runs"
+    assert (runs / "controller-Hopper-v5-s0" / "controller.pt").exists()
+    for seed in (0, 1):
+        decisions = json.loads((runs / f"autombpo-Hopper-v5-s{seed}" / "autombpo_decisions.json").read_text())
+        assert decisions["decisions"] and decisions["horizon"] == 600  # the training runs' length
+    assert (runs / "reset-Hopper-v5-s0" / "reset_events.jsonl").read_text().strip()
 
 
 def test_names_settings_and_order():
