@@ -68,9 +68,9 @@ def _check_dreamer(cfg: Any) -> None:
 
 
 def _check_autombpo(cfg: Any) -> None:
-    from primacy.autombpo.training import check_autombpo
-
-    check_autombpo(cfg)
+    # Found at call time, as runners are: the controller training resolves its MBPO runs'
+    # configs through primacy.config, which imports this registry.
+    importlib.import_module("primacy.autombpo.training").check_autombpo(cfg)
 
 
 def domain_preset_name(env_id: str) -> str:
