@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from primacy.autombpo.knobs import HEADS
 from primacy.autombpo.schedule import DECISIONS_FILE
 from primacy.errors import ConfigError, RunError
 from primacy.run.logger import read_metrics
@@ -34,8 +35,8 @@ class Curve:
         return np.interp(steps, self.steps, self.returns)
 
 
-def _curve(run_dir: Path) -> Curve:
-    rows = [r for r in read_metrics(run_dir / RunDir.METRICS) if r.get("eval_return") not in (None, "")]
+def _curve(rows: list[dict[str, str]]) -> Curve:
+    rows = [r for r in rows if r.get("eval_return") not in (None, "")]
     steps = np.array([float(r["env_step"]) for r in rows])
     returns = np.array([float(r["eval_return"]) for r in rows])
     return Curve(steps, returns)
@@ -50,7 +51,7 @@ def baseline_curve(run_dir: str | Path, env: str, until: int) -> Curve:
     algo, cfg = rd.read_meta()["algo"], rd.read_config()
     if algo != "mbpo" or cfg.get("env") != env:
         raise ConfigError(f"baseline={run_dir} is a {algo} run on {cfg.get('env')}; it must be an MBPO run on {env}")
-    curve = _curve(rd.path)
+    curve = _curve(read_metrics(rd.file(RunDir.METRICS)))
     if curve.steps.size == 0 or curve.steps[-1] < until:
         last = int(curve.steps[-1]) if curve.steps.size else 0
         raise ConfigError(f"baseline={run_dir} evaluates up to env step {last:,}; the training runs need {until:,}")
@@ -67,6 +68,7 @@ class Episode:
     advantages: torch.Tensor  # [D] reward-to-go
     score: float  # sum of the run's rewards
     final_return: float
+    final_settings: dict[str, float]  # the controlled settings at the run's last row
 
 
 def read_episode(run_dir: Path, baseline: Curve, warmup: int, reward_scale: float) -> Episode:
@@ -75,7 +77,8 @@ def read_episode(run_dir: Path, baseline: Curve, warmup: int, reward_scale: floa
     if not log_path.exists():
         raise RunError(f"{run_dir} has no {DECISIONS_FILE}: not a controller-driven MBPO run")
     decisions = json.loads(log_path.read_text())["decisions"]
-    curve = _curve(run_dir)
+    rows = read_metrics(run_dir / RunDir.METRICS)
+    curve = _curve(rows)
     after = curve.steps > warmup
     steps, rewards = curve.steps[after], (curve.returns[after] - baseline.at(curve.steps[after])) / reward_scale
     if not decisions or steps.size == 0:
@@ -87,4 +90,5 @@ def read_episode(run_dir: Path, baseline: Curve, warmup: int, reward_scale: floa
                    actions=torch.tensor([d["actions"] for d in decisions], dtype=torch.long),
                    logp=torch.tensor([d["logp"] for d in decisions], dtype=torch.float32),
                    advantages=torch.tensor(tail[at], dtype=torch.float32),
-                   score=float(rewards.sum()), final_return=float(curve.returns[-1]))
+                   score=float(rewards.sum()), final_return=float(curve.returns[-1]),
+                   final_settings={h: float(rows[-1].get(f"autombpo_{h}") or "nan") for h in HEADS})

@@ -10,7 +10,7 @@ Actions per head (Lai et al. 2021's public code, read for facts): 0 / 1 / 2 =
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 __all__ = ["HEADS", "Knobs", "KnobBounds", "apply_actions"]
 
@@ -33,6 +33,11 @@ class KnobBounds:
         """At least one real transition in each SAC batch."""
         return 1.0 / self.batch_size
 
+    def clamp(self, knobs: Knobs) -> Knobs:
+        """``knobs`` brought within these bounds."""
+        return Knobs(min(1.0, max(self.min_ratio, knobs.real_ratio)), min(self.max_utd, max(1, knobs.agent_utd)),
+                     min(self.max_length, max(1, knobs.rollout_length)))
+
 
 @dataclass(frozen=True)
 class Knobs:
@@ -50,10 +55,7 @@ def apply_actions(knobs: Knobs, actions: dict[str, int], bounds: KnobBounds, fir
     for head, a in actions.items():
         if a not in (0, 1, 2):
             raise ValueError(f"action {head}={a!r}: heads are {HEADS}, actions 0, 1, 2")
-    ratio = knobs.real_ratio * (RATIO_STEP ** (actions["real_ratio"] - 1))
-    ratio = min(1.0, max(bounds.min_ratio, ratio))
-    utd = min(bounds.max_utd, max(1, knobs.agent_utd + actions["agent_utd"] - 1))
-    length = knobs.rollout_length
-    if first_of_epoch:
-        length = min(bounds.max_length, max(1, length + actions["rollout_length"] - 1))
-    return replace(knobs, real_ratio=ratio, agent_utd=utd, rollout_length=length)
+    moved = Knobs(knobs.real_ratio * (RATIO_STEP ** (actions["real_ratio"] - 1)),
+                  knobs.agent_utd + actions["agent_utd"] - 1,
+                  knobs.rollout_length + (actions["rollout_length"] - 1 if first_of_epoch else 0))
+    return bounds.clamp(moved)

@@ -66,9 +66,7 @@ class AutoSchedule:
         self.controller = file.build()
         self.due = Periodic(cfg.interval, start)
         self.epoch = Periodic(epoch_length, start)
-        self.knobs = Knobs(min(1.0, max(bounds.min_ratio, initial.real_ratio)),
-                           min(bounds.max_utd, max(1, initial.agent_utd)),
-                           min(bounds.max_length, max(1, initial.rollout_length)))
+        self.knobs = bounds.clamp(initial)
         self.actor = actor
         device = next(actor.parameters()).device
         self.gen = torch.Generator(device=device).manual_seed(seed + _STREAM_OFFSET)  # the measuring batch

@@ -24,7 +24,6 @@ Where this differs from the original, and why:
 
 from __future__ import annotations
 
-import shutil
 from pathlib import Path
 from typing import Any
 
@@ -38,8 +37,8 @@ from primacy.autombpo.knobs import HEADS
 from primacy.autombpo.state import STATE_DIM
 from primacy.config import build_config
 from primacy.errors import ConfigError, RunError
+from primacy.run.checkpoint import atomic_write
 from primacy.run.counters import Counters
-from primacy.run.logger import read_metrics
 from primacy.run.metrics import Metric
 from primacy.run.rundir import RunDir
 from primacy.run.shell import RunShell
@@ -133,11 +132,10 @@ class ControllerTraining:
                                "stage_score_std": float(scores.std()) if len(episodes) > 1 else 0.0,
                                "stage_final_return": sum(e.final_return for e in episodes) / len(episodes),
                                "stage_epsilon": eps, "stage_decisions": sum(len(e.states) for e in episodes)}
-        out |= self._final_settings([folder / "runs" / f"run{i:02d}" for i in range(cfg.runs)])
+        out |= {f"final_{h}": sum(e.final_settings[h] for e in episodes) / len(episodes) for h in HEADS}
         if eps == 0.0 and out["stage_score"] > self.counters.best_score:
             self.counters.best_score, self.counters.best_stage = out["stage_score"], k
-            shutil.copyfile(frozen, self.dir.path / f".{CONTROLLER_FILE}.tmp")
-            (self.dir.path / f".{CONTROLLER_FILE}.tmp").replace(self.dir.path / CONTROLLER_FILE)
+            atomic_write(self.dir.path / CONTROLLER_FILE, lambda f: f.write(frozen.read_bytes()))
         out |= self._ppo(episodes)
         if self.counters.best_stage < 0 and k == cfg.stages - 1:  # no stage ran without exploration
             write_controller(self.dir.path / CONTROLLER_FILE, self.controller, self.steps, cfg.env, k + 1)
@@ -173,12 +171,6 @@ class ControllerTraining:
                            f"{folder / 'runs' / name / 'log.txt'}, then `primacy resume {self.dir.path}`")
         return [read_episode(folder / "runs" / r.name, self.baseline, self.warmup, cfg.ppo.reward_scale)
                 for r in spec.runs]
-
-    @staticmethod
-    def _final_settings(runs: list[Path]) -> dict[str, float]:
-        """Mean over the runs of the settings their controller left at the end."""
-        last = [read_metrics(r / RunDir.METRICS)[-1] for r in runs]
-        return {f"final_{h}": sum(float(row[f"autombpo_{h}"]) for row in last) / len(last) for h in HEADS}
 
     def _ppo(self, episodes: list[Episode]) -> dict[str, float]:
         """``ppo.updates`` PPO-clip steps on minibatches of the stage's decisions."""
