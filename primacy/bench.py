@@ -6,9 +6,11 @@ Measures (Hopper sizes: obs 11, act 3, batch 256), each for about ``seconds``:
 - beside both, the floor: the step's matrix multiplies alone at the same shapes and precision,
   and the ops it dispatches per step (``bench_floor.py``);
 - ``rollout``: model rollout states/s (100,000 states, one elite each, 7×(4×400));
-- ``loop``: full-loop env steps/s of the Hopper preset over the first model interval
-  after warm-up (one model training, one rollout event, 20 SAC updates per step), with
-  where the time goes;
+- ``loop``: the Hopper preset's real loop over its first two model intervals after warm-up
+  (two model trainings, two rollout events, 20 SAC updates per step), each precision in a
+  process of its own: env steps/s, the SAC update and the model iteration as they cost in
+  the loop (first training apart), a rollout event per 100k states, peak RSS and where the
+  time goes, as one table;
 - ``eager``: the same SAC update and ensemble step written as plain PyTorch
   (``bench_eager.py``), so the speed-up over eager is read on the same machine;
 - ``dreamer``: DreamerV2 world-model updates/s and actor-critic updates/s at the DMC and
@@ -31,6 +33,7 @@ import sys
 import tempfile
 import time
 from collections.abc import Callable
+from typing import Any
 
 import torch
 
@@ -136,23 +139,28 @@ def _mbpo(cfg_settings: list[str], tmp: str):
     return cfg, run
 
 
-def bench_loop(device: torch.device, env: str = "Hopper-v5", precision: str = "fp32") -> dict[str, float]:
-    """Env steps/s of the real loop (``mbpo.loop.train``) over one model interval right after warm-up, by phase.
+def bench_loop(device: torch.device, env: str = "Hopper-v5", precision: str = "fp32", intervals: int = 2,
+               settings: tuple[str, ...] = ()) -> dict[str, float]:
+    """The real loop (``mbpo.loop.train``) over ``intervals`` model intervals right after warm-up, by phase.
 
-    The window starts at the first model training (from scratch, on the 5,000 warm-up
-    transitions) and covers one model training, one rollout event and ``interval × utd``
-    SAC updates: the loop's cycle in the paper's preset. Each step of the run is wrapped in
-    a timer; the loop itself is the one training runs.
+    The window starts at the first model training (from scratch, on the warm-up transitions)
+    and covers ``intervals`` model trainings and rollout events and ``interval × utd`` SAC
+    updates each: the loop's cycle in the paper's preset. Each step of the run is wrapped in a
+    timer; the loop itself is the one training runs. Besides env steps/s and the share of each
+    phase, it gives the SAC update and the model iteration as they cost inside the loop (the
+    first training, on the warm-up data, apart from the later ones), one rollout event per
+    100,000 start states, and the process's peak RSS. ``settings`` go on top of the preset (tests).
     """
     from primacy.mbpo.loop import train
 
     with tempfile.TemporaryDirectory() as tmp:
-        base = build_config("mbpo", [f"env={env}"], check=False)
-        steps = base.model.interval
-        cfg, run = _mbpo([f"env={env}", f"device={device.type}", f"agent.precision={precision}",
+        base = build_config("mbpo", [f"env={env}", *settings], check=False)
+        steps = intervals * base.model.interval
+        cfg, run = _mbpo([f"env={env}", *settings, f"device={device.type}", f"agent.precision={precision}",
                           f"model.precision={precision}", f"total_steps={base.warmup_steps - 1 + steps}",
                           f"eval.every={10 * base.total_steps}"], tmp)
         spent: dict[str, float] = {"env": 0.0, "model": 0.0, "rollout": 0.0, "agent": 0.0}
+        calls: dict[str, list[tuple[float, Any]]] = {k: [] for k in spent}
         start, end = [0.0], [0.0]
 
         def timed(name: str, fn: Callable) -> Callable:
@@ -163,6 +171,7 @@ def bench_loop(device: torch.device, env: str = "Hopper-v5", precision: str = "f
                 if run.shell.step >= cfg.warmup_steps:
                     end[0] = time.perf_counter()
                     spent[name] += end[0] - t0
+                    calls[name].append((end[0] - t0, a[0] if a else out))
                     start[0] = start[0] or t0
                 return out
             return wrapped
@@ -174,9 +183,50 @@ def bench_loop(device: torch.device, env: str = "Hopper-v5", precision: str = "f
         train(run)
         total = end[0] - start[0]
         run.shell.close()
-    out = {"steps_per_s": steps / total, "steps": steps, "seconds": total}
+    trainings = [(sec, out["model_updates"]) for sec, out in calls["model"]]
+    later = trainings[1:] or trainings
+    out = {"steps_per_s": steps / total, "steps": steps, "seconds": total,
+           "sac_ms": 1e3 * spent["agent"] / sum(n for _, n in calls["agent"]),
+           "model_first_ms": 1e3 * trainings[0][0] / trainings[0][1],
+           "model_later_ms": 1e3 * sum(s for s, _ in later) / sum(n for _, n in later),
+           "first_training_s": trainings[0][0], "model_iterations": sum(n for _, n in trainings),
+           "trainings": len(trainings), "sac_updates": sum(n for _, n in calls["agent"]),
+           "rollout_events": len(calls["rollout"]),
+           "rollout_s_per_100k": spent["rollout"] / len(calls["rollout"]) * 1e5 / cfg.rollout.batch,
+           "peak_rss_mb": peak_rss_mb()}
     out.update({f"share_{k}": v / total for k, v in spent.items()})
     return out
+
+
+def bench_loop_process(device: torch.device, precision: str, threads: int) -> dict[str, float]:
+    """:func:`bench_loop` in a process of its own, so its peak RSS is the loop's alone."""
+    code = (f"import json, torch; from primacy.bench import bench_loop; torch.set_num_threads({threads}); "
+            f"torch.set_flush_denormal(True); "
+            f"print(json.dumps(bench_loop(torch.device({str(device)!r}), precision={precision!r})))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    return json.loads(out.stdout.splitlines()[-1])
+
+
+LOOP_ROWS = (("steps_per_s", "full loop, env steps/s after warm-up", "{:.2f}"),
+             ("sac_ms", "SAC update in the loop (ms)", "{:.2f}"),
+             ("model_first_ms", "model iteration, first training (ms)", "{:.2f}"),
+             ("model_later_ms", "model iteration, later trainings (ms)", "{:.2f}"),
+             ("first_training_s", "first model training (s)", "{:.1f}"),
+             ("rollout_s_per_100k", "rollout of 100k states, k = 1 (s)", "{:.3f}"),
+             ("peak_rss_mb", "peak RSS (MB)", "{:.0f}"),
+             ("share_env", "share: env steps", "{:.1%}"),
+             ("share_model", "share: model training", "{:.1%}"),
+             ("share_rollout", "share: rollouts", "{:.1%}"),
+             ("share_agent", "share: SAC updates", "{:.1%}"))
+
+
+def loop_table(results: dict[str, dict[str, float]]) -> str:
+    """The loop's quantities (rows) for each precision (columns)."""
+    precs = list(results)
+    lines = [f"{'loop (Hopper preset, 2 model intervals after warm-up)':48s}" + "".join(f"{p:>12s}" for p in precs)]
+    for key, what, fmt in LOOP_ROWS:
+        lines.append(f"  {what:46s}" + "".join(f"{fmt.format(results[p][key]):>12s}" for p in precs))
+    return "\n".join(lines)
 
 
 def peak_rss_mb() -> float:
@@ -388,11 +438,7 @@ def run_benchmarks(only: list[str] | None, threads: int = 0, device: str = "cpu"
     if "eager" in names:
         _eager_baselines(dev, seconds)
     if "loop" in names:
-        for prec in precisions:
-            r = bench_loop(dev, precision=prec)
-            shares = ", ".join(f"{k[6:]} {v:.0%}" for k, v in r.items() if k.startswith("share_"))
-            print(f"loop    [{prec}] {r['steps_per_s']:8.2f} env steps/s (Hopper preset, steps 5000-5249: "
-                  f"{r['seconds']:.0f} s; {shares})")
+        print(loop_table({p: bench_loop_process(dev, p, torch.get_num_threads()) for p in precisions}))
     if "dreamer" in names:
         _print_dreamer(dev, seconds, precisions)
     if "memory" in names:
