@@ -32,7 +32,7 @@ import torch.nn.functional as F
 from torch import Tensor
 
 from primacy.fields import at_least, in_range, positive, setting, widths
-from primacy.nn.ensemble import Activation, EnsembleMLP, Precision, autocast
+from primacy.nn.ensemble import PRECISION_HELP, Activation, EnsembleMLP, Precision, autocast
 from primacy.nn.reset import ResetSpec, reset_
 
 __all__ = ["SAC", "SACConfig", "squashed_gaussian", "tanh_gaussian_log_prob"]
@@ -52,7 +52,7 @@ class SACConfig:
     target_entropy: float | None = setting(
         None, "entropy target; null = the algorithm's rule (MBPO: official per-env values, REFERENCE §2; SAC: -|A|)")
     init_alpha: float = setting(1.0, "initial temperature")
-    precision: Precision = setting(Precision.fp32, "matmul precision: fp32 | bf16 (autocast; faster with bf16 units)")
+    precision: Precision = setting(Precision.fp32, PRECISION_HELP)
 
     def __post_init__(self) -> None:
         widths("agent.hidden", self.hidden)

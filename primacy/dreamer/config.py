@@ -17,7 +17,7 @@ from primacy.envs.dmc import DMCConfig
 from primacy.envs.stepper import EvalConfig
 from primacy.errors import ConfigError
 from primacy.fields import at_least, in_range, need, positive, setting
-from primacy.nn.ensemble import Precision
+from primacy.nn.ensemble import PRECISION_HELP, Precision
 from primacy.nn.reset import ResetSpec
 from primacy.run.config import RunConfig, RunSettings
 
@@ -68,7 +68,7 @@ class WorldModelConfig:
     eps: float = setting(1e-5, "Adam epsilon (DreamerV2)")
     clip: float = setting(100.0, "gradient norm clip (DreamerV2)")
     weight_decay: float = setting(1e-6, "decay of every parameter before each step, p *= 1 - wd (DreamerV2)")
-    precision: Precision = setting(Precision.fp32, "matmul precision: fp32 | bf16 (autocast)")
+    precision: Precision = setting(Precision.fp32, PRECISION_HELP)
     channels_last: bool = setting(True, "channels-last convolutions on CUDA (no effect on the CPU)")
 
     def __post_init__(self) -> None:
@@ -105,7 +105,7 @@ class BehaviourConfig:
     entropy: float = setting(1e-4, "actor entropy bonus (DreamerV2: DMC 1e-4, Atari 1e-3)")
     min_std: float = setting(0.1, "lowest std of the continuous actor")
     slow_every: int = setting(100, "updates between copies of the critic into the slow target critic")
-    precision: Precision = setting(Precision.fp32, "matmul precision: fp32 | bf16 (autocast)")
+    precision: Precision = setting(Precision.fp32, PRECISION_HELP)
 
     def __post_init__(self) -> None:
         positive("behaviour.horizon", self.horizon)

@@ -24,6 +24,7 @@ from primacy.dreamer.rssm import State
 from primacy.dreamer.world_model import WorldModel, autocast, clip_decay_step, make_adam, preprocess
 from primacy.envs.snapshot import backend_for, restore_env, snapshot_env
 from primacy.metrics.plasticity import dormant_fraction, effective_rank, parameter_norm
+from primacy.nn.ensemble import precision_note
 from primacy.nn.reset import ResetSpec, reset_
 from primacy.run.counters import Counters
 from primacy.run.metrics import Metric
@@ -158,6 +159,8 @@ class Dreamer:
         shell.watch("actor-critic", self.ac.parameters)
         shell.after_save.append(self.replay.prune)  # chunks dropped for capacity go once no checkpoint needs them
         shell.summary = self.summary
+        shell.notes.append(precision_note({"world model": cfg.model.precision,
+                                           "actor-critic": cfg.behaviour.precision}, dev))
         shell.notes.append(f"replay: {run_dir.path / REPLAY_DIR} (chunks of {cfg.replay.chunk} steps, written as "
                            f"they fill); {sum(p.numel() for p in self.wm.parameters()):,} world-model parameters")
 

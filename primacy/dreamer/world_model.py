@@ -18,14 +18,14 @@ from torch.nn import functional as F
 from primacy.dreamer.config import WorldModelConfig
 from primacy.dreamer.networks import MLP, ConvDecoder, ConvEncoder, OneHotDist, glorot
 from primacy.dreamer.rssm import RSSM, State, kl_balanced
-from primacy.nn.ensemble import Precision
+from primacy.nn.ensemble import Precision, resolve_precision
 
 __all__ = ["WorldModel", "autocast", "clip_decay_step", "make_adam", "preprocess"]
 
 
 def autocast(precision: Precision, device: torch.device):
-    """bf16 autocast when asked for, else nothing."""
-    if precision is Precision.bf16:
+    """bf16 autocast when ``precision`` is (or resolves to, see ``resolve_precision``) bf16, else nothing."""
+    if resolve_precision(precision, device) is Precision.bf16:
         return torch.autocast(device.type, dtype=torch.bfloat16)
     return contextlib.nullcontext()
 

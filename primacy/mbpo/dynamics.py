@@ -26,7 +26,7 @@ import torch.nn.functional as F
 from torch import nn
 
 from primacy.fields import at_least, finite, in_range, need, positive, setting, widths
-from primacy.nn.ensemble import Activation, EnsembleLinear, EnsembleMLP, Init, Precision, autocast
+from primacy.nn.ensemble import PRECISION_HELP, Activation, EnsembleLinear, EnsembleMLP, Init, Precision, autocast
 
 __all__ = [
     "STEP_CHUNK",
@@ -78,7 +78,7 @@ class DynamicsConfig:
     logvar_max_init: float = setting(0.5, "initial learned upper bound of the log-variance")
     logvar_min_init: float = setting(-10.0, "initial learned lower bound of the log-variance")
     logvar_bound_coef: float = setting(0.01, "loss weight on the learned log-variance bounds")
-    precision: Precision = setting(Precision.fp32, "matmul precision: fp32 | bf16 (autocast; faster with bf16 units)")
+    precision: Precision = setting(Precision.fp32, PRECISION_HELP)
     train_every: int = setting(250, "env steps between model trainings at 1x dUTD (paper: 250)")
     utd_mult: float = setting(1.0, "model UTD multiplier of dUTD: trains every train_every/utd_mult steps")
 
@@ -468,12 +468,14 @@ def train_ensemble(
         if on_epoch is not None:
             on_epoch(epoch, mse)
         improved = mse < best_mse * (1.0 - cfg.improvement)
-        with torch.no_grad():  # snapshot the improved members' slices of every parameter
-            for k, p in params.items():
-                best_params[k].copy_(torch.where(improved.view(-1, *[1] * (p.dim() - 1)), p, best_params[k]))
+        members = improved.nonzero().squeeze(1)  # the one host sync per epoch
+        if members.numel():  # snapshot the improved members' slices of every parameter, and only those
+            with torch.no_grad():
+                for k, p in params.items():
+                    best_params[k].index_copy_(0, members, p.index_select(0, members))
         best_mse = torch.where(improved, mse, best_mse)
         best_epoch = torch.where(improved, float(epoch), best_epoch)
-        stale = 0 if bool(improved.any()) else stale + 1  # the one host sync per epoch
+        stale = 0 if members.numel() else stale + 1
         epoch += 1
 
     with torch.no_grad():

@@ -25,6 +25,7 @@ from primacy.mbpo.mixing import BatchMixer
 from primacy.mbpo.rollout import branched_rollout, model_buffer_capacity, rollout_batch, rollout_length
 from primacy.metrics.model_error import model_errors
 from primacy.metrics.plasticity import plasticity
+from primacy.nn.ensemble import precision_note
 from primacy.nn.reset import reset_
 from primacy.run.counters import Counters
 from primacy.run.memory import human
@@ -121,6 +122,7 @@ class MBPO:
         shell.notes.append(f"buffers: D_env {human(cfg.total_steps * per)} ({cfg.total_steps:,} transitions), "
                            f"D_model up to {human(capacity * per)} ({capacity:,} at k={cfg.rollout.max_length}), "
                            "allocated as they fill")
+        shell.notes.append(precision_note({"agent": cfg.agent.precision, "model": cfg.model.precision}, dev))
         self.model = ProbabilisticEnsemble(o, a, cfg.model).to(dev)
         self.model_optim = make_optimizer(self.model, cfg.model)
         self.mixer = BatchMixer(learner.env_buffer, self.model_buffer, cfg.real_ratio, cfg.agent.batch_size)

@@ -13,6 +13,7 @@ from typing import Any
 
 from primacy.agents.offpolicy import AGENT_METRICS, OffPolicyLearner
 from primacy.modelfree.config import AgentResetTarget, SACRunConfig
+from primacy.nn.ensemble import precision_note
 from primacy.run.rundir import RunDir
 from primacy.run.schedule import Periodic, aligned
 from primacy.run.shell import RunShell
@@ -48,6 +49,7 @@ class SACAlone:
         self.cfg = cfg
         self.shell = RunShell(run_dir, cfg, METRICS, cfg.eval.every, checkpoint)
         self.learner = OffPolicyLearner(cfg, self.shell, standard_entropy)
+        self.shell.notes.append(precision_note({"agent": cfg.agent.precision}, self.shell.device))
         self.learning_starts = max(cfg.warmup_steps, 1)  # the first step after the warm-up learns
         reset_every = cfg.reset.interval if cfg.reset.target is AgentResetTarget.agent else 0
         self.reset_due: Periodic = aligned(reset_every, self.learning_starts)  # multiples of reset.interval

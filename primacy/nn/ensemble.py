@@ -8,6 +8,7 @@ construction").
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from enum import Enum
@@ -15,7 +16,8 @@ from enum import Enum
 import torch
 from torch import nn
 
-__all__ = ["Activation", "EnsembleLinear", "EnsembleMLP", "Init", "Precision", "activation", "autocast"]
+__all__ = ["PRECISION_HELP", "Activation", "EnsembleLinear", "EnsembleMLP", "Init", "Precision", "activation",
+           "autocast", "fast_bf16", "precision_note", "resolve_precision"]
 
 
 class Activation(str, Enum):
@@ -32,17 +34,49 @@ class Init(str, Enum):
 
 
 class Precision(str, Enum):
+    auto = "auto"  # bf16 where the device has fast bf16 matmuls (fast_bf16), else fp32
     fp32 = "fp32"
     bf16 = "bf16"
 
 
+PRECISION_HELP = "matmul precision: fp32 | bf16 (autocast) | auto (bf16 on CUDA and on CPUs with AMX or AVX512-BF16)"
+
+
+@functools.cache
+def fast_bf16(device_type: str) -> bool:
+    """Whether a device type has fast bf16 matmuls: CUDA with bf16 support, or a CPU with AMX
+    or AVX512-BF16 (oneDNN then runs bf16 GEMMs at about twice the fp32 rate or more)."""
+    if device_type == "cuda":
+        return torch.cuda.is_available() and torch.cuda.is_bf16_supported()
+    if device_type == "cpu":
+        probes = ("_is_amx_tile_supported", "_is_avx512_bf16_supported")
+        return any(getattr(torch.cpu, name, lambda: False)() for name in probes)
+    return False
+
+
+def resolve_precision(precision: Precision | str, device: torch.device) -> Precision:
+    """``auto`` → ``bf16`` where :func:`fast_bf16` holds for ``device``, else ``fp32``; others as given."""
+    p = Precision(precision)
+    if p is Precision.auto:
+        return Precision.bf16 if fast_bf16(device.type) else Precision.fp32
+    return p
+
+
+def precision_note(precisions: dict[str, Precision | str], device: torch.device) -> str:
+    """``matmul precision: agent bf16 (auto), model fp32`` for the run's notes."""
+    parts = [f"{name} {resolve_precision(p, device).value}" + (" (auto)" if Precision(p) is Precision.auto else "")
+             for name, p in precisions.items()]
+    return "matmul precision: " + ", ".join(parts)
+
+
 def autocast(device: torch.device, precision: str) -> torch.autocast:
-    """A context that runs matmuls in bf16 when ``precision == "bf16"`` (fp32 otherwise).
+    """A context that runs matmuls in bf16 when ``precision`` is (or resolves to) ``bf16``.
 
     Parameters, optimizer states and losses stay fp32; only the layers' matmuls drop to
     bf16 (on CPUs with AVX512-BF16/AMX and on GPUs this is ~1.5-2x faster for these sizes).
     """
-    return torch.autocast(device_type=device.type, dtype=torch.bfloat16, enabled=precision == "bf16")
+    enabled = resolve_precision(precision, device) is Precision.bf16
+    return torch.autocast(device_type=device.type, dtype=torch.bfloat16, enabled=enabled)
 
 
 def activation(name: str) -> nn.Module:

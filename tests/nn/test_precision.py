@@ -1,0 +1,48 @@
+"""precision=auto: bf16 exactly where the device has fast bf16 matmuls, and it reaches the matmuls."""
+
+import pytest
+import torch
+
+import primacy.nn.ensemble as ensemble
+from primacy.agents.sac import SAC, SACConfig
+from primacy.nn.ensemble import EnsembleMLP, Precision, autocast, precision_note, resolve_precision
+
+
+@pytest.fixture
+def cpu_bf16(monkeypatch):
+    """Pretend the CPU has (True) or lacks (False) fast bf16."""
+    def set_(has: bool):
+        ensemble.fast_bf16.cache_clear()
+        monkeypatch.setattr(torch.cpu, "_is_amx_tile_supported", lambda: has)
+        monkeypatch.setattr(torch.cpu, "_is_avx512_bf16_supported", lambda: has)
+    yield set_
+    ensemble.fast_bf16.cache_clear()
+
+
+@pytest.mark.parametrize("has", [True, False])
+def test_auto_resolves_by_the_hardware_and_explicit_settings_win(cpu_bf16, has):
+    cpu_bf16(has)
+    cpu = torch.device("cpu")
+    assert resolve_precision("auto", cpu) is (Precision.bf16 if has else Precision.fp32)
+    assert resolve_precision("fp32", cpu) is Precision.fp32 and resolve_precision("bf16", cpu) is Precision.bf16
+    net = EnsembleMLP(2, 4, [8], 3)
+    with autocast(cpu, "auto"):
+        out = net(torch.randn(5, 4))
+    assert out.dtype == (torch.bfloat16 if has else torch.float32)
+    assert precision_note({"agent": "auto", "model": "fp32"}, cpu) == (
+        f"matmul precision: agent {'bf16' if has else 'fp32'} (auto), model fp32")
+
+
+def test_auto_sac_updates_like_bf16_where_bf16_is_fast(cpu_bf16):
+    """The same seed gives bit-equal updates with auto and with bf16 on a fast-bf16 CPU, and fp32's without."""
+    def losses(precision: str) -> list[float]:
+        torch.manual_seed(0)
+        agent = SAC(3, 2, SACConfig(hidden=[16, 16], precision=precision), target_entropy=-2.0)
+        batch = {"obs": torch.randn(32, 3), "act": torch.rand(32, 2) * 2 - 1, "rew": torch.randn(32),
+                 "next_obs": torch.randn(32, 3), "done": torch.zeros(32)}
+        return [float(agent.update(batch)["critic_loss"]) for _ in range(3)]
+
+    cpu_bf16(True)
+    assert losses("auto") == losses("bf16") != losses("fp32")
+    cpu_bf16(False)
+    assert losses("auto") == losses("fp32")
