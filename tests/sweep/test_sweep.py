@@ -32,6 +32,11 @@ def test_every_paper_preset_and_its_smoke_variant_expand_and_validate():
     fig15 = expand("fig15")  # per task: 1 baseline, 1 controller training, 5 driven runs, 5 reset runs
     assert len(fig15.runs) == 48 and {r.algo for r in fig15.runs} == {"mbpo", "autombpo"}
     validate_runs(expand("fig15-smoke"))
+    parity = expand("bf16")  # 2 tasks x (fp32, bf16) x 5 seeds; both precisions of agent and model together
+    assert len(parity.runs) == 20 and {r.group for r in parity.runs} == {"fp32", "bf16"}
+    for run in parity.runs:
+        assert {f"agent.precision={run.group}", f"model.precision={run.group}"} <= set(run.settings)
+    validate_runs(expand("bf16-smoke"))
 
 
 def test_fig15_smoke_chains_baseline_controller_training_and_driven_runs(tmp_path):
