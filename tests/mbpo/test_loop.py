@@ -104,3 +104,20 @@ def test_rollout_length_counts_epochs_from_the_end_of_the_warm_up(tmp_path):
           if r["rollout_length"]}
     assert ks == {200: 1, 300: 1, 400: 1, 500: 2, 600: 3, 700: 3, 800: 3, 900: 3}
     assert ks[400] != rollout_length(400, run.cfg.rollout)  # counted from step 0, k would grow 200 steps early
+
+
+def test_the_utd_loop_never_waits_for_the_host(tmp_path, monkeypatch):
+    """U_a SAC updates (batch sampling, mixing, updates, targets) read no tensor value on the host: on
+    CUDA each would stall the launch queue. Every host read of a tensor raises here."""
+    run = _run(tmp_path, "total_steps=250", "agent.utd=5")
+    run.train()
+
+    def refuse(*_):
+        raise AssertionError("a host read of a tensor inside the UTD loop")
+
+    for name in ("item", "tolist", "__bool__", "__float__", "__int__", "__index__", "numpy"):
+        monkeypatch.setattr(torch.Tensor, name, refuse)
+    out = run.update_agent(5)  # would raise on any host read
+    monkeypatch.undo()
+    assert out["sac_updates"] == run.learner.counters.updates and float(out["sac_critic_loss"]) >= 0
+    run.shell.close()
