@@ -99,16 +99,18 @@ def _adam(params: list[Tensor], lr: float) -> torch.optim.Adam:
 
 
 def squashed_gaussian(
-    actor: EnsembleMLP, obs: Tensor, deterministic: bool = False, precision: str = "fp32"
+    actor: EnsembleMLP, obs: Tensor, deterministic: bool = False, precision: str = "fp32", stacked: bool = False
 ) -> tuple[Tensor, Tensor | None]:
-    """The tanh-Gaussian policy of ``actor`` (a 1-member MLP that outputs mean and log-std).
+    """The tanh-Gaussian policy of ``actor`` (an MLP that outputs mean and log-std).
 
     Returns an action ``[B, a]`` in ``[-1, 1]`` and its log-prob ``[B]`` (``None`` when
-    ``deterministic``: then the action is ``tanh(mean)``).
+    ``deterministic``: then the action is ``tanh(mean)``). ``actor`` has one member, or with
+    ``stacked`` one member per seed and ``obs [S, B, o]``: then ``[S, B, a]`` and ``[S, B]``.
     """
     with autocast(obs.device, precision):
         out = actor(obs)
-    mean, log_std = out.float().squeeze(0).chunk(2, dim=-1)
+    out = out.float() if stacked else out.float().squeeze(0)
+    mean, log_std = out.chunk(2, dim=-1)
     if deterministic:
         return torch.tanh(mean), None
     log_std = log_std.clamp(LOG_STD_MIN, LOG_STD_MAX)
@@ -126,6 +128,12 @@ class SAC:
         cfg: hyper-parameters (hidden widths, activation, lr, gamma, tau, init_alpha).
         target_entropy: entropy the temperature is tuned towards (e.g. ``-act_dim``).
         device: where networks and optimizer states live.
+        seeds: 0 = one agent (batches ``[B, ...]``). ``S >= 1`` = ``S`` independent agents of one
+            config on a leading seed axis (issue 12's seed axis): batches ``[S, B, ...]``, an
+            actor of ``S`` members, critics of ``2S`` (seed-major: seed ``s``'s twins are members
+            ``2s`` and ``2s + 1``), ``log_alpha [S]``, every loss the sum of the seeds' own. Adam
+            is elementwise and nothing is clipped, so each seed's slice learns as an agent of
+            its own would, up to float rounding.
 
     Example:
         >>> agent = SAC(11, 3, SACConfig(hidden=[32, 32]), target_entropy=-1.0)
@@ -134,16 +142,21 @@ class SAC:
     """
 
     def __init__(
-        self, obs_dim: int, act_dim: int, cfg: SACConfig, target_entropy: float, device: torch.device | str = "cpu"
+        self, obs_dim: int, act_dim: int, cfg: SACConfig, target_entropy: float, device: torch.device | str = "cpu",
+        seeds: int = 0,
     ):
-        self.obs_dim, self.act_dim, self.cfg = obs_dim, act_dim, cfg
+        if seeds < 0:
+            raise ValueError(f"seeds must be >= 0, got {seeds}")
+        self.obs_dim, self.act_dim, self.cfg, self.seeds = obs_dim, act_dim, cfg, seeds
         self.target_entropy = float(target_entropy)
         self.device = torch.device(device)
+        n = max(seeds, 1)
         with self.device:
-            self.actor = EnsembleMLP(1, obs_dim, cfg.hidden, 2 * act_dim, cfg.act, init="uniform")
-            self.critic = EnsembleMLP(2, obs_dim + act_dim, cfg.hidden, 1, cfg.act, init="uniform")
-            self.critic_target = EnsembleMLP(2, obs_dim + act_dim, cfg.hidden, 1, cfg.act, init="uniform")
-            self.log_alpha = torch.tensor(math.log(cfg.init_alpha), requires_grad=True)
+            self.actor = EnsembleMLP(n, obs_dim, cfg.hidden, 2 * act_dim, cfg.act, init="uniform")
+            self.critic = EnsembleMLP(2 * n, obs_dim + act_dim, cfg.hidden, 1, cfg.act, init="uniform")
+            self.critic_target = EnsembleMLP(2 * n, obs_dim + act_dim, cfg.hidden, 1, cfg.act, init="uniform")
+            shape = (seeds,) if seeds else ()
+            self.log_alpha = torch.full(shape, math.log(cfg.init_alpha), requires_grad=True)
         self.critic_target.load_state_dict(self.critic.state_dict())
         self.critic_target.requires_grad_(False)
         self._critic_params = list(self.critic.parameters())
@@ -157,59 +170,80 @@ class SAC:
 
     @property
     def alpha(self) -> Tensor:
-        """The temperature ``exp(log_alpha)``, detached (0-dim)."""
+        """The temperature ``exp(log_alpha)``, detached (0-dim; ``[S]`` with seeds)."""
         return self.log_alpha.detach().exp()
 
     def _policy(self, obs: Tensor, deterministic: bool = False) -> tuple[Tensor, Tensor | None]:
-        """A squashed action ``[B, a]`` and its log-prob ``[B]`` (None when deterministic)."""
-        return squashed_gaussian(self.actor, obs, deterministic, self.cfg.precision)
+        """A squashed action ``[B, a]`` and its log-prob ``[B]`` (None when deterministic); ``[S, B, ...]``
+        with seeds."""
+        return squashed_gaussian(self.actor, obs, deterministic, self.cfg.precision, stacked=self.seeds > 0)
 
     @torch.no_grad()
     def act(self, obs: Tensor, deterministic: bool = False) -> Tensor:
-        """Actions in ``[-1, 1]`` for ``obs`` ``[B, o]`` (→ ``[B, a]``) or ``[o]`` (→ ``[a]``)."""
+        """Actions in ``[-1, 1]`` for ``obs`` ``[B, o]`` (→ ``[B, a]``) or ``[o]`` (→ ``[a]``); with seeds,
+        ``[S, B, o]`` (→ ``[S, B, a]``) or one observation per seed ``[S, o]`` (→ ``[S, a]``)."""
         obs = obs.to(device=self.device, dtype=self.actor.head.weight.dtype)
-        single = obs.dim() == 1
-        action, _ = self._policy(obs.unsqueeze(0) if single else obs, deterministic)
-        return action.squeeze(0) if single else action
+        single = obs.dim() == (2 if self.seeds else 1)
+        action, _ = self._policy(obs.unsqueeze(-2) if single else obs, deterministic)
+        return action.squeeze(-2) if single else action
 
     @torch.no_grad()
     def q_value(self, obs: Tensor, act: Tensor) -> Tensor:
-        """Both online critics' values ``[2, B]`` for ``obs [B, o]`` and ``act [B, a]`` (no grad)."""
+        """Both online critics' values ``[2, B]`` for ``obs [B, o]`` and ``act [B, a]`` (no grad);
+        ``[S, 2, B]`` for ``[S, B, ...]`` with seeds."""
         return self._q(self.critic, obs, act)
 
     def _q(self, net: EnsembleMLP, obs: Tensor, act: Tensor) -> Tensor:
-        """``[2, B]`` values of ``net`` (critic or target), matmuls in ``cfg.precision``."""
+        """``[2, B]`` (``[S, 2, B]``) values of ``net`` (critic or target), matmuls in ``cfg.precision``."""
+        x = torch.cat([obs, act], -1)
+        if self.seeds:
+            x = x.repeat_interleave(2, dim=0)  # seed s's batch to its twins, members 2s and 2s + 1
         with autocast(self.device, self.cfg.precision):
-            q = net(torch.cat([obs, act], -1))
-        return q.float().squeeze(-1)
+            q = net(x)
+        q = q.float().squeeze(-1)
+        return q.view(self.seeds, 2, -1) if self.seeds else q
 
     @torch.no_grad()
     def min_q(self, obs: Tensor, act: Tensor) -> Tensor:
-        """The clipped double-Q value ``min(Q1, Q2)`` ``[B]`` (no grad)."""
-        return self.q_value(obs, act).amin(0)
+        """The clipped double-Q value ``min(Q1, Q2)`` ``[B]`` (``[S, B]``; no grad)."""
+        return self.q_value(obs, act).amin(-2)
+
+    def _per_seed(self, x: Tensor) -> Tensor:
+        """``x [B]`` (``[S, B]``) → its mean over the batch (the sum over seeds of each seed's mean)."""
+        return x.mean(-1).sum() if self.seeds else x.mean()
+
+    def _seedwise(self, x: Tensor) -> Tensor:
+        """A per-seed value ``[S]`` as ``[S, 1]`` so it broadcasts against ``[S, B]`` (0-dim as is)."""
+        return x.unsqueeze(-1) if self.seeds else x
 
     def update(self, batch: dict[str, Tensor]) -> dict[str, Tensor]:
         """One gradient step: critics, then actor and temperature, then Polyak targets.
 
         Args:
             batch: ``obs [B, o]``, ``act [B, a]``, ``rew [B]``, ``next_obs [B, o]``,
-                ``done [B]`` (float or bool; 1 stops the bootstrap).
+                ``done [B]`` (float or bool; 1 stops the bootstrap); ``[S, B, ...]`` with seeds.
 
         Returns:
             Detached 0-dim tensors ``critic_loss``, ``actor_loss``, ``alpha`` (used in this
-            step), ``entropy`` (``-mean log_pi`` of the actor's sample) and ``q_mean``.
+            step), ``entropy`` (``-mean log_pi`` of the actor's sample) and ``q_mean``; with
+            seeds each is ``[S]``, one value per seed.
         """
         obs, rew, done = batch["obs"], batch["rew"], batch["done"]
         alpha = self.alpha
+        a = self._seedwise(alpha)
         with torch.no_grad():
             next_obs = batch["next_obs"]
             next_act, next_logp = self._policy(next_obs)
-            q_next = self._q(self.critic_target, next_obs, next_act).amin(0)
+            q_next = self._q(self.critic_target, next_obs, next_act).amin(-2)
             not_done = 1.0 - done.to(rew.dtype)
-            target = rew + self.cfg.gamma * not_done * (q_next - alpha * next_logp)
+            target = rew + self.cfg.gamma * not_done * (q_next - a * next_logp)
 
         q = self._q(self.critic, obs, batch["act"])
-        critic_loss = 0.5 * (q - target).square().mean(-1).sum()
+        if self.seeds:
+            seed_critic_loss = 0.5 * (q - target.unsqueeze(-2)).square().mean(-1).sum(-1)
+            critic_loss = seed_critic_loss.sum()
+        else:
+            critic_loss = 0.5 * (q - target).square().mean(-1).sum()
         self.critic_optim.zero_grad(set_to_none=True)
         critic_loss.backward()
         self.critic_optim.step()
@@ -217,10 +251,11 @@ class SAC:
         # The critics only pass the action gradient through: no weight gradients are built.
         self.critic.requires_grad_(False)
         action, logp = self._policy(obs)
-        q_pi = self._q(self.critic, obs, action).amin(0)
+        q_pi = self._q(self.critic, obs, action).amin(-2)
         self.critic.requires_grad_(True)
-        actor_loss = (alpha * logp - q_pi).mean()
-        alpha_loss = -(self.log_alpha * (logp.detach() + self.target_entropy)).mean()
+        actor_terms = a * logp - q_pi
+        actor_loss = self._per_seed(actor_terms)
+        alpha_loss = -self._per_seed(self._seedwise(self.log_alpha) * (logp.detach() + self.target_entropy))
         self.actor_optim.zero_grad(set_to_none=True)
         self.alpha_optim.zero_grad(set_to_none=True)
         (actor_loss + alpha_loss).backward()
@@ -228,6 +263,9 @@ class SAC:
         self.alpha_optim.step()
 
         self.update_target()
+        if self.seeds:
+            return {"critic_loss": seed_critic_loss.detach(), "actor_loss": actor_terms.detach().mean(-1),
+                    "alpha": alpha, "entropy": -logp.detach().mean(-1), "q_mean": q.detach().mean((-2, -1))}
         return {
             "critic_loss": critic_loss.detach(),
             "actor_loss": actor_loss.detach(),
