@@ -203,7 +203,9 @@ def bench_loop_process(device: torch.device, precision: str, threads: int) -> di
     code = (f"import json, torch; from primacy.bench import bench_loop; torch.set_num_threads({threads}); "
             f"torch.set_flush_denormal(True); "
             f"print(json.dumps(bench_loop(torch.device({str(device)!r}), precision={precision!r})))")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    if out.returncode:
+        raise RuntimeError(f"the loop benchmark ({precision}) failed:\n{out.stderr[-3000:]}")
     return json.loads(out.stdout.splitlines()[-1])
 
 
