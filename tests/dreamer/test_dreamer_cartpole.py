@@ -7,7 +7,11 @@ thread each, through the CLI (about 40 minutes on 2 idle cores).
 Measured at these settings (agent steps: return, 2 evaluation episodes):
 - random actions (the prefill's evaluations, seeds 0-4): 140-360, mean about 250;
 - seed 0 (the seed the settings were chosen on): 7k 579, 10k 657, 14k 726;
-- seeds 1 and 2 (not tuned to): see the note of issue 10 and the threshold below.
+- seeds 1 and 2 (not tuned to), the ones this test runs:
+  seed 1: 7k 354, 10k 656, 13k 620, 14k 555, 15k 653, 16k 772 (last three: mean 660);
+  seed 2: 7k 335, 10k 448, 13k 471, 14k 761, 15k 675, 16k 510 (last three: mean 649).
+The threshold, 450 on the mean of the last three evaluations, is 1.8x the random mean and about
+200 below both seeds.
 """
 
 import os
@@ -41,4 +45,4 @@ def test_dreamer_learns_cartpole_balance_from_state(tmp_path):
         assert final >= THRESHOLD, (seed, returns)
 
 
-THRESHOLD = 450.0  # random actions: about 250, at most 362 seen
+THRESHOLD = 450.0  # random actions: about 250, at most 362 seen; seeds 1 and 2 gave 660 and 649
