@@ -20,6 +20,10 @@ Measures (Hopper sizes: obs 11, act 3, batch 256), each for about ``seconds``:
   capacity, and of Hopper at 10× model UTD with D_model taken through the last epochs of
   the k schedule (each k increase resizes a full buffer) and checkpointed.
 
+fp32 and bf16 of one benchmark, and an eager baseline and the tuned step, are measured
+alternately in rounds (``_rates``): one after the other, the first measurement of a process
+ran up to 1.7x slower than the same step measured later.
+
 Throughput is measured here, never asserted by tests (DESIGN.md). Numbers depend on the
 machine and on what else runs on it: bench on an otherwise idle machine.
 """
@@ -28,6 +32,7 @@ from __future__ import annotations
 
 import json
 import resource
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -60,6 +65,23 @@ def _rate(fn: Callable[[], int], seconds: float, device: torch.device) -> float:
     return done / (time.perf_counter() - start)
 
 
+def _rates(fns: dict[str, Callable[[], int]], seconds: float, device: torch.device, rounds: int = 3
+           ) -> dict[str, float]:
+    """Items per second of each of ``fns``, measured alternately: each is warmed up, then in each of
+    ``rounds`` rounds every one runs about ``seconds / rounds``; each gets its median round.
+
+    Measured one after the other, the first of two equal steps ran 1.7x slower on this VM (a
+    cold start, the VM's drifting speed); alternating keeps that out of every ratio printed.
+    """
+    for fn in fns.values():
+        _rate(fn, min(0.5, seconds / 4), device)
+    per: dict[str, list[float]] = {k: [] for k in fns}
+    for _ in range(rounds):
+        for k, fn in fns.items():
+            per[k].append(_rate(fn, seconds / rounds, device))
+    return {k: statistics.median(v) for k, v in per.items()}
+
+
 def _sync(device: torch.device) -> None:
     if device.type == "cuda":
         torch.cuda.synchronize(device)
@@ -78,10 +100,6 @@ def _sac_step(device: torch.device, precision: str) -> Callable[[], int]:
         return 10
 
     return ten
-
-
-def bench_sac(device: torch.device, seconds: float, precision: str = "fp32") -> float:
-    return _rate(_sac_step(device, precision), seconds, device)
 
 
 def gemm_floor(ten: Callable[[], int], device: torch.device, seconds: float) -> dict[str, float]:
@@ -111,12 +129,9 @@ def _model_step(device: torch.device, width: int, act: str, precision: str) -> C
     return ten
 
 
-def bench_model(device: torch.device, seconds: float, width: int, act: str, precision: str = "fp32") -> float:
-    return _rate(_model_step(device, width, act, precision), seconds, device)
-
-
-def bench_rollout(device: torch.device, seconds: float, width: int, act: str, precision: str = "fp32",
-                  states: int = 100_000) -> float:
+def _rollout_step(device: torch.device, width: int, act: str, precision: str = "fp32", states: int = 100_000
+                  ) -> Callable[[], int]:
+    """One model step of ``states`` start states through the elites (a rollout event at k = 1)."""
     model = ProbabilisticEnsemble(OBS, ACT, DynamicsConfig(hidden=[width] * 4, act=act, precision=precision))
     model.to(device)
     obs, act = torch.randn(states, OBS, device=device), torch.rand(states, ACT, device=device) * 2 - 1
@@ -126,7 +141,7 @@ def bench_rollout(device: torch.device, seconds: float, width: int, act: str, pr
         model.step(obs, act, generator=gen)
         return states
 
-    return _rate(one, seconds, device)
+    return one
 
 
 def _mbpo(cfg_settings: list[str], tmp: str):
@@ -372,22 +387,29 @@ def _ten(fn: Callable[[], None]) -> Callable[[], int]:
 
 
 def _eager_baselines(dev: torch.device, seconds: float) -> None:
-    """Plain-PyTorch SAC and ensemble steps, then the tuned fp32 code again, for the ratio."""
+    """Plain-PyTorch SAC and ensemble steps against the tuned fp32 code, measured alternately."""
     from primacy.bench_eager import eager_model_step, eager_sac_update
 
-    torch.set_flush_denormal(False)
-    sac_eager = _rate(_ten(eager_sac_update(OBS, ACT, BATCH, dev)), seconds, dev)
-    models = {}
+    def plain(step: Callable[[], None]) -> Callable[[], int]:
+        ten = _ten(step)
+
+        def run() -> int:  # plain PyTorch: without the flush of denormals the tuned code sets
+            torch.set_flush_denormal(False)
+            try:
+                return ten()
+            finally:
+                torch.set_flush_denormal(True)
+
+        return run
+
+    r = _rates({"eager": plain(eager_sac_update(OBS, ACT, BATCH, dev)), "tuned": _sac_step(dev, "fp32")}, seconds, dev)
+    print(f"sac     [eager] {r['eager']:9.1f} updates/s   (plain PyTorch; tuned fp32 alongside: {r['tuned']:.1f}, "
+          f"x{r['tuned'] / r['eager']:.2f})")
     for width, act in ((400, "relu"), (200, "swish")):
-        models[width, act] = _rate(_ten(eager_model_step(OBS, ACT, width, act, 7, BATCH, dev)), seconds, dev)
-    torch.set_flush_denormal(True)
-    sac = bench_sac(dev, seconds)
-    print(f"sac     [eager] {sac_eager:9.1f} updates/s   (plain PyTorch; tuned fp32 just now: {sac:.1f}, "
-          f"x{sac / sac_eager:.2f})")
-    for (width, act), rate in models.items():
-        tuned = bench_model(dev, seconds, width, act)
-        print(f"model   [eager] {rate:9.1f} steps/s     (plain bmm ensemble 7 x 4x{width} {act}; tuned fp32 just "
-              f"now: {tuned:.1f}, x{tuned / rate:.2f})")
+        r = _rates({"eager": plain(eager_model_step(OBS, ACT, width, act, 7, BATCH, dev)),
+                    "tuned": _model_step(dev, width, act, "fp32")}, seconds, dev)
+        print(f"model   [eager] {r['eager']:9.1f} steps/s     (plain bmm ensemble 7 x 4x{width} {act}; tuned fp32 "
+              f"alongside: {r['tuned']:.1f}, x{r['tuned'] / r['eager']:.2f})")
 
 
 def _print_dreamer(dev: torch.device, seconds: float, precisions: tuple[str, ...]) -> None:
@@ -421,22 +443,25 @@ def run_benchmarks(only: list[str] | None, threads: int = 0, device: str = "cpu"
     dev = torch.device(device)
     names = only or ["sac", "model", "rollout", "loop"]
     print(f"torch {torch.__version__} | device {dev} | threads {torch.get_num_threads()}")
-    for prec in precisions:
-        tag = f"[{prec}]"
-        if "sac" in names:
-            step = _sac_step(dev, prec)
-            rate, floor = _rate(step, seconds, dev), gemm_floor(step, dev, seconds)
-            print(f"sac     {tag:7s}{rate:10.1f} updates/s   (3x256 actor, fused twin 3x256 critics, batch 256)"
-                  f"{_floor_text(rate, floor)}")
-        for width, act in ((400, "relu"), (200, "swish")):
-            if "model" in names:
-                step = _model_step(dev, width, act, prec)
-                rate, floor = _rate(step, seconds, dev), gemm_floor(step, dev, seconds)
-                print(f"model   {tag:7s}{rate:10.1f} steps/s     (7 x 4x{width} {act}, batch 256 per member)"
-                      f"{_floor_text(rate, floor)}")
-            if "rollout" in names:
-                rate = bench_rollout(dev, seconds, width, act, prec)
-                print(f"rollout {tag:7s}{rate:10.0f} states/s    (100k states, 5 elites of 7 x 4x{width} {act})")
+    benches: list[tuple[str, Callable[[str], Callable[[], int]], str]] = []
+    if "sac" in names:
+        benches.append(("sac", lambda p: _sac_step(dev, p),
+                        "updates/s   (3x256 actor, fused twin 3x256 critics, batch 256)"))
+    for width, act in ((400, "relu"), (200, "swish")):
+        if "model" in names:
+            benches.append(("model", lambda p, w=width, a=act: _model_step(dev, w, a, p),
+                            f"steps/s     (7 x 4x{width} {act}, batch 256 per member)"))
+        if "rollout" in names:
+            benches.append(("rollout", lambda p, w=width, a=act: _rollout_step(dev, w, a, p),
+                            f"states/s    (100k states, 5 elites of 7 x 4x{width} {act})"))
+    for kind, make, what in benches:  # the precisions measured alternately, so their ratio is fair
+        steps = {p: make(p) for p in precisions}
+        rates = _rates(steps, seconds, dev)
+        for p in precisions:
+            line = f"{kind:8s}{f'[{p}]':7s}{rates[p]:10.{0 if kind == 'rollout' else 1}f} {what}"
+            if kind != "rollout":
+                line += _floor_text(rates[p], gemm_floor(steps[p], dev, seconds))
+            print(line)
     if "eager" in names:
         _eager_baselines(dev, seconds)
     if "loop" in names:
