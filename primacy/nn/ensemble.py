@@ -45,7 +45,8 @@ PRECISION_HELP = "matmul precision: fp32 | bf16 (autocast) | auto (bf16 on CUDA 
 @functools.cache
 def fast_bf16(device_type: str) -> bool:
     """Whether a device type has fast bf16 matmuls: CUDA with bf16 support, or a CPU with AMX
-    or AVX512-BF16 (oneDNN then runs bf16 GEMMs at about twice the fp32 rate or more)."""
+    or AVX512-BF16 (on a 2-core Xeon with AMX: the 7×4×400 model step 2.1× the fp32 rate, the
+    3×256 SAC update 1.2–1.35×; networks as small as 2×64 run slower in bf16)."""
     if device_type == "cuda":
         return torch.cuda.is_available() and torch.cuda.is_bf16_supported()
     if device_type == "cpu":
