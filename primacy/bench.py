@@ -43,6 +43,7 @@ from typing import Any
 import torch
 
 from primacy.agents.sac import SAC, SACConfig
+from primacy.bench_floor import matmul_floor, profile_step, rate, sync
 from primacy.config import build_config
 from primacy.mbpo.dynamics import DynamicsConfig, ProbabilisticEnsemble, _train_epoch, make_optimizer
 from primacy.run.rundir import RunDir
@@ -54,17 +55,6 @@ BENCHMARKS = ("sac", "model", "rollout", "loop", "eager", "memory", "dreamer")
 OBS, ACT, BATCH = 11, 3, 256
 
 
-def _rate(fn: Callable[[], int], seconds: float, device: torch.device) -> float:
-    """Items per second of ``fn`` (returns items done) over about ``seconds``, after a warm-up."""
-    fn()
-    _sync(device)
-    done, start = 0, time.perf_counter()
-    while time.perf_counter() - start < seconds:
-        done += fn()
-    _sync(device)
-    return done / (time.perf_counter() - start)
-
-
 def _rates(fns: dict[str, Callable[[], int]], seconds: float, device: torch.device, rounds: int = 3
            ) -> dict[str, float]:
     """Items per second of each of ``fns``, measured alternately: each is warmed up, then in each of
@@ -74,17 +64,12 @@ def _rates(fns: dict[str, Callable[[], int]], seconds: float, device: torch.devi
     cold start, the VM's drifting speed); alternating keeps that out of every ratio printed.
     """
     for fn in fns.values():
-        _rate(fn, min(0.5, seconds / 4), device)
+        rate(fn, min(0.5, seconds / 4), device)
     per: dict[str, list[float]] = {k: [] for k in fns}
     for _ in range(rounds):
         for k, fn in fns.items():
-            per[k].append(_rate(fn, seconds / rounds, device))
+            per[k].append(rate(fn, seconds / rounds, device))
     return {k: statistics.median(v) for k, v in per.items()}
-
-
-def _sync(device: torch.device) -> None:
-    if device.type == "cuda":
-        torch.cuda.synchronize(device)
 
 
 def _sac_step(device: torch.device, precision: str) -> Callable[[], int]:
@@ -105,8 +90,6 @@ def _sac_step(device: torch.device, precision: str) -> Callable[[], int]:
 def gemm_floor(ten: Callable[[], int], device: torch.device, seconds: float) -> dict[str, float]:
     """Per item of ``ten`` (ten updates or steps): its matrix multiplies alone (ms), and the ops
     (CPU: outermost aten ops; CUDA: kernels) it dispatches (``bench_floor.py``)."""
-    from primacy.bench_floor import matmul_floor, profile_step
-
     ten()
     prof = profile_step(ten, device)
     return {"floor_ms": 1e3 * matmul_floor(prof, device, seconds) / 10, "ops": prof.ops / 10,
@@ -174,39 +157,41 @@ def bench_loop(device: torch.device, env: str = "Hopper-v5", precision: str = "f
         cfg, run = _mbpo([f"env={env}", *settings, f"device={device.type}", f"agent.precision={precision}",
                           f"model.precision={precision}", f"total_steps={base.warmup_steps - 1 + steps}",
                           f"eval.every={10 * base.total_steps}"], tmp)
-        spent: dict[str, float] = {"env": 0.0, "model": 0.0, "rollout": 0.0, "agent": 0.0}
-        calls: dict[str, list[tuple[float, Any]]] = {k: [] for k in spent}
+        calls: dict[str, list[tuple[float, float]]] = {k: [] for k in ("env", "model", "rollout", "agent")}
         start, end = [0.0], [0.0]
 
-        def timed(name: str, fn: Callable) -> Callable:
+        def timed(name: str, fn: Callable, count: Callable[[tuple, Any], float]) -> Callable:
+            """``fn`` recording, from the warm-up's end, its seconds and what it did (``count``) per call."""
             def wrapped(*a, **kw):
                 t0 = time.perf_counter()
                 out = fn(*a, **kw)
-                _sync(device)
+                sync(device)
                 if run.shell.step >= cfg.warmup_steps:
                     end[0] = time.perf_counter()
-                    spent[name] += end[0] - t0
-                    calls[name].append((end[0] - t0, a[0] if a else out))
+                    calls[name].append((end[0] - t0, count(a, out)))
                     start[0] = start[0] or t0
                 return out
             return wrapped
 
-        run.learner.env_step = timed("env", run.learner.env_step)
-        run.train_model = timed("model", run.train_model)
-        run.rollout = timed("rollout", run.rollout)
-        run.update_agent = timed("agent", run.update_agent)
+        def once(a: tuple, out: Any) -> float:
+            return 1.0
+
+        run.learner.env_step = timed("env", run.learner.env_step, once)
+        run.train_model = timed("model", run.train_model, lambda a, out: out["model_updates"])  # iterations
+        run.rollout = timed("rollout", run.rollout, once)
+        run.update_agent = timed("agent", run.update_agent, lambda a, out: a[0])  # SAC updates
         train(run)
         total = end[0] - start[0]
         run.shell.close()
-    trainings = [(sec, out["model_updates"]) for sec, out in calls["model"]]
-    later = trainings[1:] or trainings
+    spent = {k: sum(sec for sec, _ in c) for k, c in calls.items()}
+    done = {k: sum(n for _, n in c) for k, c in calls.items()}
+    first, later = calls["model"][0], calls["model"][1:] or calls["model"]
     out = {"steps_per_s": steps / total, "steps": steps, "seconds": total,
-           "sac_ms": 1e3 * spent["agent"] / sum(n for _, n in calls["agent"]),
-           "model_first_ms": 1e3 * trainings[0][0] / trainings[0][1],
-           "model_later_ms": 1e3 * sum(s for s, _ in later) / sum(n for _, n in later),
-           "first_training_s": trainings[0][0], "model_iterations": sum(n for _, n in trainings),
-           "trainings": len(trainings), "sac_updates": sum(n for _, n in calls["agent"]),
-           "rollout_events": len(calls["rollout"]),
+           "sac_ms": 1e3 * spent["agent"] / done["agent"],
+           "model_first_ms": 1e3 * first[0] / first[1],
+           "model_later_ms": 1e3 * sum(sec for sec, _ in later) / sum(n for _, n in later),
+           "first_training_s": first[0], "model_iterations": done["model"], "trainings": len(calls["model"]),
+           "sac_updates": done["agent"], "rollout_events": len(calls["rollout"]),
            "rollout_s_per_100k": spent["rollout"] / len(calls["rollout"]) * 1e5 / cfg.rollout.batch,
            "peak_rss_mb": peak_rss_mb()}
     out.update({f"share_{k}": v / total for k, v in spent.items()})
@@ -346,8 +331,8 @@ def bench_dreamer(env: str, device: torch.device, seconds: float, precision: str
             run.update()
             return 1
 
-        out = {"model": _rate(model_update, seconds, device), "behaviour": _rate(behaviour_update, seconds, device),
-               "full": _rate(full_update, seconds, device),
+        out = {"model": rate(model_update, seconds, device), "behaviour": rate(behaviour_update, seconds, device),
+               "full": rate(full_update, seconds, device),
                "params": float(sum(p.numel() for p in run.wm.parameters()))}
         run.shell.close()
         return out
@@ -372,11 +357,11 @@ def bench_pixel_env(env: str, seconds: float, fast_render: bool = True) -> float
                 e.reset()
         return 10
 
-    return _rate(step, seconds, torch.device("cpu"))
+    return rate(step, seconds, torch.device("cpu"))
 
 
 def _ten(fn: Callable[[], None]) -> Callable[[], int]:
-    """``fn`` called ten times per call, returning 10 (the items :func:`_rate` counts)."""
+    """``fn`` called ten times per call, returning 10 (the items :func:`rate` counts)."""
 
     def ten() -> int:
         for _ in range(10):

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import torch
 
-__all__ = ["StepProfile", "matmul_floor", "profile_step"]
+__all__ = ["StepProfile", "matmul_floor", "profile_step", "rate", "sync"]
 
 MATMULS = ("aten::mm", "aten::addmm", "aten::bmm", "aten::baddbmm")
 
@@ -44,6 +44,23 @@ class StepProfile:
         return total
 
 
+def sync(device: torch.device) -> None:
+    """Wait for the device's queued work (CUDA); nothing on the CPU."""
+    if device.type == "cuda":
+        torch.cuda.synchronize(device)
+
+
+def rate(fn: Callable[[], int], seconds: float, device: torch.device) -> float:
+    """Items per second of ``fn`` (returns items done) over about ``seconds``, after a warm-up call."""
+    fn()
+    sync(device)
+    done, start = 0, time.perf_counter()
+    while time.perf_counter() - start < seconds:
+        done += fn()
+    sync(device)
+    return done / (time.perf_counter() - start)
+
+
 def _outermost(event) -> bool:
     parent = event.cpu_parent
     while parent is not None:
@@ -60,8 +77,7 @@ def profile_step(step: Callable[[], object], device: torch.device) -> StepProfil
     activities = [ProfilerActivity.CPU] + ([ProfilerActivity.CUDA] if device.type == "cuda" else [])
     with profile(activities=activities, record_shapes=True) as prof:
         step()
-        if device.type == "cuda":
-            torch.cuda.synchronize(device)
+        sync(device)
     events = prof.events()
     matmuls = []
     for e in events:
@@ -82,17 +98,9 @@ def matmul_floor(profile: StepProfile, device: torch.device, seconds: float = 2.
               "aten::baddbmm": torch.baddbmm}[name]
         calls.append((fn, args[:3]))
 
-    def replay() -> None:
+    def replay() -> int:
         for fn, args in calls:
             fn(*args)
+        return 1
 
-    replay()
-    if device.type == "cuda":
-        torch.cuda.synchronize(device)
-    n, start = 0, time.perf_counter()
-    while time.perf_counter() - start < seconds or n < 3:
-        replay()
-        n += 1
-    if device.type == "cuda":
-        torch.cuda.synchronize(device)
-    return (time.perf_counter() - start) / n
+    return 1.0 / rate(replay, seconds, device)

@@ -239,11 +239,8 @@ class SAC:
             target = rew + self.cfg.gamma * not_done * (q_next - a * next_logp)
 
         q = self._q(self.critic, obs, batch["act"])
-        if self.seeds:
-            seed_critic_loss = 0.5 * (q - target.unsqueeze(-2)).square().mean(-1).sum(-1)
-            critic_loss = seed_critic_loss.sum()
-        else:
-            critic_loss = 0.5 * (q - target).square().mean(-1).sum()
+        critic_losses = 0.5 * (q - target.unsqueeze(-2)).square().mean(-1).sum(-1)  # per seed (0-dim without)
+        critic_loss = critic_losses.sum()
         self.critic_optim.zero_grad(set_to_none=True)
         critic_loss.backward()
         self.critic_optim.step()
@@ -263,16 +260,8 @@ class SAC:
         self.alpha_optim.step()
 
         self.update_target()
-        if self.seeds:
-            return {"critic_loss": seed_critic_loss.detach(), "actor_loss": actor_terms.detach().mean(-1),
-                    "alpha": alpha, "entropy": -logp.detach().mean(-1), "q_mean": q.detach().mean((-2, -1))}
-        return {
-            "critic_loss": critic_loss.detach(),
-            "actor_loss": actor_loss.detach(),
-            "alpha": alpha,
-            "entropy": -logp.detach().mean(),
-            "q_mean": q.detach().mean(),
-        }
+        return {"critic_loss": critic_losses.detach(), "actor_loss": actor_terms.detach().mean(-1), "alpha": alpha,
+                "entropy": -logp.detach().mean(-1), "q_mean": q.detach().mean((-2, -1))}
 
     @torch.no_grad()
     def update_target(self) -> None:

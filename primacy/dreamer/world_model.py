@@ -18,14 +18,14 @@ from torch.nn import functional as F
 from primacy.dreamer.config import WorldModelConfig
 from primacy.dreamer.networks import MLP, ConvDecoder, ConvEncoder, OneHotDist, glorot
 from primacy.dreamer.rssm import RSSM, State, kl_balanced
-from primacy.nn.ensemble import Precision, resolve_precision
+from primacy.nn.ensemble import Precision, uses_bf16
 
 __all__ = ["WorldModel", "autocast", "clip_decay_step", "make_adam", "preprocess"]
 
 
 def autocast(precision: Precision, device: torch.device):
-    """bf16 autocast when ``precision`` is (or resolves to, see ``resolve_precision``) bf16, else nothing."""
-    if resolve_precision(precision, device) is Precision.bf16:
+    """bf16 autocast when ``precision`` means bf16 on ``device`` (``uses_bf16``), else nothing."""
+    if uses_bf16(precision, device):
         return torch.autocast(device.type, dtype=torch.bfloat16)
     return contextlib.nullcontext()
 

@@ -17,7 +17,7 @@ import torch
 from torch import nn
 
 __all__ = ["PRECISION_HELP", "Activation", "EnsembleLinear", "EnsembleMLP", "Init", "Precision", "activation",
-           "autocast", "fast_bf16", "precision_note", "resolve_precision"]
+           "autocast", "fast_bf16", "precision_note", "resolve_precision", "uses_bf16"]
 
 
 class Activation(str, Enum):
@@ -55,12 +55,15 @@ def fast_bf16(device_type: str) -> bool:
     return False
 
 
+def uses_bf16(precision: Precision | str, device: torch.device) -> bool:
+    """Whether ``precision`` means bf16 matmuls on ``device`` (``bf16``, or ``auto`` where :func:`fast_bf16`
+    holds). Two string comparisons: it runs at every autocast of the hot paths."""
+    return precision == Precision.bf16 or (precision == Precision.auto and fast_bf16(device.type))
+
+
 def resolve_precision(precision: Precision | str, device: torch.device) -> Precision:
     """``auto`` → ``bf16`` where :func:`fast_bf16` holds for ``device``, else ``fp32``; others as given."""
-    p = Precision(precision)
-    if p is Precision.auto:
-        return Precision.bf16 if fast_bf16(device.type) else Precision.fp32
-    return p
+    return Precision.bf16 if uses_bf16(Precision(precision), device) else Precision.fp32
 
 
 def precision_note(precisions: dict[str, Precision | str], device: torch.device) -> str:
@@ -76,8 +79,7 @@ def autocast(device: torch.device, precision: str) -> torch.autocast:
     Parameters, optimizer states and losses stay fp32; only the layers' matmuls drop to
     bf16 (on CPUs with AVX512-BF16/AMX and on GPUs this is ~1.5-2x faster for these sizes).
     """
-    enabled = resolve_precision(precision, device) is Precision.bf16
-    return torch.autocast(device_type=device.type, dtype=torch.bfloat16, enabled=enabled)
+    return torch.autocast(device_type=device.type, dtype=torch.bfloat16, enabled=uses_bf16(precision, device))
 
 
 def activation(name: str) -> nn.Module:
