@@ -4,6 +4,7 @@ import pytest
 import torch
 
 from primacy.agents.sac import SAC, SACConfig
+from primacy.agents.seed_states import seed_state, stacked_state
 
 CFG = SACConfig(hidden=[32, 32], batch_size=16)
 OBS, A, B, S = 5, 2, 16, 3
@@ -69,6 +70,54 @@ def test_seeds_do_not_leak_into_each_other():
             moved |= (p - q).flatten(1).abs().amax(1) > 0  # per member
         assert moved.view(S, k).all(1).tolist() == [False, True, False], net  # seeds 0 and 2 bit-equal
     assert (a.log_alpha == b.log_alpha).tolist() == [True, True, True]  # alpha's step used the same log-probs
+
+
+def _assert_same_state(x, y, where=""):
+    if isinstance(x, dict):
+        assert x.keys() == y.keys(), where
+        for k in x:
+            _assert_same_state(x[k], y[k], f"{where}.{k}")
+    elif isinstance(x, torch.Tensor):
+        assert x.shape == y.shape and x.dtype == y.dtype and torch.equal(x, y), where
+    else:
+        assert x == y, where
+
+
+def test_seed_states_are_single_agent_states_and_stack_back_exactly():
+    """Each seed checkpoints as a one-agent SAC (its own run dir's format); stacking them back is exact."""
+    torch.manual_seed(0)
+    singles = [SAC(OBS, A, CFG, target_entropy=-2.0) for _ in range(S)]
+    gen = torch.Generator().manual_seed(4)
+    for agent in singles:
+        for _ in range(3):
+            agent.update(_batch(gen, ()))
+    stacked = SAC(OBS, A, CFG, target_entropy=-2.0, seeds=S)
+    stacked.load_state_dict(stacked_state([a.state_dict() for a in singles]))
+    state = stacked.state_dict()
+    for s, agent in enumerate(singles):
+        _assert_same_state(seed_state(state, s), agent.state_dict(), f"seed {s}")
+    # the stacked agent updates on from the singles' optimizer moments: one more step, as three agents would
+    torch.manual_seed(5)
+    batch = _batch(gen, (S,))
+    stacked.update(batch)
+    assert all(int(st["step"]) == 4 for st in stacked.actor_optim.state_dict()["state"].values())
+    assert stacked.actor_optim.state_dict()["state"][0]["exp_avg"].shape[0] == S
+    again = stacked_state([seed_state(stacked.state_dict(), s) for s in range(S)])
+    _assert_same_state(again, stacked.state_dict())
+
+
+def test_seeds_that_took_different_numbers_of_steps_do_not_stack():
+    torch.manual_seed(0)
+    a, b = SAC(OBS, A, CFG, -2.0), SAC(OBS, A, CFG, -2.0)
+    gen = torch.Generator().manual_seed(4)
+    a.update(_batch(gen, ()))
+    with pytest.raises(ValueError, match="different parameters"):
+        stacked_state([a.state_dict(), b.state_dict()])  # b has no optimizer state yet
+    b.update(_batch(gen, ()))
+    a.update(_batch(gen, ()))
+    with pytest.raises(ValueError, match="numbers of steps"):
+        stacked_state([a.state_dict(), b.state_dict()])
+
 
 def test_seed_count_is_checked():
     with pytest.raises(ValueError, match="seeds"):
