@@ -34,6 +34,8 @@ class Algorithm:
         presets: folder under ``primacy/presets/`` with ``<preset>.yaml`` and ``overlays/``.
         preset_for: env id → preset stem.
         check: env-dependent checks before anything is built (raises ``ConfigError``).
+        seed_axis: ``"module:Class"`` whose ``Class(cfgs, run_dirs, checkpoints)`` trains several
+            seeds in one process (``seeds=0,1,2``; ``run/seed_group.py``); empty where not built yet.
     """
 
     name: str
@@ -43,10 +45,25 @@ class Algorithm:
     presets: str
     preset_for: Callable[[str], str]
     check: Callable[[Any], None]
+    seed_axis: str = ""
 
     def build(self, cfg: Any, run_dir: Any, checkpoint: dict[str, Any] | None) -> Any:
-        module, _, attr = self.runner.partition(":")
-        return getattr(importlib.import_module(module), attr)(cfg, run_dir, checkpoint)
+        return _find(self.runner)(cfg, run_dir, checkpoint)
+
+    def check_seed_axis(self) -> None:
+        """``ConfigError`` unless this algorithm can train several seeds in one process."""
+        if not self.seed_axis:
+            raise ConfigError(f"seeds= (several seeds in one process) is not built for {self.name} yet; "
+                              f"train one seed per process (seed=N, or a sweep)")
+
+    def build_group(self, cfgs: list[Any], run_dirs: list[Any], checkpoints: list[dict[str, Any]] | None) -> Any:
+        self.check_seed_axis()
+        return _find(self.seed_axis)(cfgs, run_dirs, checkpoints)
+
+
+def _find(where: str) -> Any:
+    module, _, attr = where.partition(":")
+    return getattr(importlib.import_module(module), attr)
 
 
 def _check_mbpo(cfg: Any) -> None:
@@ -88,7 +105,8 @@ def _registry() -> dict[str, Algorithm]:
         "mbpo": Algorithm("mbpo", "MBPO with world model resetting (Algorithm 1)", MBPOConfig,
                           "primacy.mbpo.loop:MBPO", "mbpo", gym_preset_name, _check_mbpo),
         "sac": Algorithm("sac", "SAC alone with high UTD and agent resets (Fig. 2)", SACRunConfig,
-                         "primacy.modelfree.loop:SACAlone", "sac", gym_preset_name, _check_sac),
+                         "primacy.modelfree.loop:SACAlone", "sac", gym_preset_name, _check_sac,
+                         seed_axis="primacy.modelfree.seed_axis:SACSeedAxis"),
         "dreamer": Algorithm("dreamer", "DreamerV2 with transition-predictor resetting (DMC, Atari 100k)",
                              DreamerConfig, "primacy.dreamer.loop:Dreamer", "dreamer", domain_preset_name,
                              _check_dreamer),

@@ -17,8 +17,9 @@ from primacy.config import build_config, to_yaml
 from primacy.errors import ConfigError
 from primacy.run import launch
 from primacy.run.rundir import RunDir
+from primacy.run.seed_group import group_members, parse_seeds, resume_group, seed_run_dir, start_group
 
-__all__ = ["RESUME_KEYS", "open_run", "resume", "train"]
+__all__ = ["RESUME_KEYS", "open_run", "resume", "split_seeds", "train", "train_seeds"]
 
 RESUME_KEYS = ("total_steps", "device", "run.threads", "run.progress", "run.checkpoint_every")
 
@@ -35,10 +36,51 @@ def train(algo: str, settings: list[str] | None = None) -> Path:
         ConfigError: bad settings or run directory (nothing was written).
     """
     entry = algorithm(algo)
+    if any(item.startswith("seeds=") for item in settings or []):
+        raise ConfigError("seeds= trains several runs: use primacy.train_seeds (the command line does)")
     cfg = build_config(algo, settings)
     run_dir = RunDir(cfg.run.dir or default_run_dir(algo, cfg))
     launch.start(algo, entry.build, cfg, to_yaml(cfg), run_dir)
     return run_dir.path
+
+
+def split_seeds(settings: list[str] | None) -> tuple[list[int] | None, list[str]]:
+    """``seeds=0,1,2`` taken out of ``settings`` (``None`` when absent) and the other settings."""
+    rest, seeds = [], None
+    for item in settings or []:
+        if item.startswith("seeds="):
+            seeds = parse_seeds(item.split("=", 1)[1])
+        else:
+            rest.append(item)
+    if seeds is not None and any(item.startswith("seed=") for item in rest):
+        raise ConfigError("give seed= or seeds=, not both")
+    return seeds, rest
+
+
+def train_seeds(algo: str, seeds: list[int], settings: list[str] | None = None) -> list[Path]:
+    """Train ``seeds`` of one config in one process (the seed axis); returns each seed's run directory.
+
+    ``run.dir`` may hold ``{seed}`` (each seed's directory); without it each seed goes to
+    ``run.dir/s<seed>``, and without ``run.dir`` to ``runs/<algo>-<env>-s<seed>-<timestamp>``.
+
+    Raises:
+        ConfigError: bad settings or run directories, or an algorithm without a seed axis
+            (nothing was written).
+    """
+    entry = algorithm(algo)
+    entry.check_seed_axis()
+    base = build_config(algo, settings)  # checks the settings (and the env) once
+    stamp = time.strftime("%Y%m%d-%H%M%S")
+    cfgs = []
+    for seed in seeds:
+        pattern = base.run.dir or str(Path("runs") / f"{algo}-{base.env.replace('/', '_')}-s{{seed}}-{stamp}")
+        cfgs.append(build_config(algo, [*(settings or []), f"seed={seed}", f"run.dir={seed_run_dir(pattern, seed)}"],
+                                 check=False))
+    dirs = [RunDir(c.run.dir) for c in cfgs]
+    if len({d.path.resolve() for d in dirs}) < len(dirs):
+        raise ConfigError(f"run.dir={base.run.dir} gives two seeds one directory")
+    start_group(algo, entry.build_group, cfgs, [to_yaml(c) for c in cfgs], dirs)
+    return [d.path for d in dirs]
 
 
 def resume(run_dir: str | Path, settings: list[str] | None = None) -> Path:
@@ -55,6 +97,11 @@ def resume(run_dir: str | Path, settings: list[str] | None = None) -> Path:
             raise ConfigError(f"cannot change {key!r} on resume; allowed: {', '.join(RESUME_KEYS)}")
     algo = rd.read_meta()["algo"]
     entry = algorithm(algo)
+    members = group_members(rd)
+    if members is not None:  # a member of a seed axis: the whole group continues
+        cfgs = [build_config(algo, settings, base=m.read_config()) for m in members]
+        resume_group(entry.build_group, cfgs, [to_yaml(c) for c in cfgs], members)
+        return rd.path
     cfg = build_config(algo, settings, base=rd.read_config())
     launch.resume(entry.build, cfg, to_yaml(cfg), rd)
     return rd.path

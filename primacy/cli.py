@@ -52,14 +52,19 @@ def _run(start) -> None:
         print(f"\ninterrupted at env step {exc.step}; continue from the last checkpoint with "
               f"`primacy resume {exc.path}`", file=sys.stderr)
         raise SystemExit(130) from None
-    if (Path(run_dir) / RunDir.DONE).exists():
-        _summary(Path(run_dir))
+    for d in run_dir if isinstance(run_dir, list) else [run_dir]:  # a seed axis: every seed's directory
+        if (Path(d) / RunDir.DONE).exists():
+            _summary(Path(d))
 
 
 def cmd_train(args: argparse.Namespace) -> None:
     from primacy import api
 
-    _run(lambda: api.train(args.algo, args.settings))
+    def start():
+        seeds, rest = api.split_seeds(args.settings)
+        return api.train(args.algo, rest) if seeds is None else api.train_seeds(args.algo, seeds, rest)
+
+    _run(start)
 
 
 def cmd_resume(args: argparse.Namespace) -> None:
@@ -186,7 +191,8 @@ def _parser() -> argparse.ArgumentParser:
     t = sub.add_parser("train", help="train an algorithm: primacy train mbpo env=Hopper-v5 reset.target=model; "
                        + "; ".join(f"{a.name}: {a.summary}" for a in ALGORITHMS.values()))
     t.add_argument("algo", choices=sorted(ALGORITHMS))
-    t.add_argument("settings", nargs="*", help="key=value overrides (see `primacy config ALGO`)")
+    t.add_argument("settings", nargs="*", help="key=value overrides (see `primacy config ALGO`); seeds=0,1,2 "
+                                               "trains several seeds in one process (sac), each in its own run dir")
     t.set_defaults(func=cmd_train)
     r = sub.add_parser("resume", help="continue a run from its last checkpoint")
     r.add_argument("run_dir")

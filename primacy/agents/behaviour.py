@@ -66,6 +66,10 @@ class Behaviour:
         self.init_steps = (init.steps or warmup_steps) if init.policy else 0
         self.deterministic = init.deterministic
 
+    def uses_agent(self, step: int) -> bool:
+        """Whether the agent acts at 0-based env step ``step`` (past the warm-up and the saved policy's steps)."""
+        return step >= max(self.init_steps, self.warmup_steps)
+
     def __call__(self, step: int) -> Any:
         """The policy acting at 0-based env step ``step``: ``obs [o] -> action [a]``."""
         if step < self.init_steps:

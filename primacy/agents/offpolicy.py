@@ -80,9 +80,9 @@ class OffPolicyLearner:
                                       self.agent.log_alpha])
         shell.after_save.append(self.save_policy)
 
-    def env_step(self) -> dict[str, float]:
-        """One env step with the behaviour policy, stored in D_env (the shell's step advances)."""
-        policy = self.behaviour(self.shell.step)
+    def env_step(self, policy: Callable[[torch.Tensor], torch.Tensor] | None = None) -> dict[str, float]:
+        """One env step with ``policy`` (default: the behaviour's), stored in D_env (the shell's step advances)."""
+        policy = policy or self.behaviour(self.shell.step)
         transition, metrics = self.stepper.step(policy, self.shell.step + 1)
         self.env_buffer.add(*transition[:4], float(transition[4]))
         self.shell.step += 1

@@ -10,6 +10,7 @@
       reset_events.jsonl    one line per reset
       events/               TensorBoard
       checkpoints/latest.pt everything a resume needs (atomic; read with weights_only=True)
+      checkpoints/previous.pt  the checkpoint before it (members of a seed axis only)
       policy.pt             the current actor (written with every checkpoint)
       replay.npz            D_env at the end (replay.save=true)
       learning_curve.png    written when the run ends
@@ -24,6 +25,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 import sys
 import tempfile
 import time
@@ -54,6 +56,7 @@ class RunDir:
     EVENTS = "reset_events.jsonl"
     TENSORBOARD = "events"
     CHECKPOINT = "checkpoints/latest.pt"
+    PREVIOUS = "checkpoints/previous.pt"  # a seed axis's member keeps the one before latest too
     POLICY = "policy.pt"
     REPLAY = "replay.npz"
     CURVE = "learning_curve.png"
@@ -160,23 +163,33 @@ class RunDir:
     def write_config(self, text: str) -> None:
         atomic_write_text(self.file(self.CONFIG), text)
 
-    def write_meta(self, algo: str) -> None:
-        meta = {"algo": algo, "argv": sys.argv[1:], "created": time.strftime("%Y-%m-%dT%H:%M:%S")}
+    def write_meta(self, algo: str, **extra: Any) -> None:
+        meta = {"algo": algo, "argv": sys.argv[1:], "created": time.strftime("%Y-%m-%dT%H:%M:%S"), **extra}
         atomic_write_text(self.file(self.META), json.dumps(meta, indent=1))
 
-    def load_checkpoint(self, map_location: Any = "cpu") -> dict[str, Any]:
-        """The checkpoint, loaded safely (``ConfigError`` when it is broken, unsafe or foreign)."""
+    def load_checkpoint(self, map_location: Any = "cpu", previous: bool = False) -> dict[str, Any]:
+        """The checkpoint (with ``previous``, the one before it), loaded safely (``ConfigError`` when
+        it is missing, broken, unsafe or foreign)."""
+        path = self.file(self.PREVIOUS) if previous else self.checkpoint
         try:
-            state = load_safe(self.checkpoint, map_location=map_location)
+            state = load_safe(path, map_location=map_location)
         except CheckpointError as exc:
             raise ConfigError(f"cannot resume: {exc}") from None
         if state.get("format") != CHECKPOINT_FORMAT:
-            raise ConfigError(f"cannot resume: {self.checkpoint} is not a {CHECKPOINT_FORMAT} checkpoint "
+            raise ConfigError(f"cannot resume: {path} is not a {CHECKPOINT_FORMAT} checkpoint "
                               f"(format {state.get('format')!r})")
         return state
 
-    def save_checkpoint(self, state: dict[str, Any]) -> None:
-        """Write the checkpoint atomically (``RunError`` on a full disk; the previous one stays)."""
+    def save_checkpoint(self, state: dict[str, Any], keep_previous: bool = False) -> None:
+        """Write the checkpoint atomically (``RunError`` on a full disk; the previous one stays).
+
+        With ``keep_previous`` the checkpoint it replaces becomes ``previous.pt`` first (a hard
+        link, renamed into place: no copy, and ``latest.pt`` exists at every moment)."""
+        if keep_previous and self.checkpoint.exists():
+            link = self.checkpoint.with_name(".previous.pt.link.tmp")
+            link.unlink(missing_ok=True)
+            os.link(self.checkpoint, link)
+            os.replace(link, self.file(self.PREVIOUS))
         save_safe(self.checkpoint, {"format": CHECKPOINT_FORMAT, **state})
 
     def write_done(self, env_step: int, wall_s: float) -> None:

@@ -27,7 +27,7 @@ from primacy.run.rundir import RunDir
 from primacy.run.schedule import Periodic, aligned
 from primacy.run.seeding import Seeds
 
-__all__ = ["SHELL_METRICS", "RunShell", "Stateful", "resolve_device"]
+__all__ = ["SHELL_METRICS", "RunShell", "Stateful", "end_steps", "resolve_device"]
 
 SHELL_METRICS = (
     Metric("env_step", "env steps taken when the row was written (warm-up included)"),
@@ -92,6 +92,8 @@ class RunShell:
         self.notes: list[str] = []  # printed when the run starts (e.g. the buffers' planned sizes)
         self.clock = Stopwatch()
         self.log: RunLogger | None = None
+        self.progress = cfg.run.progress  # a seed axis shows one bar for all its shells
+        self.keep_previous = False  # a seed axis keeps the previous checkpoint too (see run/seed_group.py)
         self._checkpoint = checkpoint
 
     # ------------------------------------------------------------------ set-up
@@ -113,7 +115,7 @@ class RunShell:
             self._checkpoint = None
         self.log = RunLogger(self.dir.file(RunDir.METRICS), self.dir.file(RunDir.EVENTS),
                              self.dir.file(RunDir.TENSORBOARD) if self.cfg.run.tensorboard else None,
-                             self.metrics, self.total_steps, self.step, progress=self.cfg.run.progress)
+                             self.metrics, self.total_steps, self.step, progress=self.progress)
         for note in self.notes:
             self.log.print(note)
 
@@ -168,13 +170,7 @@ class RunShell:
     def end_step(self, metrics: Metrics | None, evaluate: Callable[[], Metrics]) -> None:
         """After env step ``self.step``: record ``metrics``; when due, evaluate and write a row, then
         checkpoint; move the progress bar."""
-        self.record(metrics)
-        if self.eval_due(self.step):
-            self.record(evaluate())
-            self.write_row()
-        if self.checkpoint_due(self.step) or self.step == self.total_steps:
-            self.save()
-        self.log.advance(1)
+        end_steps([self], [metrics], [evaluate])
 
     def write_row(self) -> None:
         self.check_finite()
@@ -198,10 +194,39 @@ class RunShell:
     def save(self) -> None:
         """Checkpoint every declared part atomically, after checking that nothing diverged."""
         self.check_finite()
-        self.dir.save_checkpoint(self.state_dict())
+        self.dir.save_checkpoint(self.state_dict(), keep_previous=self.keep_previous)
         for hook in self.after_save:
             hook()
 
     def close(self) -> None:
         if self.log is not None:
             self.log.close()
+
+
+def end_steps(shells: list[RunShell], metrics: list[Metrics | None], evaluate: list[Callable[[], Metrics]],
+              before_io: Callable[[], None] = lambda: None) -> None:
+    """The loop tail of shells that step together (one run, or the seeds of a seed axis).
+
+    Each shell records its metrics; when a row is due every shell evaluates and writes it;
+    when a checkpoint is due (or the run ends) every shell is checked for NaN/inf before any
+    of them saves; then the progress bars move. ``before_io`` runs first whenever a row or a
+    checkpoint is due (a seed axis copies each seed's agent out to its shell's part there).
+    """
+    first = shells[0]
+    row = first.eval_due(first.step)
+    save = first.checkpoint_due(first.step) or first.step == first.total_steps
+    for shell, m in zip(shells, metrics, strict=True):
+        shell.record(m)
+    if row or save:
+        before_io()
+    if row:
+        for shell, ev in zip(shells, evaluate, strict=True):
+            shell.record(ev())
+            shell.write_row()
+    if save:
+        for shell in shells:
+            shell.check_finite()
+        for shell in shells:
+            shell.save()
+    for shell in shells:
+        shell.log.advance(1)
