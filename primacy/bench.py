@@ -16,6 +16,8 @@ Measures (Hopper sizes: obs 11, act 3, batch 256), each for about ``seconds``:
 - ``dreamer``: DreamerV2 world-model updates/s and actor-critic updates/s at the DMC and
   Atari presets' sizes (and DMC with ``overlay=official_dmc``), and env agent steps/s with
   rendering (DMC walker-walk from pixels, fast and default render settings; Atari Pong);
+- ``seeds``: aggregate env steps/s of SAC alone with 1, 2 and 5 seeds in one process (the seed
+  axis) against as many single-seed processes side by side (``bench_seeds.py``);
 - ``memory``: peak RSS of the Hopper and Humanoid presets once their buffers are filled to
   capacity, and of Hopper at 10× model UTD with D_model taken through the last epochs of
   the k schedule (each k increase resizes a full buffer) and checkpointed.
@@ -50,7 +52,7 @@ from primacy.run.rundir import RunDir
 
 __all__ = ["BENCHMARKS", "run_benchmarks"]
 
-BENCHMARKS = ("sac", "model", "rollout", "loop", "eager", "memory", "dreamer")
+BENCHMARKS = ("sac", "model", "rollout", "loop", "eager", "memory", "dreamer", "seeds")
 
 OBS, ACT, BATCH = 11, 3, 256
 
@@ -453,6 +455,10 @@ def run_benchmarks(only: list[str] | None, threads: int = 0, device: str = "cpu"
         print(loop_table({p: bench_loop_process(dev, p, torch.get_num_threads()) for p in precisions}))
     if "dreamer" in names:
         _print_dreamer(dev, seconds, precisions)
+    if "seeds" in names:
+        from primacy.bench_seeds import bench_seeds, seeds_table
+
+        print(seeds_table(bench_seeds(torch.get_num_threads(), str(dev), seconds), torch.get_num_threads()))
     if "memory" in names:
         for env in ("Hopper-v5", "Humanoid-v5"):  # one process each, so each peak is its own
             code = f"from primacy.bench import bench_memory; print(bench_memory({env!r}))"

@@ -225,7 +225,7 @@ def _parser() -> argparse.ArgumentParser:
     rp.add_argument("--partial", action="store_true", help="include unfinished runs (no done.json) as they stand")
     rp.set_defaults(func=cmd_report)
     b = sub.add_parser("bench", help="throughput benchmarks (SAC, model training, rollouts, full loop)")
-    b.add_argument("--only", nargs="*", default=None, help="subset: sac model rollout loop eager memory dreamer")
+    b.add_argument("--only", nargs="*", default=None, help="subset: sac model rollout loop eager memory dreamer seeds")
     b.add_argument("--threads", type=int, default=0, help="torch threads (0 = all cores)")
     b.add_argument("--device", default="cpu")
     b.add_argument("--seconds", type=float, default=5.0, help="time per benchmark")

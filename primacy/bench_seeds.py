@@ -1,0 +1,141 @@
+"""``primacy bench --only seeds``: S seeds in one process (the seed axis) against S single-seed processes.
+
+For each seed count S (1, 2 and 5) and each config (SAC alone: the Hopper default of 3x256 at
+UTD 32, and the InvertedPendulum CI overlay of 2x64 at UTD 8) it measures the aggregate env
+steps/s of SAC's loop past the warm-up (act, env step, store, the UTD updates):
+
+- **one process**: the seed axis (:class:`~primacy.modelfree.seed_axis.SACSeedAxis`) of S seeds
+  with all ``threads``;
+- **S processes**: S single runs (:class:`~primacy.modelfree.loop.SACAlone`) side by side, each
+  with ``max(1, threads // S)`` threads; they start timing together (a file barrier) and their
+  rates are summed.
+
+Each measurement is a process of its own, so none inherits another's warm caches or slow start.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+__all__ = ["SEED_CONFIGS", "bench_seeds", "measure", "seeds_table"]
+
+SEED_CONFIGS = {
+    "Hopper-v5, SAC default (3x256, UTD 32)": ["env=Hopper-v5"],
+    "InvertedPendulum-v5, CI overlay (2x64, UTD 8)": ["env=InvertedPendulum-v5", "overlay=ci"],
+}
+_WARMUP = 1000  # random-action steps before timing (D_env needs enough rows to sample batches)
+
+
+def _wait_for(ready: Path | None, parties: int, index: int) -> None:
+    """A barrier between ``parties`` processes: each leaves a file, then waits for all of them."""
+    if ready is None:
+        return
+    (ready / f"{index}.ready").touch()
+    while len(list(ready.glob("*.ready"))) < parties:
+        time.sleep(0.01)
+
+
+def measure(seeds: int, axis: bool, settings: list[str], device: str, seconds: float, threads: int,
+            ready: str | None = None, parties: int = 1, index: int = 0) -> dict[str, Any]:
+    """Env steps/s of ``seeds`` seeds (summed) of SAC alone in this process, past the warm-up.
+
+    ``axis`` trains them on a seed axis; without it ``seeds`` must be 1 (one single run).
+    """
+    import torch
+
+    from primacy.config import build_config
+    from primacy.modelfree.loop import SACAlone
+    from primacy.modelfree.seed_axis import SACSeedAxis
+    from primacy.run.rundir import RunDir
+
+    if not axis and seeds != 1:
+        raise ValueError("a single run has one seed")
+    with tempfile.TemporaryDirectory() as tmp:
+        cfgs = [build_config("sac", [*settings, f"seed={index + s}", f"run.dir={tmp}/s{s}", f"device={device}",
+                                     f"warmup_steps={_WARMUP}", f"total_steps={_WARMUP + 1_000_000}",
+                                     f"run.threads={threads}", "run.progress=false", "run.tensorboard=false",
+                                     "run.checkpoint_every=0"], check=False) for s in range(seeds)]
+        dirs = [RunDir(c.run.dir) for c in cfgs]
+        utd = cfgs[0].agent.utd
+        if axis:
+            run = SACSeedAxis(cfgs, dirs)
+            run.start()
+
+            def step() -> None:
+                run.env_steps(run.shell.step)
+                if run.shell.step > _WARMUP:
+                    run.update(utd)
+        else:
+            run = SACAlone(cfgs[0], dirs[0])
+            run.shell.start()
+
+            def step() -> None:
+                run.learner.env_step()
+                if run.shell.step > _WARMUP:
+                    run.learner.update(utd)
+
+        for _ in range(_WARMUP + 2):  # the warm-up, then two learning steps untimed
+            step()
+        _wait_for(Path(ready) if ready else None, parties, index)
+        sync = torch.cuda.synchronize if device.startswith("cuda") else (lambda: None)
+        sync()
+        n, t0 = 0, time.perf_counter()
+        while time.perf_counter() - t0 < seconds:
+            step()
+            n += 1
+        sync()
+        elapsed = time.perf_counter() - t0
+        for shell in run.shells if axis else [run.shell]:
+            shell.close()
+    return {"env_steps_per_s": seeds * n / elapsed, "env_steps": seeds * n, "seconds": elapsed}
+
+
+def _spawn(seeds: int, axis: bool, settings: list[str], device: str, seconds: float, threads: int,
+           ready: str | None = None, parties: int = 1, index: int = 0) -> subprocess.Popen:
+    args = dict(seeds=seeds, axis=axis, settings=settings, device=device, seconds=seconds, threads=threads,
+                ready=ready, parties=parties, index=index)
+    code = (f"import json, torch; torch.set_flush_denormal(True); from primacy.bench_seeds import measure; "
+            f"print(json.dumps(measure(**json.loads({json.dumps(json.dumps(args))}))))")
+    return subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def _result(proc: subprocess.Popen) -> dict[str, Any]:
+    out, err = proc.communicate()
+    if proc.returncode:
+        raise RuntimeError(f"a seed benchmark process failed:\n{err[-3000:]}")
+    return json.loads(out.splitlines()[-1])
+
+
+def bench_seeds(threads: int, device: str = "cpu", seconds: float = 10.0, counts: tuple[int, ...] = (1, 2, 5),
+                configs: dict[str, list[str]] | None = None) -> dict[str, dict[int, dict[str, float]]]:
+    """``{config: {S: {"one_process": steps/s, "processes": steps/s, "threads_each": n}}}`` (see the module)."""
+    out: dict[str, dict[int, dict[str, float]]] = {}
+    for name, settings in (configs or SEED_CONFIGS).items():
+        out[name] = {}
+        for s in counts:
+            one = _result(_spawn(s, True, settings, device, seconds, threads))
+            each = max(1, threads // s)
+            with tempfile.TemporaryDirectory() as ready:
+                procs = [_spawn(1, False, settings, device, seconds, each, ready, s, i) for i in range(s)]
+                many = [_result(p) for p in procs]
+            out[name][s] = {"one_process": one["env_steps_per_s"],
+                            "processes": sum(r["env_steps_per_s"] for r in many), "threads_each": each}
+    return out
+
+
+def seeds_table(results: dict[str, dict[int, dict[str, float]]], threads: int) -> str:
+    """One block per config: S, the seed axis in one process, S single processes, and their ratio."""
+    lines = []
+    for name, rows in results.items():
+        lines.append(f"seeds    {name}: aggregate env steps/s past the warm-up, {threads} threads in all")
+        lines.append(f"  {'S':>3s} {'one process':>14s} {'S processes':>14s} {'ratio':>7s}")
+        for s, r in rows.items():
+            lines.append(f"  {s:>3d} {r['one_process']:>14.2f} {r['processes']:>14.2f} "
+                         f"{r['one_process'] / r['processes']:>6.2f}x   ({r['threads_each']:.0f} threads each)")
+    return "\n".join(lines)
