@@ -88,10 +88,26 @@ def cmd_config(args: argparse.Namespace) -> None:
         print(f"{text:<{width}} # {help}")
 
 
+def _print_plan(spec, sweep_dir: Path, seed_axis: bool) -> None:
+    """``sweep --dry-run``: each run's state and the command of each process (a seed group shares one)."""
+    from primacy.sweep.runner import job_command, plan, seed_jobs, state_of
+
+    print(f"sweep {spec.name}: {len(spec.runs)} runs under {sweep_dir}" + (f" - {spec.description}"
+                                                                         if spec.description else ""))
+    planned = plan(spec, sweep_dir)
+    for job in seed_jobs(sweep_dir, [(r, s) for r, s in planned if s != "done"], group_new=seed_axis):
+        for run in job:
+            print(f"  [{state_of(sweep_dir, run):6s}] {run.name}")
+        print(f"           primacy {' '.join(job_command(sweep_dir, job, 1))}")
+    for run, state in planned:
+        if state == "done":
+            print(f"  [done  ] {run.name}")
+
+
 def cmd_sweep(args: argparse.Namespace) -> None:
     from primacy.run.lock import DirectoryBusy
     from primacy.run.rundir import check_writable_dir
-    from primacy.sweep.runner import command_for, plan, run_sweep, validate_runs
+    from primacy.sweep.runner import run_sweep, validate_runs
     from primacy.sweep.spec import expand, list_presets
 
     if args.list:
@@ -112,16 +128,12 @@ def cmd_sweep(args: argparse.Namespace) -> None:
     if args.backend not in ("local", "ray"):
         _fail(f"unknown backend {args.backend!r}; choose local or ray")
     if args.dry_run:
-        print(f"sweep {spec.name}: {len(spec.runs)} runs under {sweep_dir}" + (f" - {spec.description}"
-                                                                             if spec.description else ""))
-        for run, state in plan(spec, sweep_dir):
-            print(f"  [{state:6s}] {run.name}")
-            print(f"           primacy {' '.join(command_for(sweep_dir, run, 1))}")
+        _print_plan(spec, sweep_dir, args.seed_axis)
         return
     try:
         status = run_sweep(spec, sweep_dir, args.settings, backend=args.backend, jobs=args.jobs,
                            address=args.address, threads=args.threads, echo=lambda line: print(line, flush=True),
-                           reuse=not args.no_reuse)
+                           reuse=not args.no_reuse, seed_axis=args.seed_axis)
     except (ConfigError, DirectoryBusy) as exc:
         _fail(str(exc))
     except KeyboardInterrupt:
@@ -215,6 +227,9 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--dry-run", action="store_true", help="print the expanded runs and exit")
     s.add_argument("--no-reuse", action="store_true",
                    help="train every run even when a finished run with an identical config and seed exists")
+    s.add_argument("--seed-axis", action="store_true",
+                   help="train runs that differ only in seed in one process each (algorithms with a seed axis: "
+                        "sac); not bit-identical to single runs")
     s.add_argument("--list", action="store_true", help="list the presets")
     s.set_defaults(func=cmd_sweep)
     rp = sub.add_parser("report", help="curves, paper-style tables and aggregates of sweeps or runs")

@@ -31,7 +31,7 @@ from primacy.run.lock import hold_lock
 from primacy.run.rundir import RunDir, result_key
 from primacy.sweep.spec import RunSpec, SweepSpec
 
-__all__ = ["command_for", "plan", "run_sweep", "validate_runs"]
+__all__ = ["command_for", "job_command", "plan", "run_sweep", "seed_jobs", "validate_runs"]
 
 
 def run_dir(sweep_dir: Path, run: RunSpec) -> Path:
@@ -54,6 +54,44 @@ def command_for(sweep_dir: Path, run: RunSpec, threads: int, keep_threads: bool 
     if state_of(sweep_dir, run) == "resume":
         return ["resume", str(d), "run.progress=false", *([] if keep_threads else [f"run.threads={threads}"])]
     return ["train", run.algo, *run.settings, f"run.dir={d}", f"run.threads={threads}", "run.progress=false"]
+
+
+def _without_seed(settings: list[str]) -> list[str]:
+    return [x for x in settings if not x.startswith("seed=")]
+
+
+def seed_jobs(sweep_dir: Path, runs: list[tuple[RunSpec, str]], group_new: bool = True) -> list[list[RunSpec]]:
+    """Runs to start (``new``) or continue (``resume``), as jobs (one process each). With ``group_new``,
+    new runs that differ only in their seed, of an algorithm with a seed axis, share one job
+    (``run/seed_group.py``); a run started as part of a seed group always continues with its group."""
+    from primacy.algos import algorithm
+    from primacy.run.seed_group import group_members
+
+    jobs: dict[Any, list[RunSpec]] = {}
+    for r, state in runs:
+        key: Any = r.name
+        if group_new and state == "new" and algorithm(r.algo).seed_axis and r.name.endswith(f"-s{r.seed}"):
+            key = ("new", r.algo, r.name[: -len(str(r.seed))], tuple(_without_seed(r.settings)))
+        elif state == "resume":
+            try:
+                members = group_members(RunDir(run_dir(sweep_dir, r)))
+            except ConfigError:
+                members = None
+            if members:
+                key = ("resume", tuple(sorted(str(m.path.resolve()) for m in members)))
+        jobs.setdefault(key, []).append(r)
+    return list(jobs.values())
+
+
+def job_command(sweep_dir: Path, job: list[RunSpec], threads: int, keep_threads: bool = True) -> list[str]:
+    """The ``primacy`` arguments of a job: one run as :func:`command_for`, or a seed group's
+    ``train ... seeds=a,b run.dir=<runs>/<name>-s{seed}`` (or the ``resume`` of one of its members)."""
+    first = job[0]
+    if len(job) == 1 or state_of(sweep_dir, first) == "resume":
+        return command_for(sweep_dir, first, threads, keep_threads)
+    pattern = str(run_dir(sweep_dir, first))[: -len(str(first.seed))] + "{seed}"
+    return ["train", first.algo, *_without_seed(first.settings), f"seeds={','.join(str(r.seed) for r in job)}",
+            f"run.dir={pattern}", f"run.threads={threads}", "run.progress=false"]
 
 
 DEPENDENT_KEYS = ("init.policy", "diag.reserved_buffer", "baseline", "autombpo.controller")
@@ -215,15 +253,20 @@ def _write_manifest(spec: SweepSpec, sweep_dir: Path, overrides: list[str]) -> N
     atomic_write_text(path, json.dumps(manifest, indent=1))
 
 
-Submit = Callable[[list[tuple[RunSpec, list[str]]]], Iterable[tuple[RunSpec, int, str]]]
+Job = list[RunSpec]  # one process: a run, or the seeds of a seed group (its output in the first one's log.txt)
+Submit = Callable[[list[tuple[Job, list[str]]]], Iterable[tuple[Job, int, str]]]
+
+
+def _names(job: Job) -> str:
+    return job[0].name if len(job) == 1 else f"{job[0].name} (+{len(job) - 1} seeds in one process)"
 
 
 def _local_pool(jobs: int, threads: int, sweep_dir: Path, echo: Callable[[str], None]) -> Submit:
-    def start(run: RunSpec, cmd: list[str]) -> tuple[int, str]:
-        echo(f"[sweep] {'resume' if cmd[0] == 'resume' else 'start '} {run.name}")
-        return _execute(cmd, threads, str(run_dir(sweep_dir, run) / "log.txt"))
+    def start(job: Job, cmd: list[str]) -> tuple[int, str]:
+        echo(f"[sweep] {'resume' if cmd[0] == 'resume' else 'start '} {_names(job)}")
+        return _execute(cmd, threads, str(run_dir(sweep_dir, job[0]) / "log.txt"))
 
-    def submit(batch: list[tuple[RunSpec, list[str]]]) -> Iterable[tuple[RunSpec, int, str]]:
+    def submit(batch: list[tuple[Job, list[str]]]) -> Iterable[tuple[Job, int, str]]:
         pool = ThreadPoolExecutor(max_workers=jobs)
         try:
             futures = {pool.submit(start, r, cmd): r for r, cmd in batch}
@@ -239,7 +282,8 @@ def _local_pool(jobs: int, threads: int, sweep_dir: Path, echo: Callable[[str], 
     return submit
 
 
-def _ray_pool(address: str | None, threads: int, sweep_dir: Path) -> tuple[Submit, Callable[[], None]]:
+def _ray_pool(address: str | None, threads: int, sweep_dir: Path,
+              echo: Callable[[str], None]) -> tuple[Submit, Callable[[], None]]:
     try:
         import ray
     except ImportError:
@@ -250,8 +294,10 @@ def _ray_pool(address: str | None, threads: int, sweep_dir: Path) -> tuple[Submi
         started = True
     remote = ray.remote(num_cpus=threads)(_execute)
 
-    def submit(batch: list[tuple[RunSpec, list[str]]]) -> Iterable[tuple[RunSpec, int, str]]:
-        refs = {remote.remote(cmd, threads, str(run_dir(sweep_dir, r) / "log.txt")): r for r, cmd in batch}
+    def submit(batch: list[tuple[Job, list[str]]]) -> Iterable[tuple[Job, int, str]]:
+        for job, cmd in batch:
+            echo(f"[sweep] submit {_names(job)} ({'resume' if cmd[0] == 'resume' else 'new'})")
+        refs = {remote.remote(cmd, threads, str(run_dir(sweep_dir, job[0]) / "log.txt")): job for job, cmd in batch}
         pending = list(refs)
         try:
             while pending:
@@ -276,6 +322,7 @@ def run_sweep(
     threads: int = 0,
     echo: Callable[[str], None] = print,
     reuse: bool = True,
+    seed_axis: bool = False,
 ) -> dict[str, dict[str, Any]]:
     """Run (or continue) every run of ``spec`` under ``sweep_dir``; returns ``status.json``'s content.
 
@@ -286,6 +333,8 @@ def run_sweep(
         jobs: runs at once on the local pool (0 = number of cores).
         threads: torch threads per run (0 = cores / jobs locally, 1 on Ray).
         address: Ray cluster address (``None`` starts a local Ray instance unless one is running).
+        seed_axis: runs that differ only in seed share one process (:func:`seed_jobs`), where the
+            algorithm has a seed axis; runs started that way always continue together.
     """
     sweep_dir = Path(sweep_dir)
     cores = os.cpu_count() or 1
@@ -303,7 +352,7 @@ def run_sweep(
     previous = _raise_on_sigterm()
     status = _Status(sweep_dir / "status.json")
     if backend == "ray":
-        submit, close = _ray_pool(address, threads, sweep_dir)
+        submit, close = _ray_pool(address, threads, sweep_dir, echo)
     elif backend == "local":
         submit, close = _local_pool(jobs, threads, sweep_dir, echo), (lambda: None)
     else:
@@ -332,28 +381,36 @@ def run_sweep(
                     status.set(r.name, state="done", note=f"reused {other} (identical config and seed)")
                     echo(f"[sweep] reuse  {r.name} <- {other} (identical config and seed)")
                     continue
-                if backend == "ray":
-                    echo(f"[sweep] submit {r.name} ({state})")
-                batch.append((r, command_for(sweep_dir, r, threads, keep_threads)))
-            for r, code, last in submit(batch):
-                finished += 1
-                if code == 0 and state_of(sweep_dir, r) == "done":
-                    status.set(r.name, state="done")
-                    echo(f"[sweep] done   {r.name} ({finished}/{total})")
-                elif "in use by another run" in last:
-                    failed_groups.add(r.group)
-                    status.set(r.name, state="failed", exit=code, error=f"refused: {last}")
-                    echo(f"[sweep] REFUSED {r.name}: its run directory is locked by another process ({last})")
-                else:
-                    failed_groups.add(r.group)
-                    status.set(r.name, state="failed", exit=code, error=last)
-                    echo(f"[sweep] FAILED {r.name} (exit {code}): {last}")
+                batch.append((r, state))
+            jobs_ = seed_jobs(sweep_dir, batch, group_new=seed_axis)
+            for job, code, last in submit([(job, job_command(sweep_dir, job, threads, keep_threads))
+                                           for job in jobs_]):
+                for r in job:
+                    finished += 1
+                    if not _settle(sweep_dir, status, r, code, last, f"{finished}/{total}", echo):
+                        failed_groups.add(r.group)
     finally:
         close()
         lock.close()
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
     return status.data
+
+
+def _settle(sweep_dir: Path, status: _Status, r: RunSpec, code: int, last: str, progress: str,
+            echo: Callable[[str], None]) -> bool:
+    """Record how run ``r`` ended (its process exited with ``code``, ``last`` its last line); True if done."""
+    if code == 0 and state_of(sweep_dir, r) == "done":
+        status.set(r.name, state="done")
+        echo(f"[sweep] done   {r.name} ({progress})")
+        return True
+    if "in use by another run" in last:
+        status.set(r.name, state="failed", exit=code, error=f"refused: {last}")
+        echo(f"[sweep] REFUSED {r.name}: its run directory is locked by another process ({last})")
+    else:
+        status.set(r.name, state="failed", exit=code, error=last)
+        echo(f"[sweep] FAILED {r.name} (exit {code}): {last}")
+    return False
 
 
 def _raise_on_sigterm():

@@ -298,3 +298,47 @@ def test_a_finished_run_with_the_same_config_and_seed_is_reused_across_sweeps(tm
                       echo=lambda _: None, reuse=False)
     assert "note" not in fresh["shared-InvertedPendulum-v5-s0"]
     assert not (root / "again" / "runs" / "shared-InvertedPendulum-v5-s0").is_symlink()
+
+
+SEED_AXIS_PRESET = """
+seeds: [0, 1, 2]
+settings: [overlay=tiny, run.tensorboard=false, total_steps=300]
+groups:
+  sac:
+    algo: sac
+    tasks: [InvertedPendulum-v5]
+    axes: {agent.utd: [1, 2]}
+  mbpo:                   # no seed axis yet: one process per seed
+    algo: mbpo
+    tasks: [InvertedPendulum-v5]
+    seeds: [0]
+"""
+
+
+def test_seed_axis_sweep_trains_the_seeds_of_a_setting_in_one_process(tmp_path, capsys):
+    preset = tmp_path / "axis.yaml"
+    preset.write_text(SEED_AXIS_PRESET)
+    sweep_dir = tmp_path / "sweep"
+    main(["sweep", str(preset), "--dir", str(sweep_dir), "--dry-run", "--seed-axis"])
+    commands = [ln.split("primacy ", 1)[1] for ln in capsys.readouterr().out.splitlines() if "primacy train" in ln]
+    assert len(commands) == 3  # two SAC settings of three seeds each, and the single MBPO run
+    assert sum("seeds=0,1,2" in c and "sac-InvertedPendulum-v5-agent.utd=1-s{seed}" in c for c in commands) == 1
+    lines: list[str] = []
+    status = run_sweep(expand(str(preset), sweep_dir=sweep_dir), sweep_dir, jobs=2, threads=1, echo=lines.append,
+                       seed_axis=True)
+    assert len(status) == 7 and all(v["state"] == "done" for v in status.values())
+    assert sum(ln.startswith("[sweep] start") for ln in lines) == 3
+    run = sweep_dir / "runs" / "sac-InvertedPendulum-v5-agent.utd=2-s1"
+    assert json.loads((run / "meta.json").read_text())["seed_group"] == [
+        "../sac-InvertedPendulum-v5-agent.utd=2-s0", ".", "../sac-InvertedPendulum-v5-agent.utd=2-s2"]
+    assert "seed 1 |" in (sweep_dir / "runs" / "sac-InvertedPendulum-v5-agent.utd=2-s0" / "log.txt").read_text()
+    # a seed group that was interrupted continues as one process, with or without --seed-axis
+    for seed in (0, 1, 2):
+        (sweep_dir / "runs" / f"sac-InvertedPendulum-v5-agent.utd=2-s{seed}" / "done.json").unlink()
+    main(["sweep", str(preset), "--dir", str(sweep_dir), "--dry-run"])
+    out = capsys.readouterr().out
+    assert out.count("primacy resume") == 1 and out.count("[resume]") == 3
+    lines.clear()
+    status = run_sweep(expand(str(preset), sweep_dir=sweep_dir), sweep_dir, jobs=2, threads=1, echo=lines.append)
+    assert all(v["state"] == "done" for v in status.values())
+    assert [ln.split()[1] for ln in lines if "resume" in ln and "sweep]" in ln] == ["resume"]
