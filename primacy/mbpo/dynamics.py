@@ -141,21 +141,25 @@ class ProbabilisticEnsemble(nn.Module):
         torch.Size([7, 10, 12])
     """
 
-    def __init__(self, obs_dim: int, act_dim: int, cfg: DynamicsConfig):
+    def __init__(self, obs_dim: int, act_dim: int, cfg: DynamicsConfig, seeds: int = 0):
         super().__init__()
         if not 1 <= cfg.elites <= cfg.members:
             raise ValueError(f"need 1 <= elites <= members, got elites={cfg.elites}, members={cfg.members}")
-        self.obs_dim, self.act_dim, self.members = obs_dim, act_dim, cfg.members
+        if seeds < 0:
+            raise ValueError(f"seeds must be >= 0, got {seeds}")
+        self.obs_dim, self.act_dim, self.seeds, self.members_per_seed = obs_dim, act_dim, seeds, cfg.members
+        self.members = cfg.members * max(seeds, 1)
         self.target_dim = 1 + obs_dim
         in_dim = obs_dim + act_dim
-        self.net = EnsembleMLP(cfg.members, in_dim, cfg.hidden, 2 * self.target_dim, act=cfg.act, init=cfg.init)
+        self.net = EnsembleMLP(self.members, in_dim, cfg.hidden, 2 * self.target_dim, act=cfg.act, init=cfg.init)
         self.precision = cfg.precision
         self._logvar_init = (float(cfg.logvar_max_init), float(cfg.logvar_min_init))
-        self.max_logvar = nn.Parameter(torch.full((self.target_dim,), float(cfg.logvar_max_init)))
-        self.min_logvar = nn.Parameter(torch.full((self.target_dim,), float(cfg.logvar_min_init)))
-        self.register_buffer("input_mean", torch.zeros(in_dim))
-        self.register_buffer("input_std", torch.ones(in_dim))
-        self.register_buffer("elites", torch.arange(cfg.elites))
+        lead = (seeds,) if seeds else ()
+        self.max_logvar = nn.Parameter(torch.full((*lead, self.target_dim), float(cfg.logvar_max_init)))
+        self.min_logvar = nn.Parameter(torch.full((*lead, self.target_dim), float(cfg.logvar_min_init)))
+        self.register_buffer("input_mean", torch.zeros(*lead, in_dim))
+        self.register_buffer("input_std", torch.ones(*lead, in_dim))
+        self.register_buffer("elites", torch.arange(cfg.elites).repeat(*lead, 1) if seeds else torch.arange(cfg.elites))
 
     def reset_layers(self) -> list[tuple[str, EnsembleLinear]]:
         """The hidden layers of :attr:`net` (what the reset operator counts), input to output."""
@@ -167,17 +171,25 @@ class ProbabilisticEnsemble(nn.Module):
                 "min_logvar": torch.full_like(self.min_logvar, self._logvar_init[1])}
 
     @torch.no_grad()
-    def fit_scaler(self, inputs: torch.Tensor) -> None:
-        """Set the standardiser to the mean/std of ``inputs [N, obs_dim+act_dim]`` (``obs‖act``).
+    def fit_scaler(self, inputs: torch.Tensor, seed: int | None = None) -> None:
+        """Set the standardiser to the mean/std of ``inputs [N, obs_dim+act_dim]`` (``obs‖act``);
+        on a seed axis, that of seed ``seed``.
 
         Population std with the official MBPO floor: a std below 1e-12 becomes 1.
         """
         std = inputs.std(0, correction=0)
-        self.input_mean.copy_(inputs.mean(0))
-        self.input_std.copy_(torch.where(std < 1e-12, torch.ones_like(std), std))
+        mean, std = inputs.mean(0), torch.where(std < 1e-12, torch.ones_like(std), std)
+        if self.seeds:
+            self.input_mean[seed].copy_(mean)
+            self.input_std[seed].copy_(std)
+        else:
+            self.input_mean.copy_(mean)
+            self.input_std.copy_(std)
 
     def standardise(self, obs: torch.Tensor, act: torch.Tensor) -> torch.Tensor:
         """``(obs‖act − mean) / std``; a 2-D input is broadcast against a 3-D one."""
+        if self.seeds:
+            raise ValueError("a seed-axis ensemble standardises per seed (mbpo/seed_training.py)")
         if obs.dim() != act.dim():
             lead = obs.shape[:-1] if obs.dim() > act.dim() else act.shape[:-1]
             obs, act = obs.expand(*lead, obs.shape[-1]), act.expand(*lead, act.shape[-1])
@@ -192,8 +204,11 @@ class ProbabilisticEnsemble(nn.Module):
         with autocast(x.device, self.precision):
             out = self.net(x, members)
         mean, logvar = out.float().split(self.target_dim, dim=-1)
-        logvar = self.max_logvar - F.softplus(self.max_logvar - logvar)
-        logvar = self.min_logvar + F.softplus(logvar - self.min_logvar)
+        hi, lo = self.max_logvar, self.min_logvar
+        if self.seeds:  # each member its seed's bounds; a seed axis predicts with all S·M members
+            hi, lo = (b.repeat_interleave(self.members_per_seed, 0).unsqueeze(1) for b in (hi, lo))
+        logvar = hi - F.softplus(hi - logvar)
+        logvar = lo + F.softplus(logvar - lo)
         return mean, logvar
 
     def forward(
@@ -226,6 +241,8 @@ class ProbabilisticEnsemble(nn.Module):
             ``next_obs [N, obs_dim]`` (``obs + Δ``) and ``reward [N]``, both sampled from
             ``N(mean, exp(logvar))`` of the serving elite.
         """
+        if self.seeds:
+            raise ValueError("a seed-axis ensemble rolls out per seed, with each seed's own ensemble")
         n, e = obs.shape[0], self.elites.numel()
         groups = -(-n // e)
         rng_device = generator.device if generator is not None else obs.device
@@ -375,22 +392,29 @@ def _train_epoch(
     order: torch.Tensor,
     cfg: DynamicsConfig,
     budget: int,
+    seeds: int = 0,
 ) -> tuple[torch.Tensor, torch.Tensor, int]:
     """One pass over ``order [M, N]`` (each member's own index order), at most ``budget``
     updates (-1: no cap). Returns the mean loss without the weight decay and the mean NLL
-    (tensors, no host sync) and the number of updates."""
-    loss_sum = nll_sum = torch.zeros((), device=x.device)
+    (tensors, no host sync) and the number of updates; with ``seeds`` (a seed-axis ensemble)
+    each seed's own, ``[S]``, while the step takes the sum of the seeds' losses."""
+    loss_sum = nll_sum = torch.zeros(seeds or (), device=x.device)
     done = 0
     for start in range(0, order.shape[1], cfg.batch_size):
         if done == budget:
             break
         rows = order[:, start : start + cfg.batch_size]
         mean, logvar = model.predict(x[rows])
-        nll = gaussian_nll(mean, logvar, y[rows])
-        bounds = model.max_logvar.sum() - model.min_logvar.sum()
+        if seeds:
+            per_member = ((mean - y[rows]).square() * torch.exp(-logvar) + logvar).mean(dim=(1, 2))
+            nll = per_member.view(seeds, -1).sum(1)
+            bounds = model.max_logvar.sum(-1) - model.min_logvar.sum(-1)
+        else:
+            nll = gaussian_nll(mean, logvar, y[rows])
+            bounds = model.max_logvar.sum() - model.min_logvar.sum()
         loss = nll + cfg.logvar_bound_coef * bounds  # + the weight decay, applied by the optimizer
         optimizer.zero_grad(set_to_none=True)
-        loss.backward()
+        loss.sum().backward()
         optimizer.step()
         loss_sum, nll_sum, done = loss_sum + loss.detach(), nll_sum + nll.detach(), done + 1
     return loss_sum / done, nll_sum / done, done

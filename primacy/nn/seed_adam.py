@@ -1,0 +1,106 @@
+"""Adam for a network on a seed axis: each seed's rows stepped with its own step count.
+
+``torch.optim.Adam`` keeps one step counter per tensor, but the seeds of a seed-axis network
+(``nn/seed_slices.py``: seed ``s``'s members are rows ``r·s … r·s + r − 1``) may take different
+numbers of steps, e.g. when their model trainings stop at different epochs. :class:`SeedAdam`
+keeps each seed's step counters apart and steps only the seeds marked ``active``: it calls
+PyTorch's functional Adam (fused where the device has it) on each active seed's slices of the
+parameters, gradients and moments, so a seed's rows follow exactly the update a one-seed Adam
+of the same settings would make, and an inactive seed's parameters, moments and step counts
+do not move at all. Its state cuts into, and joins from, each seed's ``torch.optim.Adam``
+state dict (:meth:`seed_state`, :meth:`load_seed_states`).
+"""
+
+from __future__ import annotations
+
+import copy
+from typing import Any
+
+import torch
+from torch.optim.adam import adam
+
+__all__ = ["SeedAdam"]
+
+_MOMENTS = ("exp_avg", "exp_avg_sq")
+
+
+class SeedAdam:
+    """Adam over ``template``'s parameter groups for ``seeds`` seeds (see the module docstring).
+
+    Args:
+        template: a ``torch.optim.Adam`` over the seed-axis network (its groups, learning rate,
+            betas, eps and coupled weight decays are used; its state is not).
+        rows: members per seed of each parameter, in the order of the template's groups
+            (0: one entry per seed, at row ``s``).
+        seeds: the number of seeds ``S``.
+    """
+
+    def __init__(self, template: torch.optim.Adam, rows: list[int], seeds: int):
+        if template.defaults.get("amsgrad") or template.defaults.get("decoupled_weight_decay"):
+            raise ValueError("SeedAdam implements Adam with coupled weight decay, without amsgrad")
+        self.param_groups = template.param_groups
+        self.defaults = template.defaults
+        self._group_state = template.state_dict()["param_groups"]  # a one-seed Adam's, for seed_state
+        self.params = [p for g in self.param_groups for p in g["params"]]
+        if len(rows) != len(self.params):
+            raise ValueError(f"rows has {len(rows)} entries for {len(self.params)} parameters")
+        self.rows, self.seeds = rows, seeds
+        self.active = [True] * seeds
+        self.moments: dict[int, dict[str, torch.Tensor]] = {}  # parameter index -> exp_avg, exp_avg_sq
+        self.steps: list[dict[int, torch.Tensor]] = [{} for _ in range(seeds)]
+        self._fused = self.params[0].device.type in ("cpu", "cuda")
+
+    def _rows(self, i: int, s: int) -> slice | int:
+        r = self.rows[i]
+        return s if r == 0 else slice(r * s, r * (s + 1))
+
+    def zero_grad(self, set_to_none: bool = True) -> None:
+        for p in self.params:
+            p.grad = None
+
+    @torch.no_grad()
+    def step(self) -> None:
+        """One Adam step of every active seed's rows (parameters with a gradient)."""
+        index = {id(p): i for i, p in enumerate(self.params)}
+        for g in self.param_groups:
+            live = [index[id(p)] for p in g["params"] if p.grad is not None]
+            for i in live:
+                if i not in self.moments:
+                    p = self.params[i]
+                    self.moments[i] = {k: torch.zeros_like(p, memory_format=torch.preserve_format) for k in _MOMENTS}
+                    for steps in self.steps:
+                        steps[i] = torch.zeros((), dtype=torch.float32, device=p.device if self._fused else "cpu")
+            for s in range(self.seeds):
+                if not self.active[s] or not live:
+                    continue
+                views = [(self.params[i][self._rows(i, s)], self.params[i].grad[self._rows(i, s)],
+                          self.moments[i]["exp_avg"][self._rows(i, s)], self.moments[i]["exp_avg_sq"][self._rows(i, s)],
+                          self.steps[s][i]) for i in live]
+                params, grads, m, v, steps = map(list, zip(*views, strict=True))
+                adam(params, grads, m, v, [], steps, fused=self._fused or None, amsgrad=False,
+                     beta1=g["betas"][0], beta2=g["betas"][1], lr=g["lr"], weight_decay=g["weight_decay"],
+                     eps=g["eps"], maximize=False)
+
+    # ------------------------------------------------------------------ seed states
+    def seed_state(self, s: int) -> dict[str, Any]:
+        """Seed ``s``'s state as the ``state_dict()`` of a ``torch.optim.Adam`` over the one-seed network."""
+        state = {i: {"step": self.steps[s][i].clone(),
+                     **{k: self.moments[i][k][self._rows(i, s)].clone() for k in _MOMENTS}} for i in self.moments}
+        return {"state": state, "param_groups": copy.deepcopy(self._group_state)}
+
+    def load_seed_states(self, states: list[dict[str, Any]]) -> None:
+        """Take each seed's ``torch.optim.Adam`` state dict (:meth:`seed_state`'s inverse)."""
+        keys = states[0]["state"].keys()
+        if any(st["state"].keys() != keys for st in states):
+            raise ValueError("the seeds' optimizer states hold different parameters (were they reset apart?)")
+        moments: dict[int, dict[str, torch.Tensor]] = {}
+        for i in keys:
+            p = self.params[i]
+            moments[i] = {}
+            for k in _MOMENTS:
+                parts = [st["state"][i][k].to(p.device, p.dtype) for st in states]
+                moments[i][k] = torch.stack(parts) if self.rows[i] == 0 else torch.cat(parts)
+        self.moments = moments
+        self.steps = [{i: st["state"][i]["step"].detach().clone().to(torch.float32) for i in keys} for st in states]
+        if self._fused:
+            self.steps = [{i: t.to(self.params[i].device) for i, t in steps.items()} for steps in self.steps]

@@ -1,0 +1,75 @@
+"""Cutting the state of a seed-axis network (or its optimizer) into each seed's, and joining it back.
+
+A network on a seed axis holds each seed's members as consecutive rows of every parameter
+(seed ``s``: rows ``r·s … r·s + r − 1`` for ``r`` members per seed), or one entry per seed
+(``r = 0``: row ``s``, e.g. SAC's ``log_alpha [S]``). Cutting seed ``s`` out gives the state of
+the same network built for one seed; joining S such states gives the seed axis's back, exactly.
+Adam's step counters are one per tensor: every seed must have taken the same number of steps.
+"""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Callable
+from typing import Any
+
+import torch
+from torch import Tensor
+
+__all__ = ["Same", "cut_module", "cut_optimizer", "join_modules", "join_optimizers"]
+
+_STEP = "step"
+
+
+def _cut(x: Tensor, rows: int, s: int) -> Tensor:
+    return x[s].clone() if rows == 0 else x[rows * s: rows * (s + 1)].clone()
+
+
+def _join(xs: list[Tensor], rows: int) -> Tensor:
+    return torch.stack(xs) if rows == 0 else torch.cat(xs)
+
+
+def _optim(states: list[dict[str, Any]], per_tensor: Callable[[int, str, list[Tensor]], Tensor]) -> dict[str, Any]:
+    """An optimizer state dict whose per-parameter entries come from ``per_tensor(index, key, values)``."""
+    first = states[0]
+    if any(st["state"].keys() != first["state"].keys() for st in states):
+        raise ValueError("the seeds' optimizer states hold different parameters (were they reset apart?)")
+    out = {"param_groups": copy.deepcopy(first["param_groups"]), "state": {}}
+    for i, entry in first["state"].items():
+        out["state"][i] = {k: per_tensor(i, k, [st["state"][i][k] for st in states]) for k in entry}
+    return out
+
+
+def _same_step(values: list[Tensor]) -> Tensor:
+    if any(not torch.equal(v, values[0]) for v in values[1:]):
+        raise ValueError("the seeds' optimizers have taken different numbers of steps")
+    return values[0].clone()
+
+
+def cut_optimizer(state: dict[str, Any], rows: list[int], s: int) -> dict[str, Any]:
+    """Seed ``s``'s optimizer state; ``rows[i]``: members per seed of parameter ``i`` (0: one entry per seed)."""
+    return _optim([state], lambda i, k, vs: vs[0].clone() if k == _STEP else _cut(vs[0], rows[i], s))
+
+
+def join_optimizers(states: list[dict[str, Any]], rows: list[int]) -> dict[str, Any]:
+    """The seed axis's optimizer state from each seed's (:func:`cut_optimizer`'s inverse)."""
+    return _optim(states, lambda i, k, vs: _same_step(vs) if k == _STEP else _join(vs, rows[i]))
+
+
+def cut_module(state: dict[str, Tensor], rows: Callable[[str], int], s: int) -> dict[str, Tensor]:
+    """Seed ``s``'s part of a module's ``state_dict``; ``rows(key)``: members per seed (0: one entry per seed)."""
+    return {k: _cut(v, rows(k), s) for k, v in state.items()}
+
+
+def join_modules(states: list[dict[str, Tensor]], rows: Callable[[str], int]) -> dict[str, Tensor]:
+    return {k: _join([st[k] for st in states], rows(k)) for k in states[0]}
+
+
+class Same:
+    """``rows[i]`` equal for every parameter ``i`` of an optimizer."""
+
+    def __init__(self, rows: int):
+        self.rows = rows
+
+    def __getitem__(self, i: int) -> int:
+        return self.rows
