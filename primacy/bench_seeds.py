@@ -68,9 +68,9 @@ def measure(seeds: int, axis: bool, settings: list[str], device: str, seconds: f
             run.start()
 
             def step() -> None:
-                run.env_steps(run.shell.step)
+                run.agents.env_steps(run.shell.step)
                 if run.shell.step > _WARMUP:
-                    run.update(utd)
+                    run.agents.update(utd)
         else:
             run = SACAlone(cfgs[0], dirs[0])
             run.shell.start()

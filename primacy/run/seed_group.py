@@ -23,8 +23,8 @@ from primacy.run.launch import Interrupted
 from primacy.run.rundir import RunDir
 from primacy.run.shell import RunShell
 
-__all__ = ["SEED_GROUP", "GroupRun", "group_checkpoints", "group_members", "parse_seeds", "resume_group",
-           "seed_run_dir", "start_group"]
+__all__ = ["SEED_GROUP", "GroupRun", "group_checkpoints", "group_members", "join_shells", "parse_seeds",
+           "resume_group", "seed_run_dir", "start_group", "start_shells"]
 
 SEED_GROUP = "seed_group"  # meta.json: the members' paths, relative to the member holding it
 
@@ -40,6 +40,24 @@ class GroupRun(Protocol):
 
 
 BuildGroup = Callable[[list[Any], list[RunDir], "list[dict[str, Any]] | None"], GroupRun]
+
+
+def join_shells(shells: list[RunShell], seeds: list[int]) -> None:
+    """Set up the shells of a seed axis' members: each keeps its previous checkpoint, its rows name
+    its seed, and only the first shows a progress bar and the run's notes."""
+    for i, (shell, seed) in enumerate(zip(shells, seeds, strict=True)):
+        shell.keep_previous = True
+        shell.summary = lambda row, seed=seed, summary=shell.summary: f"seed {seed} | {summary(row)}"
+        if i:
+            shell.progress, shell.notes = False, []
+    shells[0].notes.append(f"seed axis: seeds {seeds} in one process")
+
+
+def start_shells(shells: list[RunShell]) -> None:
+    """Start (on resume: restore) every member's shell; they share the first one's wall clock."""
+    for shell in shells:
+        shell.start()
+        shell.clock = shells[0].clock
 
 
 def parse_seeds(text: str) -> list[int]:

@@ -1,5 +1,6 @@
 """The seed axis (issue 12): several seeds of one SAC config in one process, each in its own run directory."""
 
+import json
 import os
 import random
 import shutil
@@ -13,8 +14,8 @@ import pytest
 import torch
 
 from primacy import api
+from primacy.agents.seed_axis import AgentSeedAxis
 from primacy.cli import main
-from primacy.modelfree.seed_axis import SACSeedAxis
 from primacy.report.load import load_runs
 from primacy.run.launch import Interrupted
 from primacy.run.logger import read_metrics
@@ -54,14 +55,14 @@ def reference(tmp_path_factory) -> list[Path]:
 
 
 def _crash_at(monkeypatch, step: int) -> None:
-    original = SACSeedAxis.update
+    original = AgentSeedAxis.update
 
-    def crash(self, n):
-        if self.shell.step >= step:
+    def crash(self, n, batches=None):
+        if self.learners[0].shell.step >= step:
             raise KeyboardInterrupt
-        return original(self, n)
+        return original(self, n, batches)
 
-    monkeypatch.setattr(SACSeedAxis, "update", crash)
+    monkeypatch.setattr(AgentSeedAxis, "update", crash)
 
 
 def _same_as_reference(dirs: list[Path], reference: list[Path]) -> None:
@@ -77,7 +78,8 @@ def test_each_seed_has_a_run_directory_of_its_own(reference):
     for d, seed in zip(reference, SEEDS, strict=True):
         assert RunDir(d).read_config()["seed"] == seed and (d / "done.json").exists() and (d / "policy.pt").exists()
         assert [int(float(r["env_step"])) for r in read_metrics(d / "metrics.csv")] == [200, 400, 600, 800]
-        assert (d / "reset_events.jsonl").read_text().count("\n") == 2  # resets at 301 and 601
+        events = [json.loads(ln)["env_step"] for ln in (d / "reset_events.jsonl").read_text().splitlines()]
+        assert events == [300, 600, 900]  # where a single run resets
     assert _metrics(s0) != _metrics(s1)
     runs = load_runs(reference)
     assert sorted(r.seed for r in runs) == SEEDS and len({r.setting for r in runs}) == 1
