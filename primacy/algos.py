@@ -103,7 +103,8 @@ def _registry() -> dict[str, Algorithm]:
 
     return {
         "mbpo": Algorithm("mbpo", "MBPO with world model resetting (Algorithm 1)", MBPOConfig,
-                          "primacy.mbpo.loop:MBPO", "mbpo", gym_preset_name, _check_mbpo),
+                          "primacy.mbpo.loop:MBPO", "mbpo", gym_preset_name, _check_mbpo,
+                          seed_axis="primacy.mbpo.seed_axis:MBPOSeedAxis"),
         "sac": Algorithm("sac", "SAC alone with high UTD and agent resets (Fig. 2)", SACRunConfig,
                          "primacy.modelfree.loop:SACAlone", "sac", gym_preset_name, _check_sac,
                          seed_axis="primacy.modelfree.seed_axis:SACSeedAxis"),

@@ -151,7 +151,11 @@ class MBPO:
         data = self.learner.env_buffer.all()
         stats = train_ensemble(self.model, self.model_optim, data["obs"], data["act"], data["rew"],
                                data["next_obs"], self.cfg.model, self.gen)
-        del stats["seconds"]  # a clock: metrics.csv keeps one (wall_s), so equal runs give equal rows
+        return self.trained(stats)
+
+    def trained(self, stats: dict[str, float]) -> dict[str, Any]:
+        """After a model training with ``stats`` (here, or on a seed axis): counters, metrics and diagnostics."""
+        stats = {k: v for k, v in stats.items() if k != "seconds"}  # a clock: metrics.csv keeps one (wall_s)
         self.counters.stale = False
         self.counters.trainings += 1
         return {**{f"model_{k}": float(v) for k, v in stats.items()}, "model_trainings": self.counters.trainings,

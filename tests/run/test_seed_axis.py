@@ -133,7 +133,7 @@ def test_members_without_a_shared_step_are_refused(tmp_path, monkeypatch):
 
 
 @pytest.mark.parametrize(("args", "message"), [
-    (["train", "mbpo", "seeds=0,1", "overlay=tiny"], "not built for mbpo yet"),
+    (["train", "dreamer", "seeds=0,1"], "not built for dreamer yet"),
     (["train", "sac", "seeds=0,0"], "repeats a seed"),
     (["train", "sac", "seeds=0,1", "seed=3"], "not both"),
     (["train", "sac", "seeds=a,b"], "comma-separated integers"),
