@@ -1,7 +1,9 @@
 """Seeds trained on a seed axis learn as single runs do, in distribution (issue 12), on InvertedPendulum.
 
-Five seeds of SAC alone (the CI overlay: 5,000 env steps, 64x64, UTD 8) in one process against
-the same five seeds as five single runs, one thread each, through the CLI. Per run the statistic
+Five seeds in one process against the same five seeds as five single runs, one thread each,
+through the CLI, for SAC alone (the CI overlay: 5,000 env steps, 64x64, UTD 8) and for MBPO with
+model resets (the CI overlay: 5,000 env steps, 5 x 3x128 model, SAC 64x64 at UTD 10; the demo's
+settings). Per run the statistic
 is the area under the learning curve (the mean of its ten evaluations). The test is an exact
 two-sided permutation test of the difference of the two groups' means over all 252 ways of
 splitting the ten runs in two: the seed axis is refused when fewer than 5% of the splits give a
@@ -22,12 +24,13 @@ from primacy.run.logger import read_metrics
 
 SEEDS = [0, 1, 2, 3, 4]
 SETTINGS = ["env=InvertedPendulum-v5", "overlay=ci", "run.threads=1", "run.tensorboard=false"]
+ALGOS = {"sac": [], "mbpo": ["reset.target=model"]}
 
 
 def _cli(args: list[str]) -> None:
     env = {**os.environ, "OMP_NUM_THREADS": "1"}
-    out = subprocess.run([sys.executable, "-m", "primacy.cli", "train", "sac", *args, *SETTINGS], env=env,
-                         capture_output=True, text=True, timeout=3600)
+    out = subprocess.run([sys.executable, "-m", "primacy.cli", "train", *args, *SETTINGS], env=env,
+                         capture_output=True, text=True, timeout=5400)
     assert out.returncode == 0, out.stderr[-2000:]
 
 
@@ -53,16 +56,18 @@ def test_permutation_p_value():
 
 
 @pytest.mark.slow
-def test_seed_axis_runs_learn_as_single_runs(tmp_path):
-    jobs = [[f"seeds={','.join(map(str, SEEDS))}", f"run.dir={tmp_path}/axis/s{{seed}}"]]
-    jobs += [[f"seed={s}", f"run.dir={tmp_path}/single/s{s}"] for s in SEEDS]
+@pytest.mark.parametrize("algo", list(ALGOS))
+def test_seed_axis_runs_learn_as_single_runs(tmp_path, algo):
+    head = [algo, *ALGOS[algo]]
+    jobs = [[*head, f"seeds={','.join(map(str, SEEDS))}", f"run.dir={tmp_path}/axis/s{{seed}}"]]
+    jobs += [[*head, f"seed={s}", f"run.dir={tmp_path}/single/s{s}"] for s in SEEDS]
     with ThreadPoolExecutor(2) as pool:
         list(pool.map(_cli, jobs))
     axis = [_returns(tmp_path / "axis" / f"s{s}") for s in SEEDS]
     single = [_returns(tmp_path / "single" / f"s{s}") for s in SEEDS]
     auc_axis, auc_single = np.array([r.mean() for r in axis]), np.array([r.mean() for r in single])
     p = permutation_p(auc_axis, auc_single)
-    print(f"AUC seed axis {np.round(auc_axis, 1)} mean {auc_axis.mean():.1f}; single {np.round(auc_single, 1)} "
+    print(f"{algo}: AUC seed axis {np.round(auc_axis, 1)} mean {auc_axis.mean():.1f}; single {np.round(auc_single, 1)} "
           f"mean {auc_single.mean():.1f}; permutation p = {p:.3f}")
     assert all(len(r) == 10 and r.max() >= 900 for r in axis + single), (axis, single)
     assert p >= 0.05, (auc_axis, auc_single, p)
