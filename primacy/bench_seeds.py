@@ -1,8 +1,9 @@
 """``primacy bench --only seeds``: S seeds in one process (the seed axis) against S single-seed processes.
 
-For each seed count S (1, 2 and 5) and each config (SAC alone: the Hopper default of 3x256 at
-UTD 32, and the InvertedPendulum CI overlay of 2x64 at UTD 8) it measures the aggregate env
-steps/s of SAC's loop past the warm-up (act, env step, store, the UTD updates):
+For each seed count S (1, 2 and 5) and each config (:data:`SEED_CONFIGS`) it measures aggregate
+env steps/s: for SAC alone, of its loop past the warm-up for ``seconds`` (act, env step, store,
+the UTD updates); for MBPO, of its real loop over its second model interval after the warm-up
+(the env steps with their UTD updates, one model training and its rollouts):
 
 - **one process**: the seed axis (:class:`~primacy.modelfree.seed_axis.SACSeedAxis`) of S seeds
   with all ``threads``;
@@ -23,11 +24,13 @@ import time
 from pathlib import Path
 from typing import Any
 
-__all__ = ["SEED_CONFIGS", "bench_seeds", "measure", "seeds_table"]
+__all__ = ["SEED_CONFIGS", "bench_seeds", "measure", "measure_interval", "seeds_table"]
 
 SEED_CONFIGS = {
-    "Hopper-v5, SAC default (3x256, UTD 32)": ["env=Hopper-v5"],
-    "InvertedPendulum-v5, CI overlay (2x64, UTD 8)": ["env=InvertedPendulum-v5", "overlay=ci"],
+    "SAC alone, Hopper-v5 default (3x256, UTD 32)": ("sac", ["env=Hopper-v5"]),
+    "SAC alone, InvertedPendulum-v5 CI overlay (2x64, UTD 8)": ("sac", ["env=InvertedPendulum-v5", "overlay=ci"]),
+    "MBPO, Hopper-v5 CI overlay (5 x 3x128 model, SAC 2x64 at UTD 10), one model interval":
+        ("mbpo", ["env=Hopper-v5", "overlay=ci"]),
 }
 _WARMUP = 1000  # random-action steps before timing (D_env needs enough rows to sample batches)
 
@@ -96,12 +99,56 @@ def measure(seeds: int, axis: bool, settings: list[str], device: str, seconds: f
     return {"env_steps_per_s": seeds * n / elapsed, "env_steps": seeds * n, "seconds": elapsed}
 
 
-def _spawn(seeds: int, axis: bool, settings: list[str], device: str, seconds: float, threads: int,
+def measure_interval(seeds: int, axis: bool, settings: list[str], device: str, seconds: float, threads: int,
+                     ready: str | None = None, parties: int = 1, index: int = 0) -> dict[str, Any]:
+    """Env steps/s of ``seeds`` seeds (summed) of MBPO in this process over its second model interval
+    after the warm-up (``interval`` env steps with their UTD updates, one model training and its rollout),
+    in the real loop (``MBPO.train`` or ``MBPOSeedAxis.train``); evaluations and checkpoints are left out.
+    ``seconds`` is not used: the window is one model interval."""
+    from primacy.config import build_config
+    from primacy.mbpo.loop import MBPO
+    from primacy.mbpo.seed_axis import MBPOSeedAxis
+    from primacy.run.rundir import RunDir
+
+    base = build_config("mbpo", settings, check=False)
+    start, window = base.warmup_steps + base.model.interval, base.model.interval
+    with tempfile.TemporaryDirectory() as tmp:
+        cfgs = [build_config("mbpo", [*settings, f"seed={index + s}", f"run.dir={tmp}/s{s}", f"device={device}",
+                                      f"total_steps={start + window}", f"eval.every={10 * (start + window)}",
+                                      f"run.threads={threads}", "run.progress=false", "run.tensorboard=false",
+                                      "run.checkpoint_every=0"], check=False) for s in range(seeds)]
+        dirs = [RunDir(c.run.dir) for c in cfgs]
+        run = MBPOSeedAxis(cfgs, dirs) if axis else MBPO(cfgs[0], dirs[0])
+        shells = run.shells if axis else [run.shell]
+        for shell in shells:
+            shell.save = lambda: None  # no checkpoint inside the window
+        (run.start if axis else run.shell.start)()
+        marks: dict[str, float] = {}
+        advance = shells[0].log.advance
+
+        def timed_advance(n: int) -> None:
+            advance(n)
+            if shells[0].step == start:
+                _wait_for(Path(ready) if ready else None, parties, index)
+                marks["t0"] = time.perf_counter()
+            elif shells[0].step == start + window:
+                marks["t1"] = time.perf_counter()
+
+        shells[0].log.advance = timed_advance
+        run.train()
+        for shell in shells:
+            shell.close()
+    elapsed = marks["t1"] - marks["t0"]
+    return {"env_steps_per_s": seeds * window / elapsed, "env_steps": seeds * window, "seconds": elapsed}
+
+
+def _spawn(algo: str, seeds: int, axis: bool, settings: list[str], device: str, seconds: float, threads: int,
            ready: str | None = None, parties: int = 1, index: int = 0) -> subprocess.Popen:
     args = dict(seeds=seeds, axis=axis, settings=settings, device=device, seconds=seconds, threads=threads,
                 ready=ready, parties=parties, index=index)
-    code = (f"import json, torch; torch.set_flush_denormal(True); from primacy.bench_seeds import measure; "
-            f"print(json.dumps(measure(**json.loads({json.dumps(json.dumps(args))}))))")
+    fn = "measure" if algo == "sac" else "measure_interval"
+    code = (f"import json, torch; torch.set_flush_denormal(True); from primacy.bench_seeds import {fn}; "
+            f"print(json.dumps({fn}(**json.loads({json.dumps(json.dumps(args))}))))")
     return subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
@@ -113,16 +160,16 @@ def _result(proc: subprocess.Popen) -> dict[str, Any]:
 
 
 def bench_seeds(threads: int, device: str = "cpu", seconds: float = 10.0, counts: tuple[int, ...] = (1, 2, 5),
-                configs: dict[str, list[str]] | None = None) -> dict[str, dict[int, dict[str, float]]]:
+                configs: dict[str, tuple[str, list[str]]] | None = None) -> dict[str, dict[int, dict[str, float]]]:
     """``{config: {S: {"one_process": steps/s, "processes": steps/s, "threads_each": n}}}`` (see the module)."""
     out: dict[str, dict[int, dict[str, float]]] = {}
-    for name, settings in (configs or SEED_CONFIGS).items():
+    for name, (algo, settings) in (configs or SEED_CONFIGS).items():
         out[name] = {}
         for s in counts:
-            one = _result(_spawn(s, True, settings, device, seconds, threads))
+            one = _result(_spawn(algo, s, True, settings, device, seconds, threads))
             each = max(1, threads // s)
             with tempfile.TemporaryDirectory() as ready:
-                procs = [_spawn(1, False, settings, device, seconds, each, ready, s, i) for i in range(s)]
+                procs = [_spawn(algo, 1, False, settings, device, seconds, each, ready, s, i) for i in range(s)]
                 many = [_result(p) for p in procs]
             out[name][s] = {"one_process": one["env_steps_per_s"],
                             "processes": sum(r["env_steps_per_s"] for r in many), "threads_each": each}
