@@ -204,7 +204,7 @@ def _parser() -> argparse.ArgumentParser:
                        + "; ".join(f"{a.name}: {a.summary}" for a in ALGORITHMS.values()))
     t.add_argument("algo", choices=sorted(ALGORITHMS))
     t.add_argument("settings", nargs="*", help="key=value overrides (see `primacy config ALGO`); seeds=0,1,2 "
-                                               "trains several seeds in one process (sac), each in its own run dir")
+                                               "trains several seeds in one process (mbpo, sac), each in its own run dir")
     t.set_defaults(func=cmd_train)
     r = sub.add_parser("resume", help="continue a run from its last checkpoint")
     r.add_argument("run_dir")
@@ -229,7 +229,7 @@ def _parser() -> argparse.ArgumentParser:
                    help="train every run even when a finished run with an identical config and seed exists")
     s.add_argument("--seed-axis", action="store_true",
                    help="train runs that differ only in seed in one process each (algorithms with a seed axis: "
-                        "sac); not bit-identical to single runs")
+                        "mbpo, sac); not bit-identical to single runs")
     s.add_argument("--list", action="store_true", help="list the presets")
     s.set_defaults(func=cmd_sweep)
     rp = sub.add_parser("report", help="curves, paper-style tables and aggregates of sweeps or runs")

@@ -26,6 +26,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import shutil
 import sys
 import tempfile
 import time
@@ -188,7 +189,10 @@ class RunDir:
         if keep_previous and self.checkpoint.exists():
             link = self.checkpoint.with_name(".previous.pt.link.tmp")
             link.unlink(missing_ok=True)
-            os.link(self.checkpoint, link)
+            try:
+                os.link(self.checkpoint, link)
+            except OSError:  # a filesystem without hard links: a copy
+                shutil.copyfile(self.checkpoint, link)
             os.replace(link, self.file(self.PREVIOUS))
         save_safe(self.checkpoint, {"format": CHECKPOINT_FORMAT, **state})
 
