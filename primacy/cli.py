@@ -204,7 +204,7 @@ def _parser() -> argparse.ArgumentParser:
                        + "; ".join(f"{a.name}: {a.summary}" for a in ALGORITHMS.values()))
     t.add_argument("algo", choices=sorted(ALGORITHMS))
     t.add_argument("settings", nargs="*", help="key=value overrides (see `primacy config ALGO`); seeds=0,1,2 "
-                                               "trains several seeds in one process (mbpo, sac), each in its own run dir")
+                                               "trains several seeds in one process (mbpo, sac), one run dir each")
     t.set_defaults(func=cmd_train)
     r = sub.add_parser("resume", help="continue a run from its last checkpoint")
     r.add_argument("run_dir")
