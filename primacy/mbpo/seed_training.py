@@ -36,6 +36,7 @@ from primacy.nn.seed_adam import SeedAdam
 
 __all__ = ["ensemble_rows", "optimizer_rows", "seed_optimizer", "train_seed_ensembles"]
 
+
 def _split(inputs: torch.Tensor, targets: torch.Tensor, cfg: DynamicsConfig, generator: torch.Generator
            ) -> tuple[torch.Tensor, torch.Tensor]:
     """One seed's holdout and training indices, drawn as ``dynamics._split_and_standardise`` draws them."""
