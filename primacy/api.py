@@ -71,11 +71,9 @@ def train_seeds(algo: str, seeds: list[int], settings: list[str] | None = None) 
     entry.check_seed_axis()
     base = build_config(algo, settings)  # checks the settings (and the env) once
     stamp = time.strftime("%Y%m%d-%H%M%S")
-    cfgs = []
-    for seed in seeds:
-        pattern = base.run.dir or str(Path("runs") / f"{algo}-{base.env.replace('/', '_')}-s{{seed}}-{stamp}")
-        cfgs.append(build_config(algo, [*(settings or []), f"seed={seed}", f"run.dir={seed_run_dir(pattern, seed)}"],
-                                 check=False))
+    pattern = base.run.dir or str(Path("runs") / f"{algo}-{base.env.replace('/', '_')}-s{{seed}}-{stamp}")
+    cfgs = [build_config(algo, [*(settings or []), f"seed={seed}", f"run.dir={seed_run_dir(pattern, seed)}"],
+                         check=False) for seed in seeds]
     dirs = [RunDir(c.run.dir) for c in cfgs]
     if len({d.path.resolve() for d in dirs}) < len(dirs):
         raise ConfigError(f"run.dir={base.run.dir} gives two seeds one directory")

@@ -15,7 +15,7 @@ from primacy.errors import ConfigError
 from primacy.run.rundir import RunDir
 from primacy.run.shell import RunShell
 
-__all__ = ["Interrupted", "Run", "resume", "start"]
+__all__ = ["Interrupted", "Run", "resume", "start", "train_to_done"]
 
 
 class Interrupted(KeyboardInterrupt):
@@ -37,14 +37,22 @@ class Run(Protocol):
 Build = Callable[[Any, RunDir, "dict[str, Any] | None"], Run]
 
 
-def _train(run: Run, run_dir: RunDir) -> None:
+def train_to_done(train: Callable[[], None], shells: list[RunShell], dirs: list[RunDir]) -> None:
+    """``train()``, then ``done.json`` in each directory; Ctrl-C becomes :class:`Interrupted`; the
+    shells are closed either way (one shell and directory for a run, one per seed for a seed axis)."""
     try:
-        run.train()
+        train()
     except KeyboardInterrupt:
-        raise Interrupted(run_dir.path, run.shell.step) from None
+        raise Interrupted(dirs[0].path, shells[0].step) from None
     finally:
-        run.shell.close()
-    run_dir.write_done(run.shell.step, run.shell.clock())
+        for shell in shells:
+            shell.close()
+    for d, shell in zip(dirs, shells, strict=True):
+        d.write_done(shell.step, shell.clock())
+
+
+def _train(run: Run, run_dir: RunDir) -> None:
+    train_to_done(run.train, [run.shell], [run_dir])
 
 
 def start(algo: str, build: Build, cfg: Any, config_yaml: str, run_dir: RunDir) -> Run:

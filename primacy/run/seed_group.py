@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any, Protocol
 
 from primacy.errors import ConfigError
-from primacy.run.launch import Interrupted
+from primacy.run.launch import train_to_done
 from primacy.run.rundir import RunDir
 from primacy.run.shell import RunShell
 
@@ -121,18 +121,6 @@ def _lock_all(dirs: list[RunDir]) -> None:
         raise
 
 
-def _train(run: GroupRun, dirs: list[RunDir]) -> None:
-    try:
-        run.train()
-    except KeyboardInterrupt:
-        raise Interrupted(dirs[0].path, run.shells[0].step) from None
-    finally:
-        for shell in run.shells:
-            shell.close()
-    for d, shell in zip(dirs, run.shells, strict=True):
-        d.write_done(shell.step, shell.clock())
-
-
 def start_group(algo: str, build: BuildGroup, cfgs: list[Any], yamls: list[str], dirs: list[RunDir]) -> GroupRun:
     """New runs of ``algo``, one per config (seed), trained together in this process."""
     for d in dirs:
@@ -144,7 +132,7 @@ def start_group(algo: str, build: BuildGroup, cfgs: list[Any], yamls: list[str],
             d.write_config(text)
             d.write_meta(algo, **{SEED_GROUP: _relative(dirs, d)})
         run.start()
-        _train(run, dirs)
+        train_to_done(run.train, run.shells, dirs)
     finally:
         for d in dirs:
             d.unlock()
@@ -163,7 +151,7 @@ def resume_group(build: BuildGroup, cfgs: list[Any], yamls: list[str], dirs: lis
         run.start()  # restores every member; checkpoints that do not fit are refused here
         for d, text in zip(dirs, yamls, strict=True):
             d.write_config(text)
-        _train(run, dirs)
+        train_to_done(run.train, run.shells, dirs)
     finally:
         for d in dirs:
             d.unlock()
