@@ -44,6 +44,19 @@ def _wait_for(ready: Path | None, parties: int, index: int) -> None:
         time.sleep(0.01)
 
 
+def _configs(algo: str, settings: list[str], seeds: int, index: int, tmp: str, device: str, threads: int,
+             extra: list[str]) -> tuple[list[Any], list[Any]]:
+    """``seeds`` configs of ``algo`` (seeds ``index, index + 1, ...``) and their run dirs under ``tmp``,
+    quiet (no progress bar, TensorBoard or periodic checkpoints)."""
+    from primacy.config import build_config
+    from primacy.run.rundir import RunDir
+
+    cfgs = [build_config(algo, [*settings, f"seed={index + s}", f"run.dir={tmp}/s{s}", f"device={device}", *extra,
+                                f"run.threads={threads}", "run.progress=false", "run.tensorboard=false",
+                                "run.checkpoint_every=0"], check=False) for s in range(seeds)]
+    return cfgs, [RunDir(c.run.dir) for c in cfgs]
+
+
 def measure(seeds: int, axis: bool, settings: list[str], device: str, seconds: float, threads: int,
             ready: str | None = None, parties: int = 1, index: int = 0) -> dict[str, Any]:
     """Env steps/s of ``seeds`` seeds (summed) of SAC alone in this process, past the warm-up.
@@ -52,19 +65,14 @@ def measure(seeds: int, axis: bool, settings: list[str], device: str, seconds: f
     """
     import torch
 
-    from primacy.config import build_config
     from primacy.modelfree.loop import SACAlone
     from primacy.modelfree.seed_axis import SACSeedAxis
-    from primacy.run.rundir import RunDir
 
     if not axis and seeds != 1:
         raise ValueError("a single run has one seed")
     with tempfile.TemporaryDirectory() as tmp:
-        cfgs = [build_config("sac", [*settings, f"seed={index + s}", f"run.dir={tmp}/s{s}", f"device={device}",
-                                     f"warmup_steps={_WARMUP}", f"total_steps={_WARMUP + 1_000_000}",
-                                     f"run.threads={threads}", "run.progress=false", "run.tensorboard=false",
-                                     "run.checkpoint_every=0"], check=False) for s in range(seeds)]
-        dirs = [RunDir(c.run.dir) for c in cfgs]
+        cfgs, dirs = _configs("sac", settings, seeds, index, tmp, device, threads,
+                              [f"warmup_steps={_WARMUP}", f"total_steps={_WARMUP + 1_000_000}"])
         utd = cfgs[0].agent.utd
         if axis:
             run = SACSeedAxis(cfgs, dirs)
@@ -108,20 +116,16 @@ def measure_interval(seeds: int, axis: bool, settings: list[str], device: str, s
     from primacy.config import build_config
     from primacy.mbpo.loop import MBPO
     from primacy.mbpo.seed_axis import MBPOSeedAxis
-    from primacy.run.rundir import RunDir
 
     base = build_config("mbpo", settings, check=False)
     start, window = base.warmup_steps + base.model.interval, base.model.interval
     with tempfile.TemporaryDirectory() as tmp:
-        cfgs = [build_config("mbpo", [*settings, f"seed={index + s}", f"run.dir={tmp}/s{s}", f"device={device}",
-                                      f"total_steps={start + window}", f"eval.every={10 * (start + window)}",
-                                      f"run.threads={threads}", "run.progress=false", "run.tensorboard=false",
-                                      "run.checkpoint_every=0"], check=False) for s in range(seeds)]
-        dirs = [RunDir(c.run.dir) for c in cfgs]
+        cfgs, dirs = _configs("mbpo", settings, seeds, index, tmp, device, threads,
+                              [f"total_steps={start + window}", f"eval.every={10 * (start + window)}"])
         run = MBPOSeedAxis(cfgs, dirs) if axis else MBPO(cfgs[0], dirs[0])
         shells = run.shells if axis else [run.shell]
         for shell in shells:
-            shell.save = lambda: None  # no checkpoint inside the window
+            shell.write_checkpoint = lambda: None  # no checkpoint inside the window
         (run.start if axis else run.shell.start)()
         marks: dict[str, float] = {}
         advance = shells[0].log.advance

@@ -14,7 +14,7 @@ from typing import Any
 
 import torch
 
-from primacy.nn.seed_slices import Same, cut_module, cut_optimizer, join_modules, join_optimizers
+from primacy.nn.seed_slices import cut_module, cut_optimizer, join_modules, join_optimizers
 
 __all__ = ["seed_state", "stacked_state"]
 
@@ -25,18 +25,18 @@ _OPTIMS = {"actor_optim": 1, "critic_optim": 2, "alpha_optim": 0}  # 0: log_alph
 
 def seed_state(state: dict[str, Any], s: int) -> dict[str, Any]:
     """Seed ``s``'s part of a seed-axis SAC's ``state_dict()``, shaped as a one-agent SAC's."""
-    out: dict[str, Any] = {net: cut_module(state[net], lambda k, r=rows: r, s) for net, rows in _ROWS.items()}
+    out: dict[str, Any] = {net: cut_module(state[net], rows, s) for net, rows in _ROWS.items()}
     out["log_alpha"] = state["log_alpha"][s].clone()
     for name, rows in _OPTIMS.items():
-        out[name] = cut_optimizer(state[name], Same(rows), s)
+        out[name] = cut_optimizer(state[name], rows, s)
     return out
 
 
 def stacked_state(states: list[dict[str, Any]]) -> dict[str, Any]:
     """The ``state_dict()`` of a seed-axis SAC whose seed ``s`` is ``states[s]`` (one-agent SAC states)."""
-    out: dict[str, Any] = {net: join_modules([st[net] for st in states], lambda k, r=rows: r)
+    out: dict[str, Any] = {net: join_modules([st[net] for st in states], rows)
                            for net, rows in _ROWS.items()}
     out["log_alpha"] = torch.stack([st["log_alpha"] for st in states])
     for name, rows in _OPTIMS.items():
-        out[name] = join_optimizers([st[name] for st in states], Same(rows))
+        out[name] = join_optimizers([st[name] for st in states], rows)
     return out

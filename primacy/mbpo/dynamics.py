@@ -414,7 +414,7 @@ def _train_epoch(
             bounds = model.max_logvar.sum() - model.min_logvar.sum()
         loss = nll + cfg.logvar_bound_coef * bounds  # + the weight decay, applied by the optimizer
         optimizer.zero_grad(set_to_none=True)
-        loss.sum().backward()
+        (loss.sum() if seeds else loss).backward()
         optimizer.step()
         loss_sum, nll_sum, done = loss_sum + loss.detach(), nll_sum + nll.detach(), done + 1
     return loss_sum / done, nll_sum / done, done

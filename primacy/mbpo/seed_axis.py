@@ -25,10 +25,9 @@ from primacy.mbpo.config import MBPOConfig, ResetTarget
 from primacy.mbpo.dynamics import ProbabilisticEnsemble
 from primacy.mbpo.loop import MBPO
 from primacy.mbpo.seed_training import ensemble_rows, seed_optimizer, train_seed_ensembles
-from primacy.modelfree.seed_axis import same_but_seed
 from primacy.nn.seed_slices import cut_module, join_modules
 from primacy.run.rundir import RunDir
-from primacy.run.seed_group import join_shells, start_shells
+from primacy.run.seed_group import build_members, start_shells
 from primacy.run.shell import end_steps
 
 __all__ = ["MBPOSeedAxis", "ModelSeedAxis"]
@@ -82,14 +81,12 @@ class MBPOSeedAxis:
 
     def __init__(self, cfgs: list[MBPOConfig], run_dirs: list[RunDir],
                  checkpoints: list[dict[str, Any]] | None = None):
-        same_but_seed(cfgs)
         self.cfg = cfg = cfgs[0]
         if cfg.autombpo.enabled:
             raise ConfigError("seeds= with an AutoMBPO controller (autombpo.controller) is not built; "
                               "train one seed per process")
-        self.runs = [MBPO(c, d, k) for c, d, k in zip(cfgs, run_dirs, checkpoints or [None] * len(cfgs), strict=True)]
+        self.runs = build_members(MBPO, cfgs, run_dirs, checkpoints)
         self.shells = [r.shell for r in self.runs]
-        join_shells(self.shells, [c.seed for c in cfgs])
         self.agents = AgentSeedAxis([r.learner for r in self.runs], cfg)
         self.models = ModelSeedAxis(self.runs, cfg)
 

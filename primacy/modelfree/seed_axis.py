@@ -11,23 +11,13 @@ from __future__ import annotations
 from typing import Any
 
 from primacy.agents.seed_axis import AgentSeedAxis
-from primacy.errors import ConfigError
 from primacy.modelfree.config import SACRunConfig
 from primacy.modelfree.loop import SACAlone
 from primacy.run.rundir import RunDir
-from primacy.run.seed_group import join_shells, start_shells
+from primacy.run.seed_group import build_members, start_shells
 from primacy.run.shell import end_steps
 
-__all__ = ["SACSeedAxis", "same_but_seed"]
-
-
-def same_but_seed(cfgs: list[Any]) -> None:
-    """``ConfigError`` unless the configs differ only in ``seed`` and ``run.*``."""
-    def key(c: Any) -> Any:
-        return {k: v for k, v in vars(c).items() if k not in ("seed", "run")}
-
-    if any(key(c) != key(cfgs[0]) for c in cfgs[1:]):
-        raise ConfigError("the seeds of a seed axis must share one config (only seed and run.dir may differ)")
+__all__ = ["SACSeedAxis"]
 
 
 class SACSeedAxis:
@@ -41,13 +31,10 @@ class SACSeedAxis:
 
     def __init__(self, cfgs: list[SACRunConfig], run_dirs: list[RunDir],
                  checkpoints: list[dict[str, Any]] | None = None):
-        same_but_seed(cfgs)
         self.cfg = cfgs[0]
-        self.runs = [SACAlone(c, d, k) for c, d, k in
-                     zip(cfgs, run_dirs, checkpoints or [None] * len(cfgs), strict=True)]
+        self.runs = build_members(SACAlone, cfgs, run_dirs, checkpoints)
         self.shells = [r.shell for r in self.runs]
         self.learners = [r.learner for r in self.runs]
-        join_shells(self.shells, [c.seed for c in cfgs])
         self.agents = AgentSeedAxis(self.learners, self.cfg)
 
     @property

@@ -49,6 +49,8 @@ class SeedAdam:
         self.moments: dict[int, dict[str, torch.Tensor]] = {}  # parameter index -> exp_avg, exp_avg_sq
         self.steps: list[dict[int, torch.Tensor]] = [{} for _ in range(seeds)]
         self._fused = self.params[0].device.type in ("cpu", "cuda")
+        index = {id(p): i for i, p in enumerate(self.params)}
+        self._indices = [[index[id(p)] for p in g["params"]] for g in self.param_groups]  # per group
 
     def _rows(self, i: int, s: int) -> slice | int:
         r = self.rows[i]
@@ -61,9 +63,8 @@ class SeedAdam:
     @torch.no_grad()
     def step(self) -> None:
         """One Adam step of every active seed's rows (parameters with a gradient)."""
-        index = {id(p): i for i, p in enumerate(self.params)}
-        for g in self.param_groups:
-            live = [index[id(p)] for p in g["params"] if p.grad is not None]
+        for g, indices in zip(self.param_groups, self._indices, strict=True):
+            live = [i for i in indices if self.params[i].grad is not None]
             for i in live:
                 if i not in self.moments:
                     p = self.params[i]

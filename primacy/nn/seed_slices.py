@@ -16,7 +16,7 @@ from typing import Any
 import torch
 from torch import Tensor
 
-__all__ = ["Same", "cut_module", "cut_optimizer", "join_modules", "join_optimizers"]
+__all__ = ["Rows", "cut_module", "cut_optimizer", "join_modules", "join_optimizers"]
 
 _STEP = "step"
 
@@ -29,14 +29,14 @@ def _join(xs: list[Tensor], rows: int) -> Tensor:
     return torch.stack(xs) if rows == 0 else torch.cat(xs)
 
 
-def _optim(states: list[dict[str, Any]], per_tensor: Callable[[int, str, list[Tensor]], Tensor]) -> dict[str, Any]:
-    """An optimizer state dict whose per-parameter entries come from ``per_tensor(index, key, values)``."""
+def _optim(states: list[dict[str, Any]], per_tensor: Callable[[str, list[Tensor]], Tensor]) -> dict[str, Any]:
+    """An optimizer state dict whose per-parameter entries come from ``per_tensor(key, values)``."""
     first = states[0]
     if any(st["state"].keys() != first["state"].keys() for st in states):
         raise ValueError("the seeds' optimizer states hold different parameters (were they reset apart?)")
     out = {"param_groups": copy.deepcopy(first["param_groups"]), "state": {}}
     for i, entry in first["state"].items():
-        out["state"][i] = {k: per_tensor(i, k, [st["state"][i][k] for st in states]) for k in entry}
+        out["state"][i] = {k: per_tensor(k, [st["state"][i][k] for st in states]) for k in entry}
     return out
 
 
@@ -46,30 +46,28 @@ def _same_step(values: list[Tensor]) -> Tensor:
     return values[0].clone()
 
 
-def cut_optimizer(state: dict[str, Any], rows: list[int], s: int) -> dict[str, Any]:
-    """Seed ``s``'s optimizer state; ``rows[i]``: members per seed of parameter ``i`` (0: one entry per seed)."""
-    return _optim([state], lambda i, k, vs: vs[0].clone() if k == _STEP else _cut(vs[0], rows[i], s))
+def cut_optimizer(state: dict[str, Any], rows: int, s: int) -> dict[str, Any]:
+    """Seed ``s``'s optimizer state; ``rows``: members per seed of every parameter (0: one entry per seed)."""
+    return _optim([state], lambda k, vs: vs[0].clone() if k == _STEP else _cut(vs[0], rows, s))
 
 
-def join_optimizers(states: list[dict[str, Any]], rows: list[int]) -> dict[str, Any]:
+def join_optimizers(states: list[dict[str, Any]], rows: int) -> dict[str, Any]:
     """The seed axis's optimizer state from each seed's (:func:`cut_optimizer`'s inverse)."""
-    return _optim(states, lambda i, k, vs: _same_step(vs) if k == _STEP else _join(vs, rows[i]))
+    return _optim(states, lambda k, vs: _same_step(vs) if k == _STEP else _join(vs, rows))
 
 
-def cut_module(state: dict[str, Tensor], rows: Callable[[str], int], s: int) -> dict[str, Tensor]:
-    """Seed ``s``'s part of a module's ``state_dict``; ``rows(key)``: members per seed (0: one entry per seed)."""
-    return {k: _cut(v, rows(k), s) for k, v in state.items()}
+Rows = int | Callable[[str], int]  # members per seed: one count, or one per state_dict key
 
 
-def join_modules(states: list[dict[str, Tensor]], rows: Callable[[str], int]) -> dict[str, Tensor]:
-    return {k: _join([st[k] for st in states], rows(k)) for k in states[0]}
+def _rows_of(rows: Rows, key: str) -> int:
+    return rows(key) if callable(rows) else rows
 
 
-class Same:
-    """``rows[i]`` equal for every parameter ``i`` of an optimizer."""
+def cut_module(state: dict[str, Tensor], rows: Rows, s: int) -> dict[str, Tensor]:
+    """Seed ``s``'s part of a module's ``state_dict``; ``rows``: members per seed (0: one entry per seed)."""
+    return {k: _cut(v, _rows_of(rows, k), s) for k, v in state.items()}
 
-    def __init__(self, rows: int):
-        self.rows = rows
 
-    def __getitem__(self, i: int) -> int:
-        return self.rows
+def join_modules(states: list[dict[str, Tensor]], rows: Rows) -> dict[str, Tensor]:
+    """The seed axis's module state from each seed's (:func:`cut_module`'s inverse)."""
+    return {k: _join([st[k] for st in states], _rows_of(rows, k)) for k in states[0]}

@@ -23,8 +23,8 @@ from primacy.run.launch import train_to_done
 from primacy.run.rundir import RunDir
 from primacy.run.shell import RunShell
 
-__all__ = ["SEED_GROUP", "GroupRun", "group_checkpoints", "group_members", "join_shells", "parse_seeds",
-           "resume_group", "seed_run_dir", "start_group", "start_shells"]
+__all__ = ["SEED_GROUP", "GroupRun", "build_members", "group_checkpoints", "group_members", "join_shells",
+           "parse_seeds", "resume_group", "same_but_seed", "seed_run_dir", "start_group", "start_shells"]
 
 SEED_GROUP = "seed_group"  # meta.json: the members' paths, relative to the member holding it
 
@@ -40,6 +40,25 @@ class GroupRun(Protocol):
 
 
 BuildGroup = Callable[[list[Any], list[RunDir], "list[dict[str, Any]] | None"], GroupRun]
+
+
+def same_but_seed(cfgs: list[Any]) -> None:
+    """``ConfigError`` unless the configs differ only in ``seed`` and ``run.*``."""
+    def key(c: Any) -> Any:
+        return {k: v for k, v in vars(c).items() if k not in ("seed", "run")}
+
+    if any(key(c) != key(cfgs[0]) for c in cfgs[1:]):
+        raise ConfigError("the seeds of a seed axis must share one config (only seed and run.dir may differ)")
+
+
+def build_members(build: Callable[[Any, RunDir, Any], Any], cfgs: list[Any], dirs: list[RunDir],
+                  checkpoints: list[dict[str, Any]] | None) -> list[Any]:
+    """Each seed's ordinary run (``build(cfg, run_dir, checkpoint)``, e.g. ``MBPO``), its configs checked to
+    differ only in seed and ``run.*`` and its shells joined (:func:`join_shells`)."""
+    same_but_seed(cfgs)
+    runs = [build(c, d, k) for c, d, k in zip(cfgs, dirs, checkpoints or [None] * len(cfgs), strict=True)]
+    join_shells([r.shell for r in runs], [c.seed for c in cfgs])
+    return runs
 
 
 def join_shells(shells: list[RunShell], seeds: list[int]) -> None:

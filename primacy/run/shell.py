@@ -194,6 +194,10 @@ class RunShell:
     def save(self) -> None:
         """Checkpoint every declared part atomically, after checking that nothing diverged."""
         self.check_finite()
+        self.write_checkpoint()
+
+    def write_checkpoint(self) -> None:
+        """Checkpoint every declared part atomically (:meth:`check_finite` has passed), then the hooks."""
         self.dir.save_checkpoint(self.state_dict(), keep_previous=self.keep_previous)
         for hook in self.after_save:
             hook()
@@ -224,9 +228,9 @@ def end_steps(shells: list[RunShell], metrics: list[Metrics | None], evaluate: l
             shell.record(ev())
             shell.write_row()
     if save:
-        for shell in shells:
+        for shell in shells:  # every member checked before any saves
             shell.check_finite()
         for shell in shells:
-            shell.save()
+            shell.write_checkpoint()
     for shell in shells:
         shell.log.advance(1)

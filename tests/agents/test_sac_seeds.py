@@ -72,18 +72,7 @@ def test_seeds_do_not_leak_into_each_other():
     assert (a.log_alpha == b.log_alpha).tolist() == [True, True, True]  # alpha's step used the same log-probs
 
 
-def _assert_same_state(x, y, where=""):
-    if isinstance(x, dict):
-        assert x.keys() == y.keys(), where
-        for k in x:
-            _assert_same_state(x[k], y[k], f"{where}.{k}")
-    elif isinstance(x, torch.Tensor):
-        assert x.shape == y.shape and x.dtype == y.dtype and torch.equal(x, y), where
-    else:
-        assert x == y, where
-
-
-def test_seed_states_are_single_agent_states_and_stack_back_exactly():
+def test_seed_states_are_single_agent_states_and_stack_back_exactly(assert_same_state):
     """Each seed checkpoints as a one-agent SAC (its own run dir's format); stacking them back is exact."""
     torch.manual_seed(0)
     singles = [SAC(OBS, A, CFG, target_entropy=-2.0) for _ in range(S)]
@@ -95,7 +84,7 @@ def test_seed_states_are_single_agent_states_and_stack_back_exactly():
     stacked.load_state_dict(stacked_state([a.state_dict() for a in singles]))
     state = stacked.state_dict()
     for s, agent in enumerate(singles):
-        _assert_same_state(seed_state(state, s), agent.state_dict(), f"seed {s}")
+        assert_same_state(seed_state(state, s), agent.state_dict(), f"seed {s}")
     # the stacked agent updates on from the singles' optimizer moments: one more step, as three agents would
     torch.manual_seed(5)
     batch = _batch(gen, (S,))
@@ -103,7 +92,7 @@ def test_seed_states_are_single_agent_states_and_stack_back_exactly():
     assert all(int(st["step"]) == 4 for st in stacked.actor_optim.state_dict()["state"].values())
     assert stacked.actor_optim.state_dict()["state"][0]["exp_avg"].shape[0] == S
     again = stacked_state([seed_state(stacked.state_dict(), s) for s in range(S)])
-    _assert_same_state(again, stacked.state_dict())
+    assert_same_state(again, stacked.state_dict())
 
 
 def test_seeds_that_took_different_numbers_of_steps_do_not_stack():

@@ -3,7 +3,6 @@
 import json
 
 import pytest
-import torch
 
 from primacy import api
 from primacy.agents.seed_axis import AgentSeedAxis
@@ -23,24 +22,12 @@ def _parts(run_dir):
     return RunDir(run_dir).load_checkpoint()["parts"]
 
 
-def _same(a, b, where=""):
-    if isinstance(a, dict):
-        assert a.keys() == b.keys(), where
-        for k in a:
-            _same(a[k], b[k], f"{where}.{k}")
-    elif isinstance(a, torch.Tensor):
-        assert torch.equal(a, b), where
-    elif isinstance(a, list | tuple) and a and isinstance(a[0], torch.Tensor | dict):
-        for i, (x, y) in enumerate(zip(a, b, strict=True)):
-            _same(x, y, f"{where}[{i}]")
-
-
 @pytest.fixture(scope="module")
 def reference(tmp_path_factory):
     return api.train_seeds("mbpo", [0, 1], [*SETTINGS, f"run.dir={tmp_path_factory.mktemp('ref')}"])
 
 
-def test_mbpo_seed_axis_resumes_bit_identically_after_a_crash(reference, tmp_path, monkeypatch):
+def test_mbpo_seed_axis_resumes_bit_identically_after_a_crash(reference, tmp_path, monkeypatch, assert_same_state):
     original = AgentSeedAxis.update
 
     def crash(self, n, batches=None):
@@ -60,7 +47,7 @@ def test_mbpo_seed_axis_resumes_bit_identically_after_a_crash(reference, tmp_pat
         assert (mine / "reset_events.jsonl").read_text() == (ref / "reset_events.jsonl").read_text()
         a, b = _parts(mine), _parts(ref)
         for part in ("agent", "model", "model_optim", "model_buffer"):
-            _same(a[part], b[part], part)
+            assert_same_state(a[part], b[part], part)
     assert _rows(reference[0]) != _rows(reference[1])
     events = [json.loads(ln) for ln in (reference[1] / "reset_events.jsonl").read_text().splitlines()]
     assert [(e["env_step"], e["target"]) for e in events] == [(200, "model"), (400, "model"), (600, "model")]

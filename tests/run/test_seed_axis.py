@@ -11,7 +11,6 @@ import time
 from pathlib import Path
 
 import pytest
-import torch
 
 from primacy import api
 from primacy.agents.seed_axis import AgentSeedAxis
@@ -34,20 +33,6 @@ def _agent(run_dir: Path) -> dict:
     return RunDir(run_dir).load_checkpoint()["parts"]["agent"]
 
 
-def _flat(x, prefix=""):
-    if isinstance(x, dict):
-        return {k2: v2 for k, v in x.items() for k2, v2 in _flat(v, f"{prefix}{k}.").items()}
-    return {prefix: x}
-
-
-def _assert_same_agents(a: Path, b: Path) -> None:
-    fa, fb = _flat(_agent(a)), _flat(_agent(b))
-    assert fa.keys() == fb.keys()
-    for k in fa:
-        same = torch.equal(fa[k], fb[k]) if isinstance(fa[k], torch.Tensor) else fa[k] == fb[k]
-        assert same, k
-
-
 @pytest.fixture(scope="module")
 def reference(tmp_path_factory) -> list[Path]:
     base = tmp_path_factory.mktemp("ref")
@@ -65,11 +50,11 @@ def _crash_at(monkeypatch, step: int) -> None:
     monkeypatch.setattr(AgentSeedAxis, "update", crash)
 
 
-def _same_as_reference(dirs: list[Path], reference: list[Path]) -> None:
+def _same_as_reference(dirs: list[Path], reference: list[Path], assert_same_state) -> None:
     for mine, ref in zip(dirs, reference, strict=True):
         assert _metrics(mine) == _metrics(ref)
         assert (mine / "reset_events.jsonl").read_text() == (ref / "reset_events.jsonl").read_text()
-        _assert_same_agents(mine, ref)
+        assert_same_state(_agent(mine), _agent(ref))
 
 
 def test_each_seed_has_a_run_directory_of_its_own(reference):
@@ -85,7 +70,7 @@ def test_each_seed_has_a_run_directory_of_its_own(reference):
     assert sorted(r.seed for r in runs) == SEEDS and len({r.setting for r in runs}) == 1
 
 
-def test_a_seed_starts_as_its_single_run_and_checkpoints_in_its_format(tmp_path):
+def test_a_seed_starts_as_its_single_run_and_checkpoints_in_its_format(tmp_path, assert_same_state):
     """Seed 1 of a seed axis has the single run's env, initial weights and D_env draws: before the first
     update every metric equals the single run's, and its checkpoint holds a one-agent SAC of the same shapes."""
     settings = [*SETTINGS, "total_steps=150", "eval.every=150"]
@@ -93,10 +78,11 @@ def test_a_seed_starts_as_its_single_run_and_checkpoints_in_its_format(tmp_path)
     single = api.train("sac", [*settings, "seed=1", f"run.dir={tmp_path / 'single'}"])
     assert group[1].name == "group-s1"
     assert _metrics(group[1]) == _metrics(single) and _metrics(group[0]) != _metrics(single)
-    _assert_same_agents(group[1], single)  # no update yet (warm-up): the same tensors, shapes and optimizer states
+    # no update yet (warm-up): the same tensors, shapes and optimizer states
+    assert_same_state(_agent(group[1]), _agent(single))
 
 
-def test_group_resume_after_a_crash_is_bit_identical(reference, tmp_path, monkeypatch):
+def test_group_resume_after_a_crash_is_bit_identical(reference, tmp_path, monkeypatch, assert_same_state):
     _crash_at(monkeypatch, 650)
     with pytest.raises(Interrupted):
         api.train_seeds("sac", SEEDS, [*SETTINGS, f"run.dir={tmp_path}"])
@@ -104,10 +90,10 @@ def test_group_resume_after_a_crash_is_bit_identical(reference, tmp_path, monkey
     dirs = [tmp_path / "s0", tmp_path / "s1"]
     assert all(RunDir(d).load_checkpoint()["step"] == 600 for d in dirs)
     api.resume(dirs[1])  # any member continues the whole group
-    _same_as_reference(dirs, reference)
+    _same_as_reference(dirs, reference, assert_same_state)
 
 
-def test_members_saved_apart_resume_from_the_step_they_share(reference, tmp_path, monkeypatch):
+def test_members_saved_apart_resume_from_the_step_they_share(reference, tmp_path, monkeypatch, assert_same_state):
     """A kill between two members' saves leaves them at different steps: both resume from the earlier one."""
     _crash_at(monkeypatch, 650)
     with pytest.raises(Interrupted):
@@ -117,7 +103,7 @@ def test_members_saved_apart_resume_from_the_step_they_share(reference, tmp_path
     shutil.copy(s1 / RunDir.PREVIOUS, s1 / RunDir.CHECKPOINT)  # s1 as if killed before its save at 600
     assert RunDir(s0).load_checkpoint()["step"] == 600 and RunDir(s1).load_checkpoint()["step"] == 300
     api.resume(s0)
-    _same_as_reference([s0, s1], reference)
+    _same_as_reference([s0, s1], reference, assert_same_state)
 
 
 def test_members_without_a_shared_step_are_refused(tmp_path, monkeypatch):
@@ -153,7 +139,7 @@ def test_bad_seed_axes_are_refused_before_anything_is_written(tmp_path, monkeypa
     assert not list(tmp_path.glob("**/meta.json"))
 
 
-def test_sigkill_a_seed_axis_at_random_points_then_cli_resume(reference, tmp_path):
+def test_sigkill_a_seed_axis_at_random_points_then_cli_resume(reference, tmp_path, assert_same_state):
     env = {**os.environ, "OMP_NUM_THREADS": "1"}
     run_dir = tmp_path / "run"
     first = [sys.executable, "-m", "primacy.cli", "train", "sac", "seeds=0,1", *SETTINGS, f"run.dir={run_dir}",
@@ -169,5 +155,5 @@ def test_sigkill_a_seed_axis_at_random_points_then_cli_resume(reference, tmp_pat
         if all((run_dir / s / RunDir.CHECKPOINT).exists() for s in ("s0", "s1")):
             cmd = again
     subprocess.run(cmd, env=env, check=True, capture_output=True)
-    _same_as_reference([run_dir / "s0", run_dir / "s1"], reference)
+    _same_as_reference([run_dir / "s0", run_dir / "s1"], reference, assert_same_state)
     assert not list(run_dir.glob("**/.*.tmp")), "a temporary file was left behind"
