@@ -47,7 +47,8 @@ import torch
 from primacy.agents.sac import SAC, SACConfig
 from primacy.bench_floor import matmul_floor, profile_step, rate, sync
 from primacy.config import build_config
-from primacy.mbpo.dynamics import DynamicsConfig, ProbabilisticEnsemble, _train_epoch, make_optimizer
+from primacy.mbpo.dynamics import DynamicsConfig, ProbabilisticEnsemble, _train_epoch, make_optimizer, minibatch_step
+from primacy.nn.step_graph import StepGraph
 from primacy.run.rundir import RunDir
 
 __all__ = ["BENCHMARKS", "run_benchmarks"]
@@ -74,14 +75,19 @@ def _rates(fns: dict[str, Callable[[], int]], seconds: float, device: torch.devi
     return {k: statistics.median(v) for k, v in per.items()}
 
 
-def _sac_step(device: torch.device, precision: str) -> Callable[[], int]:
-    """Ten SAC updates (Hopper sizes) on a pool of four batches."""
-    agent = SAC(OBS, ACT, SACConfig(precision=precision), target_entropy=-1.0, device=device)
+def _sac_step(device: torch.device, precision: str, graphs: bool = False) -> Callable[[], int]:
+    """Ten SAC updates (Hopper sizes) on a pool of four batches; with ``graphs`` (CUDA), the ten
+    as one :meth:`SAC.updates` replay of a CUDA graph, as the loop runs them."""
+    agent = SAC(OBS, ACT, SACConfig(precision=precision), target_entropy=-1.0, device=device, graphs=graphs)
     pool = [{"obs": torch.randn(BATCH, OBS, device=device), "act": torch.rand(BATCH, ACT, device=device) * 2 - 1,
              "rew": torch.randn(BATCH, device=device), "next_obs": torch.randn(BATCH, OBS, device=device),
              "done": torch.zeros(BATCH, device=device)} for _ in range(4)]
+    stacked = {k: torch.stack([pool[i % 4][k] for i in range(10)]) for k in pool[0]}
 
     def ten() -> int:
+        if graphs:
+            agent.updates(stacked)
+            return 10
         for i in range(10):
             agent.update(pool[i % 4])
         return 10
@@ -98,18 +104,21 @@ def gemm_floor(ten: Callable[[], int], device: torch.device, seconds: float) -> 
             "kernels": prof.kernels / 10, "gflop": prof.flops / 10 / 1e9}
 
 
-def _model_step(device: torch.device, width: int, act: str, precision: str) -> Callable[[], int]:
-    """Ten minibatch steps of the real ensemble training epoch (7 members, batch 256 each)."""
+def _model_step(device: torch.device, width: int, act: str, precision: str, graphs: bool = False
+                ) -> Callable[[], int]:
+    """Ten minibatch steps of the real ensemble training epoch (7 members, batch 256 each); with
+    ``graphs`` (CUDA), each replayed from a CUDA graph as a training with ``cuda_graphs=true`` runs it."""
     cfg = DynamicsConfig(hidden=[width] * 4, act=act, precision=precision)
     model = ProbabilisticEnsemble(OBS, ACT, cfg).to(device)
     opt = make_optimizer(model, cfg)
+    graph = StepGraph(minibatch_step(model, opt, cfg), [model], [opt]) if graphs else None
     x = torch.randn(20_000, OBS + ACT, device=device)
     y = torch.randn(20_000, 1 + OBS, device=device)
     gen = torch.Generator(device=device).manual_seed(0)
 
     def ten() -> int:
         order = torch.randint(x.shape[0], (cfg.members, 10 * cfg.batch_size), generator=gen, device=device)
-        return _train_epoch(model, opt, x, y, order, cfg, budget=10)[2]
+        return _train_epoch(model, opt, x, y, order, cfg, budget=10, graph=graph)[2]
 
     return ten
 
@@ -200,11 +209,13 @@ def bench_loop(device: torch.device, env: str = "Hopper-v5", precision: str = "f
     return out
 
 
-def bench_loop_process(device: torch.device, precision: str, threads: int) -> dict[str, float]:
-    """:func:`bench_loop` in a process of its own, so its peak RSS is the loop's alone."""
+def bench_loop_process(device: torch.device, precision: str, threads: int, graphs: bool = False) -> dict[str, float]:
+    """:func:`bench_loop` in a process of its own, so its peak RSS is the loop's alone; ``graphs``:
+    with ``cuda_graphs=true``."""
+    settings = ("cuda_graphs=true",) if graphs else ()
     code = (f"import json, torch; from primacy.bench import bench_loop; torch.set_num_threads({threads}); "
-            f"torch.set_flush_denormal(True); "
-            f"print(json.dumps(bench_loop(torch.device({str(device)!r}), precision={precision!r})))")
+            f"torch.set_flush_denormal(True); print(json.dumps(bench_loop(torch.device({str(device)!r}), "
+            f"precision={precision!r}, settings={settings!r})))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     if out.returncode:
         raise RuntimeError(f"the loop benchmark ({precision}) failed:\n{out.stderr[-3000:]}")
@@ -421,6 +432,24 @@ def _floor_text(rate: float, floor: dict[str, float]) -> str:
             f"({ms / floor['floor_ms']:.2f}x the floor, {floor['gflop']:.2f} GFLOP); {floor['ops']:.0f} ops{kernels}")
 
 
+def _print_steps(benches: list[tuple[str, Callable[..., Callable[[], int]], str]], dev: torch.device,
+                 seconds: float, precisions: tuple[str, ...]) -> None:
+    """One line per bench and precision (with its GEMM floor); on CUDA also its CUDA-graph rate."""
+    for kind, make, what in benches:  # the precisions measured alternately, so their ratio is fair
+        steps = {p: make(p) for p in precisions}
+        graphed = {p: make(p, graphs=True) for p in precisions} if dev.type == "cuda" and kind != "rollout" else {}
+        rates = _rates({**steps, **{f"{p}+graph": fn for p, fn in graphed.items()}}, seconds, dev)
+        for p in precisions:
+            line = f"{kind:8s}{f'[{p}]':7s}{rates[p]:10.{0 if kind == 'rollout' else 1}f} {what}"
+            if kind != "rollout":
+                line += _floor_text(rates[p], gemm_floor(steps[p], dev, seconds))
+            print(line)
+            if p in graphed:
+                g = rates[f"{p}+graph"]
+                print(f"{kind:8s}{f'[{p}]':7s}{g:10.1f} {what.split('(')[0]}from a CUDA graph (cuda_graphs=true): "
+                      f"{1e3 / g:.2f} ms each, {g / rates[p]:.2f}x the line above")
+
+
 def run_benchmarks(only: list[str] | None, threads: int = 0, device: str = "cpu", seconds: float = 5.0,
                    precisions: tuple[str, ...] = ("fp32", "bf16")) -> None:
     """Print the benchmarks named in ``only`` (default: all but memory), in each precision."""
@@ -430,29 +459,25 @@ def run_benchmarks(only: list[str] | None, threads: int = 0, device: str = "cpu"
     dev = torch.device(device)
     names = only or ["sac", "model", "rollout", "loop"]
     print(f"torch {torch.__version__} | device {dev} | threads {torch.get_num_threads()}")
-    benches: list[tuple[str, Callable[[str], Callable[[], int]], str]] = []
+    benches: list[tuple[str, Callable[..., Callable[[], int]], str]] = []
     if "sac" in names:
-        benches.append(("sac", lambda p: _sac_step(dev, p),
+        benches.append(("sac", lambda p, graphs=False: _sac_step(dev, p, graphs),
                         "updates/s   (3x256 actor, fused twin 3x256 critics, batch 256)"))
     for width, act in ((400, "relu"), (200, "swish")):
         if "model" in names:
-            benches.append(("model", lambda p, w=width, a=act: _model_step(dev, w, a, p),
+            benches.append(("model", lambda p, graphs=False, w=width, a=act: _model_step(dev, w, a, p, graphs),
                             f"steps/s     (7 x 4x{width} {act}, batch 256 per member)"))
         if "rollout" in names:
             benches.append(("rollout", lambda p, w=width, a=act: _rollout_step(dev, w, a, p),
                             f"states/s    (100k states, 5 elites of 7 x 4x{width} {act})"))
-    for kind, make, what in benches:  # the precisions measured alternately, so their ratio is fair
-        steps = {p: make(p) for p in precisions}
-        rates = _rates(steps, seconds, dev)
-        for p in precisions:
-            line = f"{kind:8s}{f'[{p}]':7s}{rates[p]:10.{0 if kind == 'rollout' else 1}f} {what}"
-            if kind != "rollout":
-                line += _floor_text(rates[p], gemm_floor(steps[p], dev, seconds))
-            print(line)
+    _print_steps(benches, dev, seconds, precisions)
     if "eager" in names:
         _eager_baselines(dev, seconds)
     if "loop" in names:
-        print(loop_table({p: bench_loop_process(dev, p, torch.get_num_threads()) for p in precisions}))
+        runs = {p: (p, False) for p in precisions}
+        if dev.type == "cuda":
+            runs.update({f"{p}+graph": (p, True) for p in precisions})
+        print(loop_table({k: bench_loop_process(dev, p, torch.get_num_threads(), g) for k, (p, g) in runs.items()}))
     if "dreamer" in names:
         _print_dreamer(dev, seconds, precisions)
     if "seeds" in names:

@@ -49,6 +49,8 @@ def _tree(d: Path) -> dict[str, bytes]:
         ("mbpo", ["agent.gamma=0"], "agent.gamma must be in (0.0, 1.0]"),
         ("mbpo", ["eval.episodes=0"], "eval.episodes must be positive"),
         ("mbpo", ["device=tpu"], "expected one of [auto, cpu, cuda]"),
+        ("mbpo", ["cuda_graphs=true", "device=cpu"], "cuda_graphs=true needs a CUDA device"),
+        ("sac", ["cuda_graphs=true", "device=cpu"], "cuda_graphs=true needs a CUDA device"),
         ("dreamer", ["env=walker-walk"], "env for dreamer is dmc/DOMAIN-TASK or atari/GAME"),
         ("dreamer", ["env=dmc/walker-fly"], "unknown dmc task 'walker-fly'"),
         ("dreamer", ["env=dmc/walker"], "must be DOMAIN-TASK"),

@@ -25,3 +25,40 @@ def test_cuda_without_gpu_is_a_clear_error(tmp_path, capsys):
     assert exc.value.code == 2
     assert "no CUDA device" in capsys.readouterr().err
     assert not (tmp_path / "r").exists()
+
+
+def _graphed_run(run_dir, target: str, crash_at: int = 0, resume: bool = False):
+    from primacy.mbpo.loop import MBPO
+
+    run = open_run("mbpo", ["overlay=tiny", "device=cuda", "cuda_graphs=true", f"reset.target={target}",
+                            "reset.interval=300", "total_steps=600", f"run.dir={run_dir}", "run.tensorboard=false"],
+                   resume=resume)
+    original = MBPO.update_agent
+
+    def update_agent(n):
+        if run.shell.step == crash_at:
+            raise KeyboardInterrupt("simulated crash")
+        return original(run, n)
+
+    run.update_agent = update_agent
+    try:
+        run.train()
+    finally:
+        run.shell.close()
+    return run
+
+
+@pytest.mark.gpu
+@pytest.mark.skipif(not torch.cuda.is_available(), reason="needs CUDA")
+@pytest.mark.parametrize("target", ["model", "agent"])
+def test_cuda_graphs_run_resumes_bit_identically_and_captures(tmp_path, target):
+    from primacy.run.logger import read_metrics
+
+    ref = _graphed_run(tmp_path / "ref", target)
+    assert ref.learner.agent._graph.captures >= 2 and ref.model_graph.captures >= 1  # a reset forces a recapture
+    with pytest.raises(KeyboardInterrupt):
+        _graphed_run(tmp_path / "run", target, crash_at=450)
+    _graphed_run(tmp_path / "run", target, resume=True)
+    rows = [[{k: v for k, v in r.items() if k != "wall_s"} for r in read_metrics(d / "metrics.csv")]
+            for d in (tmp_path / "ref", tmp_path / "run")]
+    assert rows[0] == rows[1] and len(rows[0]) == 6

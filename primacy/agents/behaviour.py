@@ -41,6 +41,8 @@ class OffPolicySettings(RunSettings):
 
     warmup_steps: int = setting(5000, "random-action env steps before learning (official MBPO: 5000)")
     max_episode_steps: int = setting(1000, "time limit of training and evaluation episodes")
+    cuda_graphs: bool = setting(
+        False, "on CUDA, replay each env step's SAC updates and each model minibatch step from a CUDA graph")
 
     def __post_init__(self) -> None:
         super().__post_init__()

@@ -72,7 +72,7 @@ class OffPolicyLearner:
         o, a = self.obs_dim, self.act_dim = self.stepper.obs_dim, self.stepper.act_dim
         self.env_buffer = ReplayBuffer(o, a, cfg.total_steps, dev)
         ent = default_entropy(cfg.env, a) if cfg.agent.target_entropy is None else cfg.agent.target_entropy
-        self.agent = SAC(o, a, cfg.agent, target_entropy=ent, device=dev)
+        self.agent = SAC(o, a, cfg.agent, target_entropy=ent, device=dev, graphs=cfg.cuda_graphs)
         self.behaviour = Behaviour(self.agent, a, cfg.warmup_steps, cfg.init, cfg.env, (o, a), self.gen)
         self.counters = Counters(resets=0, updates=0)
         shell.declare(stepper=self.stepper, env_buffer=self.env_buffer, agent=self.agent, agent_counters=self.counters)
@@ -97,8 +97,7 @@ class OffPolicyLearner:
             batch = {k: v.view(n, b, *v.shape[1:]) for k, v in self.env_buffer.sample(n * b, self.gen).items()}
         else:
             batch = batches(n, self.gen)
-        for i in range(n):
-            out = self.agent.update({k: v[i] for k, v in batch.items()})
+        out = self.agent.updates(batch)
         self.counters.updates += n
         return {**{f"sac_{k}": v for k, v in out.items()}, "sac_updates": self.counters.updates}
 
@@ -158,7 +157,10 @@ def check_offpolicy(cfg: Any, extra_buffers: dict[str, int] | None = None) -> tu
         raise ConfigError(problem)
     if cfg.init.policy:
         policy_meta(cfg.init.policy, env=cfg.env, dims=(o, a))
+    device = resolve_device(cfg.device)
+    if cfg.cuda_graphs and device.type != "cuda":
+        raise ConfigError(f"cuda_graphs=true needs a CUDA device, but this run's device is {device.type}")
     per = transition_bytes(o, a)
     sizes = {"D_env": cfg.total_steps * per, **{k: n * per for k, n in (extra_buffers or {}).items()}}
-    check_memory(sizes, resolve_device(cfg.device), "lower total_steps (or the model buffer's rollout settings)")
+    check_memory(sizes, device, "lower total_steps (or the model buffer's rollout settings)")
     return o, a

@@ -34,6 +34,7 @@ from torch import Tensor
 from primacy.fields import at_least, in_range, positive, setting, widths
 from primacy.nn.ensemble import PRECISION_HELP, Activation, EnsembleMLP, Precision, autocast
 from primacy.nn.reset import ResetSpec, reset_
+from primacy.nn.step_graph import StepGraph
 
 __all__ = ["SAC", "SACConfig", "squashed_gaussian", "tanh_gaussian_log_prob"]
 
@@ -134,6 +135,8 @@ class SAC:
             ``2s`` and ``2s + 1``), ``log_alpha [S]``, every loss the sum of the seeds' own. Adam
             is elementwise and nothing is clipped, so each seed's slice learns as an agent of
             its own would, up to float rounding.
+        graphs: on CUDA, :meth:`updates` replays its ``n`` updates from one CUDA graph
+            (:class:`~primacy.nn.step_graph.StepGraph`); elsewhere it is ignored.
 
     Example:
         >>> agent = SAC(11, 3, SACConfig(hidden=[32, 32]), target_entropy=-1.0)
@@ -143,7 +146,7 @@ class SAC:
 
     def __init__(
         self, obs_dim: int, act_dim: int, cfg: SACConfig, target_entropy: float, device: torch.device | str = "cpu",
-        seeds: int = 0,
+        seeds: int = 0, graphs: bool = False,
     ):
         if seeds < 0:
             raise ValueError(f"seeds must be >= 0, got {seeds}")
@@ -162,6 +165,8 @@ class SAC:
         self._critic_params = list(self.critic.parameters())
         self._target_params = list(self.critic_target.parameters())
         self._make_optimizers()
+        self._graph = StepGraph(self._updates, [self.actor, self.critic, self.critic_target],
+                                [self.actor_optim, self.critic_optim, self.alpha_optim], [self.log_alpha], graphs)
 
     def _make_optimizers(self) -> None:
         self.actor_optim = _adam(list(self.actor.parameters()), self.cfg.lr)
@@ -262,6 +267,17 @@ class SAC:
         self.update_target()
         return {"critic_loss": critic_losses.detach(), "actor_loss": actor_terms.detach().mean(-1), "alpha": alpha,
                 "entropy": -logp.detach().mean(-1), "q_mean": q.detach().mean((-2, -1))}
+
+    def updates(self, batch: dict[str, Tensor]) -> dict[str, Tensor]:
+        """``n`` :meth:`update` steps, the ``i``-th on ``batch[k][i]`` (``[n, B, ...]``; ``[n, S, B, ...]``
+        with seeds); returns the last step's dict. With ``graphs`` on CUDA, one graph replay."""
+        return self._graph(**batch)
+
+    def _updates(self, **batch: Tensor) -> dict[str, Tensor]:
+        n = next(iter(batch.values())).shape[0]
+        for i in range(n):
+            out = self.update({k: v[i] for k, v in batch.items()})
+        return out
 
     @torch.no_grad()
     def update_target(self) -> None:

@@ -37,7 +37,7 @@ class AgentSeedAxis:
         self.learners, self.cfg = learners, cfg
         one = learners[0]
         self.agent = SAC(one.obs_dim, one.act_dim, cfg.agent, target_entropy=one.agent.target_entropy,
-                         device=one.shell.device, seeds=len(learners))
+                         device=one.shell.device, seeds=len(learners), graphs=cfg.cuda_graphs)
 
     def stack(self) -> None:
         """Take every seed's one-agent SAC into the seed axis (after a resume or a reset)."""
@@ -69,8 +69,7 @@ class AgentSeedAxis:
         else:
             draws = [draw(n, lr.gen) for draw, lr in zip(batches, self.learners, strict=True)]
         batch = {k: torch.stack([d[k] for d in draws], 1).contiguous() for k in draws[0]}  # [n, S, B, ...]
-        for i in range(n):
-            out = self.agent.update({k: v[i] for k, v in batch.items()})
+        out = self.agent.updates(batch)
         metrics = []
         for s, lr in enumerate(self.learners):
             lr.counters.updates += n

@@ -27,6 +27,7 @@ from torch import nn
 
 from primacy.fields import at_least, finite, in_range, need, positive, setting, widths
 from primacy.nn.ensemble import PRECISION_HELP, Activation, EnsembleLinear, EnsembleMLP, Init, Precision, autocast
+from primacy.nn.step_graph import StepGraph
 
 __all__ = [
     "STEP_CHUNK",
@@ -36,6 +37,7 @@ __all__ = [
     "gaussian_nll",
     "layer_decays",
     "make_optimizer",
+    "minibatch_step",
     "train_ensemble",
     "weight_decay_loss",
 ]
@@ -384,6 +386,31 @@ def _split_and_standardise(
     return x_train, y_train, x[hold], targets[hold]
 
 
+def minibatch_step(model: ProbabilisticEnsemble, optimizer: torch.optim.Optimizer, cfg: DynamicsConfig,
+                   seeds: int = 0) -> Callable[..., dict[str, torch.Tensor]]:
+    """The model iteration: ``step(x=[M, B, in], y=[M, B, out])`` takes one Adam step on every
+    member's minibatch and returns its detached ``loss`` (without the weight decay) and ``nll``;
+    with ``seeds`` each seed's own, ``[S]``, while the step takes the sum of the seeds' losses.
+    Free of host syncs, so a :class:`~primacy.nn.step_graph.StepGraph` can capture it."""
+
+    def step(x: torch.Tensor, y: torch.Tensor) -> dict[str, torch.Tensor]:
+        mean, logvar = model.predict(x)
+        if seeds:
+            per_member = ((mean - y).square() * torch.exp(-logvar) + logvar).mean(dim=(1, 2))
+            nll = per_member.view(seeds, -1).sum(1)
+            bounds = model.max_logvar.sum(-1) - model.min_logvar.sum(-1)
+        else:
+            nll = gaussian_nll(mean, logvar, y)
+            bounds = model.max_logvar.sum() - model.min_logvar.sum()
+        loss = nll + cfg.logvar_bound_coef * bounds  # + the weight decay, applied by the optimizer
+        optimizer.zero_grad(set_to_none=True)
+        (loss.sum() if seeds else loss).backward()
+        optimizer.step()
+        return {"loss": loss.detach(), "nll": nll.detach()}
+
+    return step
+
+
 def _train_epoch(
     model: ProbabilisticEnsemble,
     optimizer: torch.optim.Optimizer,
@@ -393,30 +420,23 @@ def _train_epoch(
     cfg: DynamicsConfig,
     budget: int,
     seeds: int = 0,
+    graph: StepGraph | None = None,
 ) -> tuple[torch.Tensor, torch.Tensor, int]:
     """One pass over ``order [M, N]`` (each member's own index order), at most ``budget``
     updates (-1: no cap). Returns the mean loss without the weight decay and the mean NLL
     (tensors, no host sync) and the number of updates; with ``seeds`` (a seed-axis ensemble)
-    each seed's own, ``[S]``, while the step takes the sum of the seeds' losses."""
+    each seed's own, ``[S]`` (see :func:`minibatch_step`). ``graph`` (a :class:`StepGraph` of this
+    model's :func:`minibatch_step`) takes the full minibatches; a shorter last one runs eagerly."""
+    eager = minibatch_step(model, optimizer, cfg, seeds)
     loss_sum = nll_sum = torch.zeros(seeds or (), device=x.device)
     done = 0
     for start in range(0, order.shape[1], cfg.batch_size):
         if done == budget:
             break
         rows = order[:, start : start + cfg.batch_size]
-        mean, logvar = model.predict(x[rows])
-        if seeds:
-            per_member = ((mean - y[rows]).square() * torch.exp(-logvar) + logvar).mean(dim=(1, 2))
-            nll = per_member.view(seeds, -1).sum(1)
-            bounds = model.max_logvar.sum(-1) - model.min_logvar.sum(-1)
-        else:
-            nll = gaussian_nll(mean, logvar, y[rows])
-            bounds = model.max_logvar.sum() - model.min_logvar.sum()
-        loss = nll + cfg.logvar_bound_coef * bounds  # + the weight decay, applied by the optimizer
-        optimizer.zero_grad(set_to_none=True)
-        (loss.sum() if seeds else loss).backward()
-        optimizer.step()
-        loss_sum, nll_sum, done = loss_sum + loss.detach(), nll_sum + nll.detach(), done + 1
+        step = graph if graph is not None and rows.shape[1] == cfg.batch_size else eager
+        out = step(x=x[rows], y=y[rows])
+        loss_sum, nll_sum, done = loss_sum + out["loss"], nll_sum + out["nll"], done + 1
     return loss_sum / done, nll_sum / done, done
 
 
@@ -430,6 +450,7 @@ def train_ensemble(
     cfg: DynamicsConfig,
     generator: torch.Generator,
     on_epoch: Callable[[int, torch.Tensor], None] | None = None,
+    graph: StepGraph | None = None,
 ) -> dict[str, float]:
     """Train ``model`` on the env buffer as official MBPO does at each model-training event.
 
@@ -458,6 +479,8 @@ def train_ensemble(
             One whose groups do not carry the per-layer decay raises ``ValueError``.
         generator: draws the split, the bootstrap and the minibatches.
         on_epoch: test hook, called as ``on_epoch(epoch, holdout_mse [M])`` after each epoch.
+        graph: a :class:`StepGraph` of :func:`minibatch_step` on this model and optimizer: on
+            CUDA the full minibatches replay from a CUDA graph.
 
     Returns:
         ``train_loss`` (mean loss of the last epoch, its decay term taken at the epoch's
@@ -484,7 +507,8 @@ def train_ensemble(
         if budget == 0:
             break
         order = _shuffle_rows(idx, generator, cfg.shared_batches).to(device)
-        train_loss, train_nll, done = _train_epoch(model, optimizer, x_train, y_train, order, cfg, budget)
+        train_loss, train_nll, done = _train_epoch(model, optimizer, x_train, y_train, order, cfg, budget,
+                                                     graph=graph)
         with torch.no_grad():
             train_loss = train_loss + weight_decay_loss(model, cfg.weight_decay, cfg.decay_form)
         updates += done

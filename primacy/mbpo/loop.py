@@ -20,13 +20,14 @@ from primacy.data.replay_file import load_replay
 from primacy.envs import target_entropy, termination_fn
 from primacy.mbpo.cadence import Cadence
 from primacy.mbpo.config import MBPOConfig, ResetTarget, Termination
-from primacy.mbpo.dynamics import ProbabilisticEnsemble, make_optimizer, train_ensemble
+from primacy.mbpo.dynamics import ProbabilisticEnsemble, make_optimizer, minibatch_step, train_ensemble
 from primacy.mbpo.mixing import BatchMixer
 from primacy.mbpo.rollout import branched_rollout, model_buffer_capacity, rollout_batch, rollout_length
 from primacy.metrics.model_error import model_errors
 from primacy.metrics.plasticity import plasticity
 from primacy.nn.ensemble import precision_note
 from primacy.nn.reset import reset_
+from primacy.nn.step_graph import StepGraph
 from primacy.run.counters import Counters
 from primacy.run.memory import human
 from primacy.run.metrics import Metric
@@ -125,6 +126,8 @@ class MBPO:
         shell.notes.append(precision_note({"agent": cfg.agent.precision, "model": cfg.model.precision}, dev))
         self.model = ProbabilisticEnsemble(o, a, cfg.model).to(dev)
         self.model_optim = make_optimizer(self.model, cfg.model)
+        self.model_graph = StepGraph(minibatch_step(self.model, self.model_optim, cfg.model), [self.model],
+                                     [self.model_optim], enabled=cfg.cuda_graphs)
         self.mixer = BatchMixer(learner.env_buffer, self.model_buffer, cfg.real_ratio, cfg.agent.batch_size)
         self.reserved = _fixed_subset(cfg, (o, a), dev) if cfg.diag.reserved_buffer else None
         self.counters = Counters(trainings=0, stale=False)
@@ -150,7 +153,7 @@ class MBPO:
         """Fit the ensemble on all of D_env (early stopping, per-member best weights, elites)."""
         data = self.learner.env_buffer.all()
         stats = train_ensemble(self.model, self.model_optim, data["obs"], data["act"], data["rew"],
-                               data["next_obs"], self.cfg.model, self.gen)
+                               data["next_obs"], self.cfg.model, self.gen, graph=self.model_graph)
         return self.trained(stats)
 
     def trained(self, stats: dict[str, float]) -> dict[str, Any]:

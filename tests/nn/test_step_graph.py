@@ -1,0 +1,181 @@
+"""StepGraph and prime_adam: what a CUDA-graph capture relies on, checked on CPU; the capture on CUDA."""
+
+import copy
+
+import pytest
+import torch
+
+from primacy.agents.sac import SAC, SACConfig
+from primacy.mbpo.dynamics import DynamicsConfig, ProbabilisticEnsemble, make_optimizer, minibatch_step
+from primacy.nn.step_graph import StepGraph, prime_adam
+
+cuda = pytest.mark.skipif(not torch.cuda.is_available(), reason="needs CUDA")
+
+
+def _adam(fused: bool, decay: float = 0.0):
+    torch.manual_seed(0)
+    net = torch.nn.Sequential(torch.nn.Linear(4, 8), torch.nn.ReLU(), torch.nn.Linear(8, 1))
+    groups = [{"params": [net[0].weight], "weight_decay": decay}, {"params": [net[0].bias, *net[2].parameters()]}]
+    return net, torch.optim.Adam(groups, lr=1e-2, fused=fused)
+
+
+def _step(net, opt, x):
+    opt.zero_grad(set_to_none=True)
+    net(x).square().mean().backward()
+    opt.step()
+
+
+@pytest.mark.parametrize("fused", [False, True])
+def test_primed_adam_steps_as_a_lazily_initialised_one(fused, assert_same_state):
+    x = torch.randn(16, 4)
+    a, opt_a = _adam(fused, decay=0.1)
+    b, opt_b = _adam(fused, decay=0.1)
+    assert prime_adam(opt_b) == 4 and prime_adam(opt_b) == 0
+    assert all(p.grad is None for p in b.parameters())
+    assert all(float(s["step"]) == 0 and not s["exp_avg"].any() for s in opt_b.state.values())
+    assert [g["lr"] for g in opt_b.param_groups] == [1e-2, 1e-2] and opt_b.param_groups[0]["weight_decay"] == 0.1
+    assert_same_state(a.state_dict(), b.state_dict())  # priming moved no weight
+    for _ in range(3):
+        _step(a, opt_a, x)
+        _step(b, opt_b, x)
+    assert_same_state(a.state_dict(), b.state_dict())
+    assert_same_state(opt_a.state_dict(), opt_b.state_dict())
+
+
+def test_prime_adam_leaves_existing_state_alone():
+    net, opt = _adam(True)
+    _step(net, opt, torch.randn(16, 4))
+    before = copy.deepcopy(opt.state_dict())
+    weight = net[0].weight
+    opt.state.pop(weight)  # as a reset with optimizer="fresh" forgets one tensor's state
+    assert prime_adam(opt) == 1
+    after = opt.state_dict()
+    ids = {id(p): i for i, p in enumerate(p for g in opt.param_groups for p in g["params"])}
+    for p, i in ids.items():
+        if p == id(weight):
+            assert float(after["state"][i]["step"]) == 0 and not after["state"][i]["exp_avg_sq"].any()
+        else:
+            assert torch.equal(after["state"][i]["exp_avg"], before["state"][i]["exp_avg"])
+            assert float(after["state"][i]["step"]) == 1
+
+
+def test_on_cpu_the_step_runs_as_is_and_nothing_is_captured():
+    calls = []
+    graph = StepGraph(lambda x: calls.append(x) or {"y": x * 2}, [], [])
+    out = graph(x=torch.ones(3))
+    assert calls and torch.equal(out["y"], torch.full((3,), 2.0)) and graph.captures == 0
+
+
+def test_fingerprint_sees_replaced_state_and_changed_settings_not_in_place_writes():
+    agent = SAC(5, 2, SACConfig(hidden=[8, 8]), target_entropy=-2.0)
+    batch = {"obs": torch.randn(2, 4, 5), "act": torch.rand(2, 4, 2), "rew": torch.randn(2, 4),
+             "next_obs": torch.randn(2, 4, 5), "done": torch.zeros(2, 4)}
+    agent.updates(batch)
+    graph = agent._graph
+    first = graph.fingerprint()
+    agent.actor.load_state_dict(copy.deepcopy(agent.actor.state_dict()))  # in place: the graph still holds
+    assert graph.fingerprint() == first
+    agent.load_state_dict(agent.state_dict())  # new optimizer state tensors
+    second = graph.fingerprint()
+    assert second != first
+    agent.reset_agent(torch.Generator().manual_seed(0))  # drops the temperature's Adam state
+    assert graph.fingerprint() != second
+    agent.updates(batch)
+    third = graph.fingerprint()
+    agent.critic_optim.param_groups[0]["lr"] = 1e-3
+    assert graph.fingerprint() != third
+
+
+def test_sac_updates_equal_the_loop_of_updates(assert_same_state):
+    torch.manual_seed(0)
+    a = SAC(5, 2, SACConfig(hidden=[8, 8]), target_entropy=-2.0)
+    b = SAC(5, 2, SACConfig(hidden=[8, 8]), target_entropy=-2.0)
+    b.load_state_dict(a.state_dict())
+    batch = {"obs": torch.randn(3, 4, 5), "act": torch.rand(3, 4, 2), "rew": torch.randn(3, 4),
+             "next_obs": torch.randn(3, 4, 5), "done": torch.zeros(3, 4)}
+    torch.manual_seed(1)
+    out_a = a.updates(batch)
+    torch.manual_seed(1)
+    for i in range(3):
+        out_b = b.update({k: v[i] for k, v in batch.items()})
+    assert_same_state(a.state_dict(), b.state_dict())
+    assert_same_state(out_a, out_b)
+
+
+def _sac_pair(seeds: int = 0):
+    torch.manual_seed(0)
+    cfg = SACConfig(hidden=[32, 32])
+    eager = SAC(7, 3, cfg, target_entropy=-3.0, device="cuda", seeds=seeds)
+    graphed = SAC(7, 3, cfg, target_entropy=-3.0, device="cuda", seeds=seeds, graphs=True)
+    graphed.load_state_dict(eager.state_dict())
+    return eager, graphed
+
+
+def _cuda_batch(n: int, seeds: int = 0):
+    lead = (n, seeds) if seeds else (n,)
+    g = torch.Generator(device="cuda").manual_seed(n)
+    r = lambda *s: torch.randn(*lead, 64, *s, device="cuda", generator=g)  # noqa: E731
+    return {"obs": r(7), "act": r(3).tanh(), "rew": r(), "next_obs": r(7), "done": (r() > 1.5).float()}
+
+
+def _close(a, b):
+    if isinstance(a, dict):
+        assert a.keys() == b.keys()
+        for k in a:
+            _close(a[k], b[k])
+    elif torch.is_tensor(a):
+        torch.testing.assert_close(a, b, rtol=1e-5, atol=1e-6)
+    elif isinstance(a, list | tuple):
+        for x, y in zip(a, b, strict=True):
+            _close(x, y)
+    else:
+        assert a == b
+
+
+@cuda
+@pytest.mark.parametrize("seeds", [0, 2])
+def test_graphed_sac_updates_follow_the_eager_ones_through_a_reset_and_a_load(seeds):
+    eager, graphed = _sac_pair(seeds)
+    rng = torch.cuda.get_rng_state()
+
+    def both(n):
+        torch.cuda.set_rng_state(rng)
+        out_e = eager.updates(_cuda_batch(n, seeds))
+        torch.cuda.set_rng_state(rng)
+        out_g = graphed.updates(_cuda_batch(n, seeds))
+        _close(out_e, out_g)
+        _close(eager.state_dict(), graphed.state_dict())
+
+    for _ in range(3):
+        both(4)
+    assert graphed._graph.captures == 1
+    both(2)  # another shape: its own graph
+    assert graphed._graph.captures == 2
+    eager.reset_agent(torch.Generator(device="cuda").manual_seed(3))
+    graphed.reset_agent(torch.Generator(device="cuda").manual_seed(3))
+    both(4)
+    both(4)
+    assert graphed._graph.captures == 3
+    state = eager.state_dict()
+    eager.load_state_dict(state)
+    graphed.load_state_dict(state)
+    both(4)
+    assert graphed._graph.captures == 4
+
+
+@cuda
+def test_graphed_model_step_follows_the_eager_one():
+    cfg = DynamicsConfig(members=3, elites=2, hidden=[32, 32], batch_size=64)
+    torch.manual_seed(0)
+    models = [ProbabilisticEnsemble(5, 2, cfg).cuda() for _ in range(2)]
+    models[1].load_state_dict(models[0].state_dict())
+    optims = [make_optimizer(m, cfg) for m in models]
+    eager = minibatch_step(models[0], optims[0], cfg)
+    graph = StepGraph(minibatch_step(models[1], optims[1], cfg), [models[1]], [optims[1]])
+    for i in range(5):
+        g = torch.Generator(device="cuda").manual_seed(i)
+        x, y = torch.randn(3, 64, 7, device="cuda", generator=g), torch.randn(3, 64, 6, device="cuda", generator=g)
+        _close(eager(x=x, y=y), graph(x=x, y=y))
+        _close(models[0].state_dict(), models[1].state_dict())
+        _close(optims[0].state_dict(), optims[1].state_dict())
+    assert graph.captures == 1 and all(not g["capturable"] for g in optims[1].param_groups)
