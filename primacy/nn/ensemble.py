@@ -78,8 +78,11 @@ def autocast(device: torch.device, precision: str) -> torch.autocast:
 
     Parameters, optimizer states and losses stay fp32; only the layers' matmuls drop to
     bf16 (on CPUs with AVX512-BF16/AMX and on GPUs this is ~1.5-2x faster for these sizes).
+    Without autocast's weight cache: every region here uses each weight once, and a cache
+    that outlives a region would break a CUDA-graph capture (``nn/step_graph.py``).
     """
-    return torch.autocast(device_type=device.type, dtype=torch.bfloat16, enabled=uses_bf16(precision, device))
+    return torch.autocast(device_type=device.type, dtype=torch.bfloat16, enabled=uses_bf16(precision, device),
+                          cache_enabled=False)
 
 
 def activation(name: str) -> nn.Module:

@@ -179,3 +179,46 @@ def test_graphed_model_step_follows_the_eager_one():
         _close(models[0].state_dict(), models[1].state_dict())
         _close(optims[0].state_dict(), optims[1].state_dict())
     assert graph.captures == 1 and all(not g["capturable"] for g in optims[1].param_groups)
+
+
+SYNC_OPS = {"aten::_local_scalar_dense", "aten::item", "aten::nonzero", "aten::masked_select", "aten::unique",
+            "aten::_unique2", "aten::is_nonzero", "aten::equal"}
+
+
+def _ops(fn) -> set[str]:
+    """The ops ``fn`` dispatches, less those inside fused Adam: its CPU kernel reads the step count
+    on the host, where that is free; the CUDA kernel reads it on the device."""
+    with torch.profiler.profile(activities=[torch.profiler.ProfilerActivity.CPU]) as prof:
+        fn()
+
+    def in_fused_adam(e) -> bool:
+        while e is not None:
+            if e.name == "aten::_fused_adam_":
+                return True
+            e = e.cpu_parent
+        return False
+
+    return {e.name for e in prof.events() if not in_fused_adam(e)}
+
+
+@pytest.mark.parametrize("seeds", [0, 2])
+def test_the_captured_steps_never_read_a_tensor_on_the_host(seeds):
+    """What a capture forbids, checked on CPU: every read of a tensor's value by the host (``.item()``,
+    ``bool(t)``, data-dependent shapes) dispatches one of these ops."""
+    agent = SAC(5, 2, SACConfig(hidden=[8, 8]), target_entropy=-2.0, seeds=seeds)
+    lead = (3, seeds) if seeds else (3,)
+    batch = {"obs": torch.randn(*lead, 4, 5), "act": torch.rand(*lead, 4, 2), "rew": torch.randn(*lead, 4),
+             "next_obs": torch.randn(*lead, 4, 5), "done": torch.zeros(*lead, 4)}
+    agent.updates(batch)  # Adam's lazy state is made on the first step, outside any capture
+    ops = _ops(lambda: agent.updates(batch))
+    assert "aten::addmm" in ops or "aten::baddbmm" in ops  # the profiler saw the step
+    assert not ops & SYNC_OPS
+    assert "aten::_local_scalar_dense" in _ops(lambda: agent.alpha.sum().item())  # and would see a read
+
+    cfg = DynamicsConfig(members=3, elites=2, hidden=[8, 8], batch_size=4)
+    model = ProbabilisticEnsemble(5, 2, cfg)
+    step = minibatch_step(model, make_optimizer(model, cfg), cfg)
+    x, y = torch.randn(3, 4, 7), torch.randn(3, 4, 6)
+    step(x=x, y=y)
+    ops = _ops(lambda: step(x=x, y=y))
+    assert "aten::baddbmm" in ops and not ops & SYNC_OPS
