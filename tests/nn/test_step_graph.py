@@ -9,7 +9,9 @@ from primacy.agents.sac import SAC, SACConfig
 from primacy.mbpo.dynamics import DynamicsConfig, ProbabilisticEnsemble, make_optimizer, minibatch_step
 from primacy.nn.step_graph import StepGraph, prime_adam
 
-cuda = pytest.mark.skipif(not torch.cuda.is_available(), reason="needs CUDA")
+def cuda(test):
+    """A test that needs CUDA: marked ``gpu`` and skipped without one."""
+    return pytest.mark.gpu(pytest.mark.skipif(not torch.cuda.is_available(), reason="needs CUDA")(test))
 
 
 def _adam(fused: bool, decay: float = 0.0):
