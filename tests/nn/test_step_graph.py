@@ -9,6 +9,7 @@ from primacy.agents.sac import SAC, SACConfig
 from primacy.mbpo.dynamics import DynamicsConfig, ProbabilisticEnsemble, make_optimizer, minibatch_step
 from primacy.nn.step_graph import StepGraph, prime_adam
 
+
 def cuda(test):
     """A test that needs CUDA: marked ``gpu`` and skipped without one."""
     return pytest.mark.gpu(pytest.mark.skipif(not torch.cuda.is_available(), reason="needs CUDA")(test))
