@@ -80,7 +80,7 @@ class DynamicsConfig:
     logvar_max_init: float = setting(0.5, "initial learned upper bound of the log-variance")
     logvar_min_init: float = setting(-10.0, "initial learned lower bound of the log-variance")
     logvar_bound_coef: float = setting(0.01, "loss weight on the learned log-variance bounds")
-    precision: Precision = setting(Precision.fp32, PRECISION_HELP)
+    precision: Precision = setting(Precision.fp32, f"{PRECISION_HELP}; the output layer stays fp32")
     train_every: int = setting(250, "env steps between model trainings at 1x dUTD (paper: 250)")
     utd_mult: float = setting(1.0, "model UTD multiplier of dUTD: trains every train_every/utd_mult steps")
 
@@ -204,7 +204,10 @@ class ProbabilisticEnsemble(nn.Module):
         ``max − softplus(max − l)``, then ``min + softplus(l − min)``.
         """
         with autocast(x.device, self.precision):
-            out = self.net(x, members)
+            h = self.net.features(x, members)
+        # The output layer stays fp32: with it in bf16 too, the paper's 7 x 4x400 ensemble fit
+        # Hopper data 4-14% worse in holdout MSE (benchmarks/bf16_model_parity.py; README, Speed).
+        out = self.net.head(h.float(), members)
         mean, logvar = out.float().split(self.target_dim, dim=-1)
         hi, lo = self.max_logvar, self.min_logvar
         if self.seeds:  # each member its seed's bounds; a seed axis predicts with all S·M members
