@@ -79,6 +79,9 @@ class OffPolicyLearner:
         shell.watch("agent", lambda: [*self.agent.actor.parameters(), *self.agent.critic.parameters(),
                                       self.agent.log_alpha])
         shell.after_save.append(self.save_policy)
+        if cfg.cuda_graphs:
+            shell.notes.append("CUDA graphs: each env step's SAC updates (and MBPO's model minibatch steps) replay "
+                               "from graphs recorded on first use")
 
     def env_step(self, policy: Callable[[torch.Tensor], torch.Tensor] | None = None) -> dict[str, float]:
         """One env step with ``policy`` (default: the behaviour's), stored in D_env (the shell's step advances)."""
