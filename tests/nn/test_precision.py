@@ -46,3 +46,22 @@ def test_auto_sac_updates_like_bf16_where_bf16_is_fast(cpu_bf16):
     assert losses("auto") == losses("bf16") != losses("fp32")
     cpu_bf16(False)
     assert losses("auto") == losses("fp32")
+
+
+def test_a_bf16_dynamics_model_keeps_its_output_layer_in_fp32():
+    """The hidden layers' matmuls run in bf16, the head's in fp32 (all-bf16 fit Hopper 4-14% worse:
+    benchmarks/bf16_model_parity.py)."""
+    from primacy.mbpo.dynamics import DynamicsConfig, ProbabilisticEnsemble
+
+    torch.manual_seed(0)
+    model = ProbabilisticEnsemble(5, 2, DynamicsConfig(members=3, elites=2, hidden=[16, 16], precision="bf16"))
+    x = torch.randn(3, 8, 7)
+    cpu = torch.device("cpu")
+    with autocast(cpu, "bf16"):
+        h = model.net.features(x)
+        all_bf16 = model.net.head(h).float()
+    assert h.dtype == torch.bfloat16
+    fp32_head = model.net.head(h.float())
+    mean, _ = model.predict(x)
+    assert torch.equal(mean, fp32_head[..., : model.target_dim])
+    assert not torch.equal(mean, all_bf16[..., : model.target_dim])
