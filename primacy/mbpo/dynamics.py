@@ -37,6 +37,7 @@ __all__ = [
     "gaussian_nll",
     "layer_decays",
     "make_optimizer",
+    "member_nll",
     "minibatch_step",
     "train_ensemble",
     "weight_decay_loss",
@@ -266,10 +267,15 @@ class ProbabilisticEnsemble(nn.Module):
         return obs + out[:, 1:], out[:, 0]
 
 
+def member_nll(mean: torch.Tensor, logvar: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
+    """Per member ``[M]``: the mean over batch and dims of ``(mean − y)²·exp(−logvar) + logvar``
+    (inputs ``[M, B, D]``)."""
+    return ((mean - target).square() * torch.exp(-logvar) + logvar).mean(dim=(1, 2))
+
+
 def gaussian_nll(mean: torch.Tensor, logvar: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
-    """Official MBPO's training loss: per member the mean over batch and dims of
-    ``(mean − y)²·exp(−logvar) + logvar``, summed over members (a scalar; inputs ``[M, B, D]``)."""
-    return ((mean - target).square() * torch.exp(-logvar) + logvar).mean(dim=(1, 2)).sum()
+    """Official MBPO's training loss: :func:`member_nll` summed over members (a scalar)."""
+    return member_nll(mean, logvar, target).sum()
 
 
 def layer_decays(weight_decay: Sequence[float], layers: int) -> list[float]:
@@ -397,14 +403,9 @@ def minibatch_step(model: ProbabilisticEnsemble, optimizer: torch.optim.Optimize
     Free of host syncs, so a :class:`~primacy.nn.step_graph.StepGraph` can capture it."""
 
     def step(x: torch.Tensor, y: torch.Tensor) -> dict[str, torch.Tensor]:
-        mean, logvar = model.predict(x)
-        if seeds:
-            per_member = ((mean - y).square() * torch.exp(-logvar) + logvar).mean(dim=(1, 2))
-            nll = per_member.view(seeds, -1).sum(1)
-            bounds = model.max_logvar.sum(-1) - model.min_logvar.sum(-1)
-        else:
-            nll = gaussian_nll(mean, logvar, y)
-            bounds = model.max_logvar.sum() - model.min_logvar.sum()
+        per_member = member_nll(*model.predict(x), y)
+        nll = per_member.view(seeds, -1).sum(1) if seeds else per_member.sum()
+        bounds = model.max_logvar.sum(-1) - model.min_logvar.sum(-1)  # [S] with seeds
         loss = nll + cfg.logvar_bound_coef * bounds  # + the weight decay, applied by the optimizer
         optimizer.zero_grad(set_to_none=True)
         (loss.sum() if seeds else loss).backward()

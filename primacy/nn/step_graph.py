@@ -45,7 +45,7 @@ def prime_adam(optimizer: torch.optim.Optimizer) -> int:
     The optimizer's own lazy initialisation makes it: one step with zero gradients on those
     parameters alone (the others get no gradient, so Adam skips them), with learning rate and
     weight decay 0, after which every new state tensor is zeroed. The result equals what the
-    first real step would have created before updating. Gradients are left ``None``.
+    first real step would have created before updating. Gradients are as they were.
     Returns the number of parameters primed.
     """
     fresh = [p for g in optimizer.param_groups for p in g["params"] if not optimizer.state.get(p)]
@@ -69,8 +69,6 @@ def prime_adam(optimizer: torch.optim.Optimizer) -> int:
         for v in optimizer.state[p].values():
             if torch.is_tensor(v):
                 v.zero_()
-    for p in fresh:
-        p.grad = None
     return len(fresh)
 
 
@@ -100,8 +98,8 @@ class StepGraph:
         self._pool: Any = None
 
     def __call__(self, **inputs: Tensor) -> dict[str, Tensor]:
-        device = next(iter(inputs.values())).device
-        if not (self.enabled and device.type == "cuda"):
+        device = next(iter(inputs.values())).device if self.enabled else None
+        if device is None or device.type != "cuda":
             return self.fn(**inputs)
         key = tuple((k, tuple(v.shape), v.dtype) for k, v in sorted(inputs.items()))
         fingerprint = self.fingerprint()
