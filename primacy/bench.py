@@ -209,10 +209,11 @@ def bench_loop(device: torch.device, env: str = "Hopper-v5", precision: str = "f
     return out
 
 
-def bench_loop_process(device: torch.device, precision: str, threads: int, graphs: bool = False) -> dict[str, float]:
+def bench_loop_process(device: torch.device, precision: str, threads: int, graphs: bool = False,
+                       settings: tuple[str, ...] = ()) -> dict[str, float]:
     """:func:`bench_loop` in a process of its own, so its peak RSS is the loop's alone; ``graphs``:
-    with ``cuda_graphs=true``."""
-    settings = ("cuda_graphs=true",) if graphs else ()
+    with ``cuda_graphs=true``; ``settings``: MBPO ``key=value`` settings on top of the Hopper preset."""
+    settings = (*settings, "cuda_graphs=true") if graphs else tuple(settings)
     code = (f"import json, torch; from primacy.bench import bench_loop; torch.set_num_threads({threads}); "
             f"torch.set_flush_denormal(True); print(json.dumps(bench_loop(torch.device({str(device)!r}), "
             f"precision={precision!r}, settings={settings!r})))")
@@ -451,8 +452,9 @@ def _print_steps(benches: list[tuple[str, Callable[..., Callable[[], int]], str]
 
 
 def run_benchmarks(only: list[str] | None, threads: int = 0, device: str = "cpu", seconds: float = 5.0,
-                   precisions: tuple[str, ...] = ("fp32", "bf16")) -> None:
-    """Print the benchmarks named in ``only`` (default: all but memory), in each precision."""
+                   precisions: tuple[str, ...] = ("fp32", "bf16"), loop_settings: tuple[str, ...] = ()) -> None:
+    """Print the benchmarks named in ``only`` (default: all but memory), in each precision;
+    ``loop_settings``: MBPO settings the loop benchmark runs with on top of the Hopper preset."""
     if threads > 0:
         torch.set_num_threads(threads)
     torch.set_flush_denormal(True)
@@ -477,7 +479,10 @@ def run_benchmarks(only: list[str] | None, threads: int = 0, device: str = "cpu"
         runs = {p: (p, False) for p in precisions}
         if dev.type == "cuda":
             runs.update({f"{p}+graph": (p, True) for p in precisions})
-        print(loop_table({k: bench_loop_process(dev, p, torch.get_num_threads(), g) for k, (p, g) in runs.items()}))
+        if loop_settings:
+            print(f"loop settings (on top of the Hopper preset): {' '.join(loop_settings)}")
+        print(loop_table({k: bench_loop_process(dev, p, torch.get_num_threads(), g, loop_settings)
+                          for k, (p, g) in runs.items()}))
     if "dreamer" in names:
         _print_dreamer(dev, seconds, precisions)
     if "seeds" in names:

@@ -173,6 +173,9 @@ def cmd_bench(args: argparse.Namespace) -> None:
     from primacy.bench import BENCHMARKS, run_benchmarks
     from primacy.run.shell import resolve_device
 
+    if args.only:  # `--only loop k=v ...`: the list option takes the settings too
+        args.settings = [*(n for n in args.only if "=" in n), *args.settings]
+        args.only = [n for n in args.only if "=" not in n]
     unknown = [n for n in args.only or [] if n not in BENCHMARKS]
     if unknown:
         _fail(f"unknown benchmark {unknown[0]!r} for --only; choose from {', '.join(BENCHMARKS)}")
@@ -184,10 +187,14 @@ def cmd_bench(args: argparse.Namespace) -> None:
         if args.device not in ("cpu", "cuda") and not args.device.startswith("cuda:"):
             raise ConfigError(f"--device must be cpu or cuda, got {args.device!r}")
         device = resolve_device(args.device if not args.device.startswith("cuda:") else "cuda")
+        if args.settings:
+            if args.only is not None and "loop" not in args.only:
+                raise ConfigError("settings apply to the loop benchmark only: add loop to --only")
+            build_config("mbpo", ["env=Hopper-v5", *args.settings], check=False)  # refused before any work
     except ConfigError as exc:
         _fail(str(exc))
     run_benchmarks(args.only, threads=args.threads, device=str(device) if args.device == "cpu" else args.device,
-                   seconds=args.seconds)
+                   seconds=args.seconds, loop_settings=tuple(args.settings))
 
 
 class _OneLineParser(argparse.ArgumentParser):
@@ -244,6 +251,9 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--threads", type=int, default=0, help="torch threads (0 = all cores)")
     b.add_argument("--device", default="cpu")
     b.add_argument("--seconds", type=float, default=5.0, help="time per benchmark")
+    b.add_argument("settings", nargs="*", help="key=value MBPO settings the loop benchmark adds to the Hopper "
+                   "preset, e.g. overlay=paper_code 'agent.hidden=[256,256]' (the paper code's config); "
+                   "the precision is each column's")
     b.set_defaults(func=cmd_bench)
     return p
 

@@ -182,6 +182,8 @@ def test_run_sweep_and_report_dirs_that_cannot_be_written(where, finished, tmp_p
         (["--seconds", "nan"], "--seconds must be a positive number"),
         (["--threads", "-2"], "--threads must be >= 0"),
         (["--device", "tpu"], "--device must be cpu or cuda"),
+        (["--only", "sac", "agent.utd=4"], "settings apply to the loop benchmark only"),
+        (["--only", "loop", "model.hiden=[3]"], "hiden"),
     ],
 )
 def test_bad_bench_arguments(args, needle, capsys):

@@ -2,7 +2,7 @@
 
 import torch
 
-from primacy.bench import LOOP_ROWS, bench_loop, loop_table
+from primacy.bench import LOOP_ROWS, bench_loop, bench_loop_process, loop_table
 
 
 def test_loop_benchmark_counts_every_phase_of_two_model_intervals():
@@ -18,3 +18,9 @@ def test_loop_benchmark_counts_every_phase_of_two_model_intervals():
     assert r["peak_rss_mb"] > 50
     table = loop_table({"fp32": r, "bf16": r})
     assert len(table.splitlines()) == 1 + len(LOOP_ROWS) and "fp32" in table.splitlines()[0]
+
+
+def test_loop_benchmark_process_runs_the_settings_it_is_given():
+    """`primacy bench --only loop overlay=paper_code ...` reaches the loop: tiny settings give 2 x 100 steps."""
+    r = bench_loop_process(torch.device("cpu"), "fp32", 1, settings=("overlay=tiny",))
+    assert (r["steps"], r["trainings"], r["sac_updates"]) == (200, 2, 200)  # the Hopper preset: 500 steps, 10,000
