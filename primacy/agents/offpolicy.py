@@ -22,6 +22,7 @@ from primacy.envs import box_env_facts, known_env, unknown_env_message
 from primacy.envs.stepper import BoxStepper
 from primacy.errors import ConfigError
 from primacy.metrics.plasticity import plasticity
+from primacy.nn.ensemble import resolve_precision
 from primacy.run.counters import Counters
 from primacy.run.memory import check_memory
 from primacy.run.metrics import Metric
@@ -132,7 +133,8 @@ class OffPolicyLearner:
     def save_policy(self) -> None:
         a = self.cfg.agent
         save_policy(self.shell.dir.file(POLICY_FILE), self.agent.actor, env=self.cfg.env, obs_dim=self.obs_dim,
-                    act_dim=self.act_dim, hidden=a.hidden, act=a.act, env_step=self.shell.step)
+                    act_dim=self.act_dim, hidden=a.hidden, act=a.act, env_step=self.shell.step,
+                    precision=resolve_precision(a.precision, self.shell.device).value)
 
     def finish(self) -> None:
         """End of the run: the final ``policy.pt`` and, with ``replay.save``, D_env as ``replay.npz``."""

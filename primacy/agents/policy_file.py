@@ -26,11 +26,15 @@ POLICY_FORMAT = "primacy-policy-1"
 
 
 def save_policy(path: str | Path, actor: torch.nn.Module, *, env: str, obs_dim: int, act_dim: int,
-                hidden: list[int], act: str, env_step: int) -> None:
-    """Write the actor and its shape to ``path`` atomically (a ``torch.save`` dict)."""
+                hidden: list[int], act: str, env_step: int, precision: str = "fp32") -> None:
+    """Write the actor, its shape and its matmul precision (``fp32`` or ``bf16``, the agent's as it
+    acted) to ``path`` atomically (a ``torch.save`` dict)."""
+    precision = str(getattr(precision, "value", precision))
+    if precision not in ("fp32", "bf16"):
+        raise ValueError(f"a saved policy's precision is fp32 or bf16 (resolve auto first), not {precision!r}")
     state = {"format": POLICY_FORMAT, "env": env, "obs_dim": obs_dim, "act_dim": act_dim,
              "hidden": list(hidden), "act": str(getattr(act, "value", act)), "env_step": env_step,
-             "actor": {k: v.detach().cpu().clone() for k, v in actor.state_dict().items()}}
+             "precision": precision, "actor": {k: v.detach().cpu().clone() for k, v in actor.state_dict().items()}}
     buf = io.BytesIO()
     torch.save(state, buf)
     atomic_write(Path(path), lambda f: f.write(buf.getvalue()))
@@ -56,7 +60,8 @@ def policy_meta(path: str | Path, env: str | None = None, dims: tuple[int, int] 
 
 
 class SavedPolicy:
-    """A policy loaded from ``policy.pt``: ``act(obs)`` gives actions in ``[-1, 1]``."""
+    """A policy loaded from ``policy.pt``: ``act(obs)`` gives actions in ``[-1, 1]``, its matmuls in
+    the precision the agent acted in (files without one: fp32, as they were written)."""
 
     def __init__(self, state: dict[str, Any], device: str | torch.device = "cpu"):
         self.meta = {k: v for k, v in state.items() if k != "actor"}
@@ -71,7 +76,8 @@ class SavedPolicy:
         """Actions for ``obs`` ``[B, o]`` (→ ``[B, a]``) or ``[o]`` (→ ``[a]``); samples use the global RNG."""
         obs = obs.to(self.device, torch.float32)
         single = obs.dim() == 1
-        action, _ = squashed_gaussian(self.actor, obs.unsqueeze(0) if single else obs, deterministic)
+        action, _ = squashed_gaussian(self.actor, obs.unsqueeze(0) if single else obs, deterministic,
+                                      self.meta.get("precision", "fp32"))
         return action.squeeze(0) if single else action
 
 

@@ -60,13 +60,15 @@ def test_missing_or_foreign_files_are_rejected(tmp_path):
         policy_meta(tmp_path)
 
 
-def test_saved_policy_acts_like_the_agent(tmp_path):
+@pytest.mark.parametrize("precision", ["fp32", "bf16"])
+def test_saved_policy_acts_like_the_agent(tmp_path, precision):
     torch.manual_seed(0)
-    cfg = SACConfig(hidden=[16, 16], act="relu")
+    cfg = SACConfig(hidden=[16, 16], act="relu", precision=precision)
     agent = SAC(5, 2, cfg, target_entropy=-2.0)
     save_policy(tmp_path / "policy.pt", agent.actor, env="Hopper-v5", obs_dim=5, act_dim=2,
-                hidden=cfg.hidden, act=cfg.act, env_step=123)
+                hidden=cfg.hidden, act=cfg.act, env_step=123, precision=precision)
     policy = load_policy(tmp_path, env="Hopper-v5", dims=(5, 2))
+    assert policy.meta["precision"] == precision
     assert policy.meta["env_step"] == 123
     obs = torch.randn(8, 5)
     assert torch.equal(policy.act(obs, deterministic=True), agent.act(obs, deterministic=True))
