@@ -32,7 +32,7 @@ import torch.nn.functional as F
 from torch import Tensor
 
 from primacy.fields import at_least, in_range, positive, setting, widths
-from primacy.nn.ensemble import PRECISION_HELP, Activation, EnsembleMLP, Precision, autocast
+from primacy.nn.ensemble import PRECISION_HELP, Activation, EnsembleMLP, Precision
 from primacy.nn.reset import ResetSpec, reset_
 from primacy.nn.step_graph import StepGraph
 
@@ -108,9 +108,8 @@ def squashed_gaussian(
     ``deterministic``: then the action is ``tanh(mean)``). ``actor`` has one member, or with
     ``stacked`` one member per seed and ``obs [S, B, o]``: then ``[S, B, a]`` and ``[S, B]``.
     """
-    with autocast(obs.device, precision):
-        out = actor(obs)
-    out = out.float() if stacked else out.float().squeeze(0)
+    out = actor.mixed(obs, precision)  # the output layer in fp32 (EnsembleMLP.mixed)
+    out = out if stacked else out.squeeze(0)
     mean, log_std = out.chunk(2, dim=-1)
     if deterministic:
         return torch.tanh(mean), None
@@ -203,9 +202,7 @@ class SAC:
         x = torch.cat([obs, act], -1)
         if self.seeds:
             x = x.repeat_interleave(2, dim=0)  # seed s's batch to its twins, members 2s and 2s + 1
-        with autocast(self.device, self.cfg.precision):
-            q = net(x)
-        q = q.float().squeeze(-1)
+        q = net.mixed(x, self.cfg.precision).squeeze(-1)  # the output layer in fp32 (EnsembleMLP.mixed)
         return q.view(self.seeds, 2, -1) if self.seeds else q
 
     @torch.no_grad()

@@ -26,7 +26,7 @@ import torch.nn.functional as F
 from torch import nn
 
 from primacy.fields import at_least, finite, in_range, need, positive, setting, widths
-from primacy.nn.ensemble import PRECISION_HELP, Activation, EnsembleLinear, EnsembleMLP, Init, Precision, autocast
+from primacy.nn.ensemble import PRECISION_HELP, Activation, EnsembleLinear, EnsembleMLP, Init, Precision
 from primacy.nn.step_graph import StepGraph
 
 __all__ = [
@@ -204,12 +204,8 @@ class ProbabilisticEnsemble(nn.Module):
         The log-variance is soft-clamped as in official MBPO:
         ``max − softplus(max − l)``, then ``min + softplus(l − min)``.
         """
-        with autocast(x.device, self.precision):
-            h = self.net.features(x, members)
-        # The output layer stays fp32: with it in bf16 too, the paper's 7 x 4x400 ensemble fit
-        # Hopper data 4-14% worse in holdout MSE (benchmarks/bf16_model_parity.py; README, Speed).
-        out = self.net.head(h.float(), members)
-        mean, logvar = out.float().split(self.target_dim, dim=-1)
+        out = self.net.mixed(x, self.precision, members)  # the output layer in fp32 (its docstring: why)
+        mean, logvar = out.split(self.target_dim, dim=-1)
         hi, lo = self.max_logvar, self.min_logvar
         if self.seeds:  # each member its seed's bounds; a seed axis predicts with all S·M members
             hi, lo = (b.repeat_interleave(self.members_per_seed, 0).unsqueeze(1) for b in (hi, lo))

@@ -218,3 +218,14 @@ class EnsembleMLP(nn.Module):
 
     def forward(self, x: torch.Tensor, members: torch.Tensor | None = None) -> torch.Tensor:
         return self.head(self.features(x, members), members)
+
+    def mixed(self, x: torch.Tensor, precision: str, members: torch.Tensor | None = None) -> torch.Tensor:
+        """``forward`` with the hidden layers' matmuls in ``precision`` (bf16 autocast where it means
+        bf16) and the output layer in fp32: an fp32 output, and in fp32 the same as ``forward``.
+
+        In bf16 an output of that precision is too coarse: the paper's 7 × 4×400 dynamics model fit
+        Hopper 4–14% worse with its head in bf16 (``benchmarks/bf16_model_parity.py``), and a Q-value
+        near 200 is rounded to steps of 1 (README, Speed)."""
+        with autocast(x.device, precision):
+            h = self.features(x, members)
+        return self.head(h.float(), members)

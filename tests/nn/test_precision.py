@@ -65,3 +65,26 @@ def test_a_bf16_dynamics_model_keeps_its_output_layer_in_fp32():
     mean, _ = model.predict(x)
     assert torch.equal(mean, fp32_head[..., : model.target_dim])
     assert not torch.equal(mean, all_bf16[..., : model.target_dim])
+
+
+def test_bf16_sac_keeps_the_output_layers_of_actor_and_critics_in_fp32():
+    """Q-values and the policy's mean and log-std come from an fp32 output layer on bf16 features;
+    in fp32, ``mixed`` is ``forward`` bit for bit."""
+    from primacy.agents.sac import squashed_gaussian
+
+    torch.manual_seed(0)
+    agent = SAC(5, 2, SACConfig(hidden=[16, 16], precision="bf16"), target_entropy=-2.0)
+    obs, act, cpu = torch.randn(8, 5) * 30, torch.rand(8, 2) * 2 - 1, torch.device("cpu")
+    with autocast(cpu, "bf16"):
+        h = agent.critic.features(torch.cat([obs, act], -1))
+        q_all_bf16 = agent.critic.head(h).float().squeeze(-1)
+        a_all_bf16 = torch.tanh(agent.actor(obs).float().squeeze(0)[..., :2])
+    assert h.dtype == torch.bfloat16
+    q = agent.q_value(obs, act)
+    assert q.dtype == torch.float32 and torch.equal(q, agent.critic.head(h.float()).squeeze(-1))
+    assert not torch.equal(q, q_all_bf16)
+    action, _ = squashed_gaussian(agent.actor, obs, deterministic=True, precision="bf16")
+    assert torch.equal(action, torch.tanh(agent.actor.mixed(obs, "bf16").squeeze(0)[..., :2]))
+    assert not torch.equal(action, a_all_bf16)
+    x = torch.randn(8, 7)
+    assert torch.equal(agent.critic.mixed(x, "fp32"), agent.critic(x))
