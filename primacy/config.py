@@ -22,7 +22,8 @@ from omegaconf.errors import OmegaConfBaseException
 from primacy.algos import algorithm
 from primacy.errors import ConfigError
 
-__all__ = ["ENV_SECTION", "ConfigError", "build_config", "describe", "load_preset", "overlay_names", "to_yaml"]
+__all__ = ["ENV_SECTION", "ConfigError", "build_config", "describe", "load_preset", "overlay_names", "pin_precision",
+           "to_yaml"]
 
 ENV_SECTION = "envs"
 """A preset's or overlay's ``envs: {ENV_ID: {...}}`` mapping: settings applied only when the run's env is ENV_ID."""
@@ -107,9 +108,39 @@ def build_config(algo: str, overrides: list[str] | None = None, base: dict | Non
         raise ConfigError(_one_line(exc, rest)) from None
     except ValueError as exc:  # a component's __post_init__ that raised a plain ValueError
         raise ConfigError(_one_line(exc, rest)) from None
+    if base is None:
+        obj = pin_precision(obj)
     if check:
         entry.check(obj)
     return obj
+
+
+def pin_precision(cfg: Any) -> Any:
+    """``cfg`` with every ``precision=auto`` replaced by what it resolves to on the run's device.
+
+    A new run's ``config.yaml`` then names the precision it trains in, so a resume on a machine
+    where ``auto`` resolves otherwise continues exactly as the run began (a resume's config comes
+    from that file and is not pinned again). Left as ``auto`` where the device cannot be resolved
+    here (``device=cuda`` without CUDA: the run itself refuses that)."""
+    from primacy.nn.ensemble import Precision, resolve_precision
+    from primacy.run.shell import resolve_device
+
+    try:
+        device = resolve_device(getattr(cfg, "device", "cpu"))
+    except ConfigError:
+        return cfg
+
+    def pinned(node: Any) -> Any:
+        changes = {}
+        for f in dataclasses.fields(node):
+            value = getattr(node, f.name)
+            if value is Precision.auto:
+                changes[f.name] = resolve_precision(value, device)
+            elif dataclasses.is_dataclass(value) and (new := pinned(value)) is not value:
+                changes[f.name] = new
+        return dataclasses.replace(node, **changes) if changes else node
+
+    return pinned(cfg)
 
 
 def _one_line(exc: Exception, overrides: list[str]) -> str:

@@ -1,6 +1,7 @@
 import pytest
+import yaml
 
-from primacy.config import ConfigError, build_config, describe
+from primacy.config import ConfigError, build_config, describe, to_yaml
 
 
 def test_hopper_preset_follows_the_paper():
@@ -48,3 +49,28 @@ def test_every_key_is_documented():
     rows = describe(build_config("mbpo", []))
     assert len(rows) > 50
     assert all(help for _, _, help in rows), [k for k, _, h in rows if not h]
+
+
+@pytest.mark.parametrize("fast", [True, False])
+def test_precision_defaults_to_auto_and_a_new_config_pins_what_it_resolves_to(monkeypatch, fast):
+    """Issue 12: bf16 is the default where the hardware has it; a new run's config names the
+    precision it trains in, and a resume reads it back unchanged wherever it runs."""
+    from primacy.agents.sac import SACConfig
+    from primacy.mbpo.dynamics import DynamicsConfig
+
+    assert SACConfig().precision == "auto" and DynamicsConfig().precision == "auto"
+    monkeypatch.setattr("primacy.nn.ensemble.fast_bf16", lambda device_type: fast)
+    want = "bf16" if fast else "fp32"
+    cfg = build_config("mbpo", ["env=Hopper-v5", "device=cpu"])
+    assert cfg.agent.precision == want and cfg.model.precision == want
+    assert build_config("sac", ["env=Hopper-v5", "device=cpu"]).agent.precision == want
+    assert build_config("mbpo", ["device=cpu", "agent.precision=fp32"]).agent.precision == "fp32"
+    for algo in ("mbpo", "sac"):  # the small CI and smoke networks stay fp32 (bf16 is slower there on a CPU)
+        for overlay in ("ci", "tiny"):
+            assert build_config(algo, [f"overlay={overlay}", "device=cpu"]).agent.precision == "fp32"
+    saved = yaml.safe_load(to_yaml(cfg))  # what config.yaml holds
+    monkeypatch.setattr("primacy.nn.ensemble.fast_bf16", lambda device_type: not fast)
+    resumed = build_config("mbpo", [], base=saved)
+    assert resumed.agent.precision == want and resumed.model.precision == want
+    unpinned = build_config("mbpo", [], base=saved | {"agent": saved["agent"] | {"precision": "auto"}})
+    assert unpinned.agent.precision == "auto"  # a resume's config is taken as it is, not pinned again

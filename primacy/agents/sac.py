@@ -32,7 +32,7 @@ import torch.nn.functional as F
 from torch import Tensor
 
 from primacy.fields import at_least, in_range, positive, setting, widths
-from primacy.nn.ensemble import PRECISION_HELP, Activation, EnsembleMLP, Precision
+from primacy.nn.ensemble import AUTO_DEFAULT, PRECISION_HELP, Activation, EnsembleMLP, Precision
 from primacy.nn.reset import ResetSpec, reset_
 from primacy.nn.step_graph import StepGraph
 
@@ -53,7 +53,7 @@ class SACConfig:
     target_entropy: float | None = setting(
         None, "entropy target; null = the algorithm's rule (MBPO: official per-env values, REFERENCE §2; SAC: -|A|)")
     init_alpha: float = setting(1.0, "initial temperature")
-    precision: Precision = setting(Precision.fp32, PRECISION_HELP)
+    precision: Precision = setting(Precision.auto, PRECISION_HELP + AUTO_DEFAULT)
 
     def __post_init__(self) -> None:
         widths("agent.hidden", self.hidden)

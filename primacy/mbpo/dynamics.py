@@ -26,7 +26,7 @@ import torch.nn.functional as F
 from torch import nn
 
 from primacy.fields import at_least, finite, in_range, need, positive, setting, widths
-from primacy.nn.ensemble import PRECISION_HELP, Activation, EnsembleLinear, EnsembleMLP, Init, Precision
+from primacy.nn.ensemble import AUTO_DEFAULT, PRECISION_HELP, Activation, EnsembleLinear, EnsembleMLP, Init, Precision
 from primacy.nn.step_graph import StepGraph
 
 __all__ = [
@@ -81,7 +81,7 @@ class DynamicsConfig:
     logvar_max_init: float = setting(0.5, "initial learned upper bound of the log-variance")
     logvar_min_init: float = setting(-10.0, "initial learned lower bound of the log-variance")
     logvar_bound_coef: float = setting(0.01, "loss weight on the learned log-variance bounds")
-    precision: Precision = setting(Precision.fp32, f"{PRECISION_HELP}; the output layer stays fp32")
+    precision: Precision = setting(Precision.auto, f"{PRECISION_HELP}; the output layer stays fp32{AUTO_DEFAULT}")
     train_every: int = setting(250, "env steps between model trainings at 1x dUTD (paper: 250)")
     utd_mult: float = setting(1.0, "model UTD multiplier of dUTD: trains every train_every/utd_mult steps")
 

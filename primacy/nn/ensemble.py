@@ -17,7 +17,7 @@ import torch
 from torch import nn
 
 __all__ = ["PRECISION_HELP", "Activation", "EnsembleLinear", "EnsembleMLP", "Init", "Precision", "activation",
-           "autocast", "fast_bf16", "precision_note", "resolve_precision", "uses_bf16"]
+           "AUTO_DEFAULT", "autocast", "fast_bf16", "precision_note", "resolve_precision", "uses_bf16"]
 
 
 class Activation(str, Enum):
@@ -40,6 +40,7 @@ class Precision(str, Enum):
 
 
 PRECISION_HELP = "matmul precision: fp32 | bf16 (autocast) | auto (bf16 on CUDA and on CPUs with AMX or AVX512-BF16)"
+AUTO_DEFAULT = "; default auto where the paper ran fp32 (bf16 parity: README, Speed); a new run pins what auto gives"
 
 
 @functools.cache

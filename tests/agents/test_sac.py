@@ -12,8 +12,9 @@ OBS, ACT, B = 5, 2, 32
 
 
 def make_agent(seed: int = 0, **cfg) -> SAC:
+    """An fp32 agent: these tests check the math against fp32 references (bf16: tests/nn/test_precision.py)."""
     torch.manual_seed(seed)
-    return SAC(OBS, ACT, SACConfig(hidden=[32, 32], **cfg), target_entropy=-float(ACT))
+    return SAC(OBS, ACT, SACConfig(**{"hidden": [32, 32], "precision": "fp32", **cfg}), target_entropy=-float(ACT))
 
 
 def make_batch(seed: int = 0, n: int = B) -> dict[str, torch.Tensor]:

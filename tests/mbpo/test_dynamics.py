@@ -25,7 +25,8 @@ OBS, ACT = 3, 2
 
 
 def small_cfg(**kw) -> DynamicsConfig:
-    base = dict(members=4, elites=2, hidden=[16, 16], act="swish", batch_size=32, patience=3, max_epochs=40)
+    base = dict(members=4, elites=2, hidden=[16, 16], act="swish", batch_size=32, patience=3, max_epochs=40,
+                precision="fp32")  # the math against fp32 references (bf16: tests/nn/test_precision.py)
     base.update(kw)
     return DynamicsConfig(**base)
 

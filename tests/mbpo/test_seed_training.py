@@ -10,7 +10,8 @@ from primacy.mbpo.seed_training import ensemble_rows, seed_optimizer, train_seed
 from primacy.nn.seed_slices import cut_module, join_modules
 
 OBS, ACT, N = 3, 2, 300
-CFG = DynamicsConfig(members=3, elites=2, hidden=[16, 16], batch_size=32, patience=2, holdout_ratio=0.2)
+CFG = DynamicsConfig(members=3, elites=2, hidden=[16, 16], batch_size=32, patience=2, holdout_ratio=0.2,
+                     precision="fp32")  # compared at fp32 tolerances
 
 
 def _data(seed: int, noise: float) -> dict[str, torch.Tensor]:

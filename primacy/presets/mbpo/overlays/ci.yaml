@@ -5,6 +5,7 @@
 total_steps: 5000
 warmup_steps: 500
 model:
+  precision: fp32   # not auto: bf16 is slower at these sizes on a CPU
   members: 5
   elites: 3
   hidden: [128, 128, 128]
@@ -13,6 +14,7 @@ rollout:
   min_length: 1
   max_length: 1
 agent:
+  precision: fp32   # not auto: bf16 is slower at these sizes on a CPU (make demo: 2:44 fp32, 3:40 bf16)
   hidden: [64, 64]
   utd: 10
   init_alpha: 0.1

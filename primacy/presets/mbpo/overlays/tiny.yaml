@@ -3,6 +3,7 @@ total_steps: 600
 warmup_steps: 200
 max_episode_steps: 200
 model:
+  precision: fp32   # not auto: bf16 is slower at these sizes on a CPU
   members: 3
   elites: 2
   hidden: [32, 32]
@@ -17,6 +18,7 @@ rollout:
   min_length: 1
   max_length: 3
 agent:
+  precision: fp32   # not auto: bf16 is slower at these sizes on a CPU
   hidden: [32, 32]
   batch_size: 64
   utd: 1

@@ -5,6 +5,7 @@
 total_steps: 5000
 warmup_steps: 1000
 agent:
+  precision: fp32   # not auto: bf16 is slower at these sizes on a CPU
   hidden: [64, 64]
   utd: 8
   init_alpha: 0.1

@@ -2,6 +2,7 @@
 total_steps: 600
 warmup_steps: 200
 agent:
+  precision: fp32   # not auto: bf16 is slower at these sizes on a CPU
   hidden: [32, 32]
   utd: 2
 eval:
