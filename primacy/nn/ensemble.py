@@ -39,17 +39,18 @@ class Precision(str, Enum):
     bf16 = "bf16"
 
 
-PRECISION_HELP = "matmul precision: fp32 | bf16 (autocast) | auto (bf16 on CUDA and on CPUs with AMX or AVX512-BF16)"
+PRECISION_HELP = "matmul precision: fp32 | bf16 (autocast) | auto (bf16 on Ampere+ GPUs, CPUs with AMX or AVX512-BF16)"
 AUTO_DEFAULT = "; default auto where the paper ran fp32 (bf16 parity: README, Speed); a new run pins what auto gives"
 
 
 @functools.cache
 def fast_bf16(device_type: str) -> bool:
-    """Whether a device type has fast bf16 matmuls: CUDA with bf16 support, or a CPU with AMX
-    or AVX512-BF16 (on a 2-core Xeon with AMX: the 7×4×400 model step 2.1× the fp32 rate, the
-    3×256 SAC update 1.2–1.35×; networks as small as 2×64 run slower in bf16)."""
-    if device_type == "cuda":
-        return torch.cuda.is_available() and torch.cuda.is_bf16_supported()
+    """Whether a device type has fast bf16 matmuls: a CUDA GPU with bf16 tensor cores (Ampere and
+    later), or a CPU with AMX or AVX512-BF16 (on a 2-core Xeon with AMX: the 7×4×400 model step
+    2.1× the fp32 rate, the 3×256 SAC update 1.2–1.35×; networks as small as 2×64 run slower in bf16)."""
+    if device_type == "cuda":  # bf16 tensor cores: compute capability 8.0 (Ampere) and later; older GPUs
+        # emulate bf16, which torch.cuda.is_bf16_supported() counts by default
+        return torch.cuda.is_available() and torch.cuda.get_device_capability()[0] >= 8
     if device_type == "cpu":
         probes = ("_is_amx_tile_supported", "_is_avx512_bf16_supported")
         return any(getattr(torch.cpu, name, lambda: False)() for name in probes)

@@ -88,3 +88,15 @@ def test_bf16_sac_keeps_the_output_layers_of_actor_and_critics_in_fp32():
     assert not torch.equal(action, a_all_bf16)
     x = torch.randn(8, 7)
     assert torch.equal(agent.critic.mixed(x, "fp32"), agent.critic(x))
+
+
+@pytest.mark.parametrize("capability, fast", [((7, 0), False), ((7, 5), False), ((8, 0), True), ((9, 0), True)])
+def test_auto_picks_bf16_only_on_gpus_with_bf16_tensor_cores(monkeypatch, capability, fast):
+    """A V100 or T4 emulates bf16 (slower than fp32): auto stays fp32 there."""
+    ensemble.fast_bf16.cache_clear()
+    monkeypatch.setattr(torch.cuda, "is_available", lambda: True)
+    monkeypatch.setattr(torch.cuda, "get_device_capability", lambda device=None: capability)
+    try:
+        assert ensemble.fast_bf16("cuda") is fast
+    finally:
+        ensemble.fast_bf16.cache_clear()
