@@ -75,10 +75,12 @@ def _rates(fns: dict[str, Callable[[], int]], seconds: float, device: torch.devi
     return {k: statistics.median(v) for k, v in per.items()}
 
 
-def _sac_step(device: torch.device, precision: str, graphs: bool = False) -> Callable[[], int]:
+def _sac_step(device: torch.device, precision: str, graphs: bool = False,
+              hidden: tuple[int, ...] = (256, 256, 256)) -> Callable[[], int]:
     """Ten SAC updates (Hopper sizes) on a pool of four batches; with ``graphs`` (CUDA), the ten
     as one :meth:`SAC.updates` replay of a CUDA graph, as the loop runs them."""
-    agent = SAC(OBS, ACT, SACConfig(precision=precision), target_entropy=-1.0, device=device, graphs=graphs)
+    agent = SAC(OBS, ACT, SACConfig(hidden=list(hidden), precision=precision), target_entropy=-1.0, device=device,
+                graphs=graphs)
     pool = [{"obs": torch.randn(BATCH, OBS, device=device), "act": torch.rand(BATCH, ACT, device=device) * 2 - 1,
              "rew": torch.randn(BATCH, device=device), "next_obs": torch.randn(BATCH, OBS, device=device),
              "done": torch.zeros(BATCH, device=device)} for _ in range(4)]
@@ -465,6 +467,8 @@ def run_benchmarks(only: list[str] | None, threads: int = 0, device: str = "cpu"
     if "sac" in names:
         benches.append(("sac", lambda p, graphs=False: _sac_step(dev, p, graphs),
                         "updates/s   (3x256 actor, fused twin 3x256 critics, batch 256)"))
+        benches.append(("sac", lambda p, graphs=False: _sac_step(dev, p, graphs, (256, 256)),
+                        "updates/s   (2x256 actor and twin critics, batch 256: the paper code's SAC)"))
     for width, act in ((400, "relu"), (200, "swish")):
         if "model" in names:
             benches.append(("model", lambda p, graphs=False, w=width, a=act: _model_step(dev, w, a, p, graphs),
