@@ -45,7 +45,7 @@ from typing import Any
 import torch
 
 from primacy.agents.sac import SAC, SACConfig
-from primacy.bench_floor import matmul_floor, profile_step, rate, sync
+from primacy.bench_floor import floor_replay, profile_step, rate, sync
 from primacy.config import build_config
 from primacy.mbpo.dynamics import DynamicsConfig, ProbabilisticEnsemble, _train_epoch, make_optimizer, minibatch_step
 from primacy.nn.step_graph import StepGraph
@@ -97,13 +97,14 @@ def _sac_step(device: torch.device, precision: str, graphs: bool = False,
     return ten
 
 
-def gemm_floor(ten: Callable[[], int], device: torch.device, seconds: float) -> dict[str, float]:
-    """Per item of ``ten`` (ten updates or steps): its matrix multiplies alone (ms), and the ops
-    (CPU: outermost aten ops; CUDA: kernels) it dispatches (``bench_floor.py``)."""
+def gemm_floor(ten: Callable[[], int], device: torch.device) -> tuple[Callable[[], int], dict[str, float]]:
+    """The floor of ``ten`` (ten updates or steps; ``bench_floor.py``): a replay of its matrix
+    multiplies alone that counts ten items, to be timed beside the step itself, and per item its
+    GFLOP and the ops it dispatches (CPU: outermost aten ops; CUDA: kernels)."""
     ten()
     prof = profile_step(ten, device)
-    return {"floor_ms": 1e3 * matmul_floor(prof, device, seconds) / 10, "ops": prof.ops / 10,
-            "kernels": prof.kernels / 10, "gflop": prof.flops / 10 / 1e9}
+    return floor_replay(prof, device, items=10), {"ops": prof.ops / 10, "kernels": prof.kernels / 10,
+                                                  "gflop": prof.flops / 10 / 1e9}
 
 
 def _model_step(device: torch.device, width: int, act: str, precision: str, graphs: bool = False
@@ -441,11 +442,13 @@ def _print_steps(benches: list[tuple[str, Callable[..., Callable[[], int]], str]
     for kind, make, what in benches:  # the precisions measured alternately, so their ratio is fair
         steps = {p: make(p) for p in precisions}
         graphed = {p: make(p, graphs=True) for p in precisions} if dev.type == "cuda" and kind != "rollout" else {}
-        rates = _rates({**steps, **{f"{p}+graph": fn for p, fn in graphed.items()}}, seconds, dev)
+        floors = {p: gemm_floor(steps[p], dev) for p in precisions} if kind != "rollout" else {}
+        rates = _rates({**steps, **{f"{p}+graph": fn for p, fn in graphed.items()},
+                        **{f"{p} floor": replay for p, (replay, _) in floors.items()}}, seconds, dev)
         for p in precisions:
             line = f"{kind:8s}{f'[{p}]':7s}{rates[p]:10.{0 if kind == 'rollout' else 1}f} {what}"
-            if kind != "rollout":
-                line += _floor_text(rates[p], gemm_floor(steps[p], dev, seconds))
+            if p in floors:  # the floor timed in the same rounds as the step, so the VM's drift leaves the ratio
+                line += _floor_text(rates[p], {"floor_ms": 1e3 / rates[f"{p} floor"], **floors[p][1]})
             print(line)
             if p in graphed:
                 g = rates[f"{p}+graph"]

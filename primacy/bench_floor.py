@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import torch
 
-__all__ = ["StepProfile", "matmul_floor", "profile_step", "rate", "sync"]
+__all__ = ["StepProfile", "floor_replay", "matmul_floor", "profile_step", "rate", "sync"]
 
 MATMULS = ("aten::mm", "aten::addmm", "aten::bmm", "aten::baddbmm")
 
@@ -91,6 +91,12 @@ def profile_step(step: Callable[[], object], device: torch.device) -> StepProfil
 
 def matmul_floor(profile: StepProfile, device: torch.device, seconds: float = 2.0) -> float:
     """Seconds per step of the step's matrix multiplies alone, replayed in order."""
+    return 1.0 / rate(floor_replay(profile, device), seconds, device)
+
+
+def floor_replay(profile: StepProfile, device: torch.device, items: int = 1) -> Callable[[], int]:
+    """A call that replays the step's matrix multiplies once, in order, on fresh tensors of the
+    same shapes and dtypes, and returns ``items`` (what the profiled step did), for :func:`rate`."""
     calls = []
     for name, shapes, dtype in profile.matmuls:
         args = [torch.randn(s, device=device, dtype=dtype) for s in shapes if s]
@@ -101,6 +107,6 @@ def matmul_floor(profile: StepProfile, device: torch.device, seconds: float = 2.
     def replay() -> int:
         for fn, args in calls:
             fn(*args)
-        return 1
+        return items
 
-    return 1.0 / rate(replay, seconds, device)
+    return replay
