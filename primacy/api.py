@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from primacy.algos import algorithm
-from primacy.config import build_config, to_yaml
+from primacy.config import build_config, describe, to_yaml
 from primacy.errors import ConfigError
 from primacy.run import launch
 from primacy.run.rundir import RunDir
@@ -22,6 +22,29 @@ from primacy.run.seed_group import group_members, parse_seeds, resume_group, see
 __all__ = ["RESUME_KEYS", "open_run", "resume", "split_seeds", "train", "train_seeds"]
 
 RESUME_KEYS = ("total_steps", "device", "run.threads", "run.progress", "run.checkpoint_every")
+
+
+FIXED = "settings"
+"""``meta.json``: the run's settings that a resume may not change (every key but :data:`RESUME_KEYS`)."""
+
+
+def fixed_settings(cfg: Any) -> dict[str, Any]:
+    """Every setting of ``cfg`` but :data:`RESUME_KEYS` (and ``run.dir``), as plain JSON values."""
+    return {k: v for k, v, _ in describe(cfg) if k not in RESUME_KEYS and k != "run.dir"}
+
+
+def check_unedited(run_dir: RunDir, cfg: Any) -> None:
+    """``ConfigError`` when ``config.yaml`` no longer holds the settings the run started with (it was edited
+    by hand); runs made before ``meta.json`` recorded them are not checked here."""
+    started = run_dir.read_meta().get(FIXED)
+    if started is None:
+        return
+    now = fixed_settings(cfg)
+    for key in sorted(started.keys() | now.keys()):
+        if started.get(key) != now.get(key):
+            raise ConfigError(f"cannot resume {run_dir.path}: its config.yaml was edited ({key}: "
+                              f"{started.get(key)!r} at the start, {now.get(key)!r} now); a resume may change only "
+                              f"{', '.join(RESUME_KEYS)}, on the command line")
 
 
 def default_run_dir(algo: str, cfg: Any) -> Path:
@@ -40,7 +63,7 @@ def train(algo: str, settings: list[str] | None = None) -> Path:
         raise ConfigError("seeds= trains several runs: use primacy.train_seeds (the command line does)")
     cfg = build_config(algo, settings)
     run_dir = RunDir(cfg.run.dir or default_run_dir(algo, cfg))
-    launch.start(algo, entry.build, cfg, to_yaml(cfg), run_dir)
+    launch.start(algo, entry.build, cfg, to_yaml(cfg), run_dir, {FIXED: fixed_settings(cfg)})
     return run_dir.path
 
 
@@ -77,7 +100,8 @@ def train_seeds(algo: str, seeds: list[int], settings: list[str] | None = None) 
     dirs = [RunDir(c.run.dir) for c in cfgs]
     if len({d.path.resolve() for d in dirs}) < len(dirs):
         raise ConfigError(f"run.dir={base.run.dir} gives two seeds one directory")
-    start_group(algo, entry.build_group, cfgs, [to_yaml(c) for c in cfgs], dirs)
+    start_group(algo, entry.build_group, cfgs, [to_yaml(c) for c in cfgs], dirs,
+                [{FIXED: fixed_settings(c)} for c in cfgs])
     return [d.path for d in dirs]
 
 
@@ -98,9 +122,12 @@ def resume(run_dir: str | Path, settings: list[str] | None = None) -> Path:
     members = group_members(rd)
     if members is not None:  # a member of a seed axis: the whole group continues
         cfgs = [build_config(algo, settings, base=m.read_config()) for m in members]
+        for m, c in zip(members, cfgs, strict=True):
+            check_unedited(m, c)
         resume_group(entry.build_group, cfgs, [to_yaml(c) for c in cfgs], members)
         return rd.path
     cfg = build_config(algo, settings, base=rd.read_config())
+    check_unedited(rd, cfg)
     launch.resume(entry.build, cfg, to_yaml(cfg), rd)
     return rd.path
 

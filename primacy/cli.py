@@ -75,7 +75,7 @@ def cmd_resume(args: argparse.Namespace) -> None:
 
 def cmd_config(args: argparse.Namespace) -> None:
     try:
-        cfg = build_config(args.algo, args.settings, check=False)  # env and input files: checked by train
+        cfg = build_config(args.algo, args.settings)  # checked as a run's would be (env and input files too)
     except ConfigError as exc:
         _fail(str(exc))
     if args.yaml:

@@ -1,5 +1,6 @@
 """Every class of bad input: exit status 2, one clear line, no traceback, nothing written or changed."""
 
+import json
 import shutil
 from pathlib import Path
 
@@ -51,6 +52,8 @@ def _tree(d: Path) -> dict[str, bytes]:
         ("mbpo", ["device=tpu"], "expected one of [auto, cpu, cuda]"),
         ("mbpo", ["cuda_graphs=true", "device=cpu"], "cuda_graphs=true needs a CUDA device"),
         ("sac", ["cuda_graphs=true", "device=cpu"], "cuda_graphs=true needs a CUDA device"),
+        ("mbpo", ["env=Hopper-v4"], "no termination function for Hopper-v4"),  # no gymnasium warning lines
+        ("mbpo", ["run.threads=100000"], "run.threads=100000 is more than this machine's"),
         ("dreamer", ["env=walker-walk"], "env for dreamer is dmc/DOMAIN-TASK or atari/GAME"),
         ("dreamer", ["env=dmc/walker-fly"], "unknown dmc task 'walker-fly'"),
         ("dreamer", ["env=dmc/walker"], "must be DOMAIN-TASK"),
@@ -118,6 +121,17 @@ def _break_meta(d):
     (d / "meta.json").write_text("{not json")
 
 
+def _edit_env(d):
+    (d / "config.yaml").write_text((d / "config.yaml").read_text().replace("InvertedPendulum-v5", "Hopper-v5"))
+
+
+def _edit_env_of_an_old_run(d):  # a run from before meta.json recorded its settings
+    _edit_env(d)
+    meta = json.loads((d / "meta.json").read_text())
+    del meta["settings"]
+    (d / "meta.json").write_text(json.dumps(meta))
+
+
 def _wrong_algo(d):
     (d / "meta.json").write_text('{"algo": "mbpo"}')  # a SAC checkpoint with an MBPO label
 
@@ -132,6 +146,8 @@ def _wrong_algo(d):
         (_break_config, [], "config.yaml is broken"),
         (_break_meta, [], "meta.json is broken"),
         (_wrong_algo, [], "cannot resume"),
+        (_edit_env, [], "config.yaml was edited (env: 'InvertedPendulum-v5' at the start, 'Hopper-v5' now)"),
+        (_edit_env_of_an_old_run, [], "does not fit this config"),
         (None, ["total_steps=300"], "below the checkpoint's env step 600"),
         (None, ["seed=3"], "cannot change 'seed' on resume"),
         (None, ["run.threads=-1"], "run.threads must be >= 0"),
@@ -195,3 +211,19 @@ def test_bad_bench_arguments(args, needle, capsys):
 def test_bench_on_a_missing_device(capsys):
     code, out = _run(["bench", "--device", "cuda", "--only", "sac"], capsys)
     assert code == 2 and "no CUDA device" in _one_line(out.err)
+
+
+@pytest.mark.parametrize(
+    "algo, args, needle",
+    [
+        ("mbpo", ["env=NoSuchEnv-v0"], "unknown environment id 'NoSuchEnv-v0'"),
+        ("mbpo", ["run.threads=100000"], "run.threads=100000 is more than this machine's"),
+        ("sac", ["env=CartPole-v1"], "Discrete actions"),
+    ],
+)
+def test_config_checks_what_a_run_would(algo, args, needle, capsys):
+    """``primacy config`` refuses what ``primacy train`` would refuse, before printing anything."""
+    code, out = _run(["config", algo, *args], capsys)
+    assert code == 2
+    assert needle in _one_line(out.err)
+    assert out.out == ""

@@ -8,6 +8,7 @@ the contact-force and centre-of-mass terms. On gymnasium's v5 envs these are con
 from __future__ import annotations
 
 import difflib
+import warnings
 from functools import cache
 from typing import Any
 
@@ -110,7 +111,9 @@ def box_env_facts(env_id: str) -> tuple[int, int, str]:
     has Box actions and can be snapshotted for exact resume, else a one-line reason (cached)."""
     from primacy.envs.snapshot import SnapshotError, backend_for
 
-    env = make_env(env_id)
+    with warnings.catch_warnings():  # e.g. gymnasium's "out of date" warning: the checks print one line at most
+        warnings.simplefilter("ignore")
+        env = make_env(env_id)
     try:
         problem = ""
         if not isinstance(env.action_space, spaces.Box):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from enum import Enum
 
@@ -30,6 +31,9 @@ class RunConfig:
     def __post_init__(self) -> None:
         at_least("run.checkpoint_every", self.checkpoint_every, 0)
         at_least("run.threads", self.threads, 0)
+        cores = os.cpu_count() or 1
+        need(self.threads <= cores, f"run.threads={self.threads} is more than this machine's {cores} cores "
+                                    "(0 = all cores)")
 
 
 @dataclass(frozen=True)

@@ -55,14 +55,15 @@ def _train(run: Run, run_dir: RunDir) -> None:
     train_to_done(run.train, [run.shell], [run_dir])
 
 
-def start(algo: str, build: Build, cfg: Any, config_yaml: str, run_dir: RunDir) -> Run:
-    """A new run of ``algo`` in ``run_dir``; returns the finished run."""
+def start(algo: str, build: Build, cfg: Any, config_yaml: str, run_dir: RunDir, meta: dict[str, Any] | None = None
+          ) -> Run:
+    """A new run of ``algo`` in ``run_dir``; returns the finished run. ``meta``: more fields of ``meta.json``."""
     run_dir.check_new()
     run_dir.lock()
     try:
         run = build(cfg, run_dir, None)
         run_dir.write_config(config_yaml)
-        run_dir.write_meta(algo)
+        run_dir.write_meta(algo, **(meta or {}))
         run.shell.start()
         _train(run, run_dir)
     finally:

@@ -140,16 +140,18 @@ def _lock_all(dirs: list[RunDir]) -> None:
         raise
 
 
-def start_group(algo: str, build: BuildGroup, cfgs: list[Any], yamls: list[str], dirs: list[RunDir]) -> GroupRun:
-    """New runs of ``algo``, one per config (seed), trained together in this process."""
+def start_group(algo: str, build: BuildGroup, cfgs: list[Any], yamls: list[str], dirs: list[RunDir],
+                metas: list[dict[str, Any]] | None = None) -> GroupRun:
+    """New runs of ``algo``, one per config (seed), trained together in this process; ``metas``: more
+    fields of each member's ``meta.json``."""
     for d in dirs:
         d.check_new()
     _lock_all(dirs)
     try:
         run = build(cfgs, dirs, None)
-        for d, text in zip(dirs, yamls, strict=True):
+        for d, text, meta in zip(dirs, yamls, metas or [{}] * len(dirs), strict=True):
             d.write_config(text)
-            d.write_meta(algo, **{SEED_GROUP: _relative(dirs, d)})
+            d.write_meta(algo, **meta, **{SEED_GROUP: _relative(dirs, d)})
         run.start()
         train_to_done(run.train, run.shells, dirs)
     finally:

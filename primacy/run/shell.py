@@ -126,7 +126,7 @@ class RunShell:
         try:
             for name, part in self.parts.items():
                 part.load_state_dict(s["parts"][name])
-        except (KeyError, RuntimeError, ValueError, IndexError) as exc:
+        except (AssertionError, KeyError, RuntimeError, ValueError, IndexError) as exc:
             msg = (str(exc).strip().splitlines() or [type(exc).__name__])[0][:200]
             raise ConfigError(f"cannot resume: the checkpoint does not fit this config ({name}: {msg})") from None
         self.seeds.load_state_dict(s["rng"])
