@@ -3,6 +3,9 @@
 An :class:`Algorithm` names its config class, where its run is built (imported only when
 a run starts), its preset folder and how an env id maps to a preset file, and its
 env-dependent checks. A new algorithm adds one entry here (see ``docs/new-algorithm.md``).
+MBPO's entry is MBPO with its AutoMBPO schedule plug-in (``autombpo/plugin.py``). Programs that
+run many runs (the AutoMBPO controller training, sweeps) are drivers above this registry: the
+command line knows them (``api.program``), this module does not.
 """
 
 from __future__ import annotations
@@ -30,7 +33,8 @@ class Algorithm:
         name: what ``primacy train NAME`` takes.
         summary: one line for ``--help``.
         config: the root config dataclass (its defaults are the algorithm's defaults).
-        runner: ``"module:Class"`` whose ``Class(cfg, run_dir, checkpoint)`` has ``shell`` and ``train()``.
+        runner: ``"module:Class"`` (or the class itself) whose ``Class(cfg, run_dir, checkpoint)`` has
+            ``shell`` and ``train()``.
         presets: folder under ``primacy/presets/`` with ``<preset>.yaml`` and ``overlays/``.
         preset_for: env id → preset stem.
         check: env-dependent checks before anything is built (raises ``ConfigError``).
@@ -41,7 +45,7 @@ class Algorithm:
     name: str
     summary: str
     config: type
-    runner: str
+    runner: str | Callable[..., Any]
     presets: str
     preset_for: Callable[[str], str]
     check: Callable[[Any], None]
@@ -61,15 +65,17 @@ class Algorithm:
         return _find(self.seed_axis)(cfgs, run_dirs, checkpoints)
 
 
-def _find(where: str) -> Any:
+def _find(where: str | Callable[..., Any]) -> Any:
+    if callable(where):
+        return where
     module, _, attr = where.partition(":")
     return getattr(importlib.import_module(module), attr)
 
 
 def _check_mbpo(cfg: Any) -> None:
-    from primacy.mbpo.validate import check_mbpo
+    from primacy.autombpo.plugin import check_controlled_mbpo
 
-    check_mbpo(cfg)
+    check_controlled_mbpo(cfg)
 
 
 def _check_sac(cfg: Any) -> None:
@@ -84,36 +90,26 @@ def _check_dreamer(cfg: Any) -> None:
     check_dreamer(cfg)
 
 
-def _check_autombpo(cfg: Any) -> None:
-    # Found at call time, as runners are: the controller training resolves its MBPO runs'
-    # configs through primacy.config, which imports this registry.
-    importlib.import_module("primacy.autombpo.training").check_autombpo(cfg)
-
-
 def domain_preset_name(env_id: str) -> str:
     """Preset file stem for ``dmc/walker-walk`` → ``dmc``, ``atari/pong`` → ``atari``."""
     return env_id.split("/", 1)[0].lower()
 
 
 def _registry() -> dict[str, Algorithm]:
-    from primacy.autombpo.config import AutoMBPOTrainConfig
+    from primacy.autombpo.config import ControlledMBPOConfig
     from primacy.dreamer.config import DreamerConfig
-    from primacy.mbpo.config import MBPOConfig
     from primacy.modelfree.config import SACRunConfig
 
     return {
-        "mbpo": Algorithm("mbpo", "MBPO with world model resetting (Algorithm 1)", MBPOConfig,
-                          "primacy.mbpo.loop:MBPO", "mbpo", gym_preset_name, _check_mbpo,
-                          seed_axis="primacy.mbpo.seed_axis:MBPOSeedAxis"),
+        "mbpo": Algorithm("mbpo", "MBPO with world model resetting (Algorithm 1)", ControlledMBPOConfig,
+                          "primacy.autombpo.plugin:build_mbpo", "mbpo", gym_preset_name, _check_mbpo,
+                          seed_axis="primacy.autombpo.plugin:build_mbpo_seeds"),
         "sac": Algorithm("sac", "SAC alone with high UTD and agent resets (Fig. 2)", SACRunConfig,
                          "primacy.modelfree.loop:SACAlone", "sac", gym_preset_name, _check_sac,
                          seed_axis="primacy.modelfree.seed_axis:SACSeedAxis"),
         "dreamer": Algorithm("dreamer", "DreamerV2 with transition-predictor resetting (DMC, Atari 100k)",
                              DreamerConfig, "primacy.dreamer.loop:Dreamer", "dreamer", domain_preset_name,
                              _check_dreamer),
-        "autombpo": Algorithm("autombpo", "AutoMBPO controller training, the scheduling baseline (Sec. 4.3, Fig. 15)",
-                              AutoMBPOTrainConfig, "primacy.autombpo.training:ControllerTraining", "autombpo",
-                              lambda env: "default", _check_autombpo),
     }
 
 

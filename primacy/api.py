@@ -12,16 +12,35 @@ import time
 from pathlib import Path
 from typing import Any
 
-from primacy.algos import algorithm
+from primacy.algos import ALGORITHMS, Algorithm, algorithm
 from primacy.config import build_config, describe, to_yaml
 from primacy.errors import ConfigError
 from primacy.run import launch
 from primacy.run.rundir import RunDir
 from primacy.run.seed_group import group_members, parse_seeds, resume_group, seed_run_dir, start_group
 
-__all__ = ["RESUME_KEYS", "open_run", "resume", "split_seeds", "train", "train_seeds"]
+__all__ = ["RESUME_KEYS", "open_run", "program", "programs", "resume", "split_seeds", "train", "train_seeds"]
 
 RESUME_KEYS = ("total_steps", "device", "run.threads", "run.progress", "run.checkpoint_every")
+
+
+def _drivers() -> dict[str, Algorithm]:
+    from primacy.autombpo.training import CONTROLLER_TRAINING
+
+    return {CONTROLLER_TRAINING.name: CONTROLLER_TRAINING}
+
+
+def programs() -> dict[str, Algorithm]:
+    """Everything ``primacy train`` runs: the registry's algorithms and the drivers above it."""
+    return {**ALGORITHMS, **_drivers()}
+
+
+def program(name: str) -> Algorithm:
+    """The entry ``primacy train NAME`` runs (``ConfigError`` when there is none)."""
+    found = programs().get(name)
+    if found is None:
+        return algorithm(name)  # its one-line error
+    return found
 
 
 FIXED = "settings"
@@ -58,10 +77,10 @@ def train(algo: str, settings: list[str] | None = None) -> Path:
     Raises:
         ConfigError: bad settings or run directory (nothing was written).
     """
-    entry = algorithm(algo)
+    entry = program(algo)
     if any(item.startswith("seeds=") for item in settings or []):
         raise ConfigError("seeds= trains several runs: use primacy.train_seeds (the command line does)")
-    cfg = build_config(algo, settings)
+    cfg = build_config(entry, settings)
     run_dir = RunDir(cfg.run.dir or default_run_dir(algo, cfg))
     launch.start(algo, entry.build, cfg, to_yaml(cfg), run_dir, {FIXED: fixed_settings(cfg)})
     return run_dir.path
@@ -90,12 +109,12 @@ def train_seeds(algo: str, seeds: list[int], settings: list[str] | None = None) 
         ConfigError: bad settings or run directories, or an algorithm without a seed axis
             (nothing was written).
     """
-    entry = algorithm(algo)
+    entry = program(algo)
     entry.check_seed_axis()
-    base = build_config(algo, settings)  # checks the settings (and the env) once
+    base = build_config(entry, settings)  # checks the settings (and the env) once
     stamp = time.strftime("%Y%m%d-%H%M%S")
     pattern = base.run.dir or str(Path("runs") / f"{algo}-{base.env.replace('/', '_')}-s{{seed}}-{stamp}")
-    cfgs = [build_config(algo, [*(settings or []), f"seed={seed}", f"run.dir={seed_run_dir(pattern, seed)}"],
+    cfgs = [build_config(entry, [*(settings or []), f"seed={seed}", f"run.dir={seed_run_dir(pattern, seed)}"],
                          check=False) for seed in seeds]
     dirs = [RunDir(c.run.dir) for c in cfgs]
     if len({d.path.resolve() for d in dirs}) < len(dirs):
@@ -118,15 +137,15 @@ def resume(run_dir: str | Path, settings: list[str] | None = None) -> Path:
         if key not in RESUME_KEYS:
             raise ConfigError(f"cannot change {key!r} on resume; allowed: {', '.join(RESUME_KEYS)}")
     algo = rd.read_meta()["algo"]
-    entry = algorithm(algo)
+    entry = program(algo)
     members = group_members(rd)
     if members is not None:  # a member of a seed axis: the whole group continues
-        cfgs = [build_config(algo, settings, base=m.read_config()) for m in members]
+        cfgs = [build_config(entry, settings, base=m.read_config()) for m in members]
         for m, c in zip(members, cfgs, strict=True):
             check_unedited(m, c)
         resume_group(entry.build_group, cfgs, [to_yaml(c) for c in cfgs], members)
         return rd.path
-    cfg = build_config(algo, settings, base=rd.read_config())
+    cfg = build_config(entry, settings, base=rd.read_config())
     check_unedited(rd, cfg)
     launch.resume(entry.build, cfg, to_yaml(cfg), rd)
     return rd.path
@@ -139,8 +158,8 @@ def open_run(algo: str, settings: list[str] | None = None, resume: bool = False)
     ``done.json``: the caller drives it (``run.train()``) and closes it (``run.shell.close()``).
     With ``resume`` it is restored from ``run.dir``'s checkpoint.
     """
-    entry = algorithm(algo)
-    cfg = build_config(algo, settings)
+    entry = program(algo)
+    cfg = build_config(entry, settings)
     run_dir = RunDir(cfg.run.dir or default_run_dir(algo, cfg))
     run = entry.build(cfg, run_dir, run_dir.load_checkpoint() if resume else None)
     run.shell.start()

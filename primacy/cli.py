@@ -12,7 +12,7 @@ import signal
 import sys
 from pathlib import Path
 
-from primacy.algos import ALGORITHMS
+from primacy.api import program, programs
 from primacy.config import build_config, describe, to_yaml
 from primacy.errors import ConfigError, DivergenceError, RunError
 
@@ -75,7 +75,7 @@ def cmd_resume(args: argparse.Namespace) -> None:
 
 def cmd_config(args: argparse.Namespace) -> None:
     try:
-        cfg = build_config(args.algo, args.settings)  # checked as a run's would be (env and input files too)
+        cfg = build_config(program(args.algo), args.settings)  # checked as a run's would be (env and input files too)
     except ConfigError as exc:
         _fail(str(exc))
     if args.yaml:
@@ -207,9 +207,10 @@ class _OneLineParser(argparse.ArgumentParser):
 def _parser() -> argparse.ArgumentParser:
     p = _OneLineParser(prog="primacy", description="Model-based RL with world model resetting.")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_OneLineParser)
+    trainable = programs()
     t = sub.add_parser("train", help="train an algorithm: primacy train mbpo env=Hopper-v5 reset.target=model; "
-                       + "; ".join(f"{a.name}: {a.summary}" for a in ALGORITHMS.values()))
-    t.add_argument("algo", choices=sorted(ALGORITHMS))
+                       + "; ".join(f"{a.name}: {a.summary}" for a in trainable.values()))
+    t.add_argument("algo", choices=sorted(trainable))
     t.add_argument("settings", nargs="*", help="key=value overrides (see `primacy config ALGO`); seeds=0,1,2 "
                                                "trains several seeds in one process (mbpo, sac), one run dir each")
     t.set_defaults(func=cmd_train)
@@ -219,7 +220,7 @@ def _parser() -> argparse.ArgumentParser:
                                                "run.checkpoint_every")
     r.set_defaults(func=cmd_resume)
     c = sub.add_parser("config", help="print the fully resolved config with each key's meaning")
-    c.add_argument("algo", choices=sorted(ALGORITHMS))
+    c.add_argument("algo", choices=sorted(trainable))
     c.add_argument("settings", nargs="*")
     c.add_argument("--yaml", action="store_true", help="print plain YAML")
     c.set_defaults(func=cmd_config)

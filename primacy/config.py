@@ -19,7 +19,7 @@ import yaml
 from omegaconf import OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
-from primacy.algos import algorithm
+from primacy.algos import Algorithm, algorithm
 from primacy.errors import ConfigError
 
 __all__ = ["ENV_SECTION", "ConfigError", "build_config", "describe", "load_preset", "overlay_names", "pin_precision",
@@ -64,12 +64,12 @@ def _split(overrides: list[str]) -> tuple[list[str], list[str]]:
     return overlays, rest
 
 
-def build_config(algo: str, overrides: list[str] | None = None, base: dict | None = None,
+def build_config(algo: str | Algorithm, overrides: list[str] | None = None, base: dict | None = None,
                  check: bool = True) -> Any:
     """Resolve a config of ``algo``: defaults ← env preset ← overlays ← ``key=value`` overrides.
 
     Args:
-        algo: a registry name (``mbpo``, ``sac``).
+        algo: a registry name (``mbpo``, ``sac``) or an entry (a driver's, e.g. ``api.program("autombpo")``).
         overrides: ``key=value`` strings (dotted keys, OmegaConf grammar for lists).
             ``overlay=a,b`` applies ``presets/<algo>/overlays/{a,b}.yaml`` after the env preset.
         base: a resolved config mapping to start from instead of the defaults (resume).
@@ -81,7 +81,7 @@ def build_config(algo: str, overrides: list[str] | None = None, base: dict | Non
     Raises:
         ConfigError: unknown key, wrong type, unknown env or overlay, impossible value.
     """
-    entry = algorithm(algo)
+    entry = algo if isinstance(algo, Algorithm) else algorithm(algo)
     overlays, rest = _split(list(overrides or []))
     schema = OmegaConf.structured(entry.config)
     try:

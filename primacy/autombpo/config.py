@@ -7,14 +7,16 @@ Sec. 4.3 baseline) moves the real ratio, agent UTD and rollout length every
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from enum import Enum
 
 from primacy.fields import at_least, in_range, need, positive, setting
+from primacy.mbpo.config import MBPOConfig
 from primacy.run.config import Device, RunConfig
 from primacy.run.seeding import MAX_SEED
 
-__all__ = ["PER_TASK", "AutoMBPOConfig", "AutoMBPOTrainConfig", "Backend", "PPOConfig", "ScalesConfig"]
+__all__ = ["PER_TASK", "AutoMBPOConfig", "AutoMBPOTrainConfig", "Backend", "ControlledMBPOConfig", "PPOConfig",
+           "ScalesConfig"]
 
 TRAINER_SET = ("env", "seed", "total_steps", "autombpo.controller", "autombpo.epsilon", "autombpo.sample", "run.dir",
                "run.threads", "run.progress")
@@ -60,6 +62,21 @@ class AutoMBPOConfig:
     @property
     def enabled(self) -> bool:
         return bool(self.controller)
+
+
+@dataclass(frozen=True)
+class ControlledMBPOConfig(MBPOConfig):
+    """MBPO with world model resetting (Algorithm 1), optionally scheduled by an AutoMBPO controller."""
+
+    autombpo: AutoMBPOConfig = field(default_factory=AutoMBPOConfig)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if not self.autombpo.enabled:
+            for f in fields(AutoMBPOConfig):
+                if f.name not in PER_TASK:  # per-task values live in the env presets
+                    need(getattr(self.autombpo, f.name) == f.default,
+                         f"autombpo.{f.name} applies only to a controller-driven run (set autombpo.controller)")
 
 
 class Backend(str, Enum):

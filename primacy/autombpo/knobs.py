@@ -12,6 +12,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from primacy.mbpo.schedule_hook import Knobs
+
 __all__ = ["HEADS", "Knobs", "KnobBounds", "apply_actions"]
 
 HEADS = ("real_ratio", "agent_utd", "rollout_length")
@@ -37,15 +39,6 @@ class KnobBounds:
         """``knobs`` brought within these bounds."""
         return Knobs(min(1.0, max(self.min_ratio, knobs.real_ratio)), min(self.max_utd, max(1, knobs.agent_utd)),
                      min(self.max_length, max(1, knobs.rollout_length)))
-
-
-@dataclass(frozen=True)
-class Knobs:
-    """Current values of the controlled settings (AutoMBPO starts at real ratio 0.05)."""
-
-    real_ratio: float = 0.05
-    agent_utd: int = 20
-    rollout_length: int = 1
 
 
 def apply_actions(knobs: Knobs, actions: dict[str, int], bounds: KnobBounds, first_of_epoch: bool) -> Knobs:

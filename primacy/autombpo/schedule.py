@@ -14,6 +14,7 @@ from __future__ import annotations
 import copy
 import json
 from dataclasses import asdict
+from pathlib import Path
 from typing import Any
 
 import torch
@@ -57,10 +58,11 @@ class AutoSchedule:
         bounds: limits of the settings.
         actor: the run's SAC actor (the policy shift compares it with its snapshot).
         seed: the run's seed (the controller's streams are offset from it).
+        log: where :meth:`after_save` writes the decision log (``None``: nowhere).
     """
 
     def __init__(self, cfg: AutoMBPOConfig, start: int, epoch_length: int, initial: Knobs, bounds: KnobBounds,
-                 actor: torch.nn.Module, seed: int):
+                 actor: torch.nn.Module, seed: int, log: Path | None = None):
         file = read_controller(cfg.controller)
         self.cfg, self.bounds, self.horizon = cfg, bounds, file.horizon
         self.controller = file.build()
@@ -74,6 +76,7 @@ class AutoSchedule:
         self.old_actor: torch.nn.Module | None = None
         self.shift = 0.0
         self.log: list[dict[str, Any]] = []
+        self.log_path = log
 
     def decide(self, step: int, run: Any, fresh: dict[str, Any]) -> dict[str, Any]:
         """One decision at env step ``step`` of the MBPO run ``run`` (its agent, buffers, mixer and
@@ -107,6 +110,11 @@ class AutoSchedule:
                **{f"autombpo_state_{n}": float(v) for n, v in zip(STATE_NAMES, state.tolist(), strict=True)}}
         run.shell.scalars(out)  # every decision in TensorBoard; metrics.csv keeps the newest at each row
         return out
+
+    def after_save(self) -> None:
+        """Beside each checkpoint of the run: the decision log, so it matches the checkpoint."""
+        if self.log_path is not None:
+            self.write_log(self.log_path)
 
     def write_log(self, path: Any) -> None:
         """The decision log as JSON (atomic), with the controller's horizon and bounds."""

@@ -29,6 +29,7 @@ from typing import Any
 
 import torch
 
+from primacy.algos import Algorithm
 from primacy.autombpo.config import AutoMBPOTrainConfig
 from primacy.autombpo.controller import Controller, ppo_clip_loss
 from primacy.autombpo.controller_file import CONTROLLER_FILE, write_controller
@@ -45,7 +46,7 @@ from primacy.run.shell import RunShell
 from primacy.sweep.runner import run_sweep
 from primacy.sweep.spec import RunSpec, SweepSpec
 
-__all__ = ["METRICS", "ControllerTraining", "check_autombpo", "episode_settings"]
+__all__ = ["CONTROLLER_TRAINING", "METRICS", "ControllerTraining", "check_autombpo", "episode_settings"]
 
 METRICS = [
     Metric("stage_score", "mean over the stage's runs of their summed rewards (return above the baseline / scale)"),
@@ -196,3 +197,10 @@ class ControllerTraining:
             total += float(loss.detach())
             clipped = float(clip)
         return {"ppo_loss": total / ppo.updates, "ppo_clip_fraction": clipped}
+
+
+CONTROLLER_TRAINING = Algorithm(
+    "autombpo", "AutoMBPO controller training, the scheduling baseline (Sec. 4.3, Fig. 15)", AutoMBPOTrainConfig,
+    ControllerTraining, "autombpo", lambda env: "default", check_autombpo)
+"""The controller training as the command line runs it (``primacy train autombpo``): a driver of MBPO
+sweeps, so not in the algorithm registry, which it depends on (``api.program`` finds it)."""

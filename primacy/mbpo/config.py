@@ -11,7 +11,6 @@ from enum import Enum
 
 from primacy.agents.behaviour import InitConfig, OffPolicySettings
 from primacy.agents.sac import SACConfig
-from primacy.autombpo.config import PER_TASK, AutoMBPOConfig
 from primacy.data.replay_file import ReplayConfig
 from primacy.envs.stepper import EvalConfig
 from primacy.errors import ConfigError
@@ -82,7 +81,6 @@ class MBPOConfig(OffPolicySettings):
     diag: MBPODiagConfig = field(default_factory=MBPODiagConfig)
     replay: ReplayConfig = field(default_factory=ReplayConfig)
     init: InitConfig = field(default_factory=InitConfig)
-    autombpo: AutoMBPOConfig = field(default_factory=AutoMBPOConfig)
     run: RunConfig = field(default_factory=RunConfig)
 
     @property
@@ -93,11 +91,6 @@ class MBPOConfig(OffPolicySettings):
     def __post_init__(self) -> None:
         super().__post_init__()
         in_range("real_ratio", self.real_ratio, 0.0, 1.0)
-        if not self.autombpo.enabled:
-            for f in fields(AutoMBPOConfig):
-                if f.name not in PER_TASK:  # per-task values live in the env presets
-                    need(getattr(self.autombpo, f.name) == f.default,
-                         f"autombpo.{f.name} applies only to a controller-driven run (set autombpo.controller)")
         if self.reset.target is ResetTarget.model:
             try:
                 self.reset.check(num_layers=len(self.model.hidden), num_members=self.model.members)

@@ -13,8 +13,6 @@ from typing import Any
 import torch
 
 from primacy.agents.offpolicy import AGENT_METRICS, OffPolicyLearner, plasticity_metrics, transition_bytes
-from primacy.autombpo.knobs import KnobBounds, Knobs
-from primacy.autombpo.schedule import DECISIONS_FILE, SCHEDULE_METRICS, AutoSchedule
 from primacy.data.replay import ReplayBuffer
 from primacy.data.replay_file import load_replay
 from primacy.envs import target_entropy, termination_fn
@@ -23,6 +21,7 @@ from primacy.mbpo.config import MBPOConfig, ResetTarget, Termination
 from primacy.mbpo.dynamics import ProbabilisticEnsemble, make_optimizer, minibatch_step, train_ensemble
 from primacy.mbpo.mixing import BatchMixer
 from primacy.mbpo.rollout import branched_rollout, model_buffer_capacity, rollout_batch, rollout_length
+from primacy.mbpo.schedule_hook import ScheduleHook, SchedulePlugin
 from primacy.metrics.model_error import model_errors
 from primacy.metrics.plasticity import plasticity
 from primacy.nn.ensemble import precision_note
@@ -73,9 +72,9 @@ def train(run: MBPO) -> None:
     the paper's code does; or every ``rollout.every`` steps), and only then the agent updates,
     so the agent always learns from rollouts of the freshest model. The reset comes last, as in
     the listing; a rollout that finds the reset (stale) model retrains it first, so a reset
-    model is never rolled out before it has been retrained (REFERENCE §1). With an AutoMBPO
-    controller (``autombpo.controller``), its decisions come after the model training, so
-    they see the newest holdout loss and act on this step's rollout and agent updates.
+    model is never rolled out before it has been retrained (REFERENCE §1). A schedule hook
+    (``mbpo/schedule_hook.py``, e.g. AutoMBPO's controller) decides after the model training, so
+    it sees the newest holdout loss and acts on this step's rollout and agent updates.
     """
     cfg, when, shell = run.cfg, run.cadence, run.shell
     while shell.step < cfg.total_steps:
@@ -84,7 +83,7 @@ def train(run: MBPO) -> None:
         if when.model(step):
             metrics |= run.train_model()  # maximum likelihood on D_env, early stopping, elites
         if run.schedule is not None and run.schedule.due(step):
-            metrics |= run.schedule.decide(step, run, metrics)  # AutoMBPO: the controller moves ratio, UTD, k
+            metrics |= run.schedule.decide(step, run, metrics)  # a plug-in moves real ratio, agent UTD, k
         if when.rollout(step):
             metrics |= run.rollout()  # k-step branched rollouts from D_env into D_model
         if when.learning(step):
@@ -102,12 +101,14 @@ class MBPO:
         cfg: the resolved config.
         run_dir: the (locked) run directory.
         checkpoint: the loaded checkpoint when resuming (restored by ``shell.start()``).
+        schedule: a plug-in that moves the real ratio, agent UTD and rollout length during the run
+            (``mbpo/schedule_hook.py``); ``None``: they follow the config.
     """
 
-    def __init__(self, cfg: MBPOConfig, run_dir: RunDir, checkpoint: dict[str, Any] | None = None):
+    def __init__(self, cfg: MBPOConfig, run_dir: RunDir, checkpoint: dict[str, Any] | None = None,
+                 schedule: SchedulePlugin | None = None):
         self.cfg = cfg
-        auto = cfg.autombpo
-        metrics = METRICS + (SCHEDULE_METRICS if auto.enabled else [])
+        metrics = METRICS + (list(schedule.metrics) if schedule is not None else [])
         self.shell = shell = RunShell(run_dir, cfg, metrics, cfg.eval.every, checkpoint)
         self.learner = learner = OffPolicyLearner(cfg, shell, target_entropy)  # official MBPO's per-env targets
         self.gen, self.diag_gen, dev = learner.gen, learner.diag_gen, shell.device
@@ -135,14 +136,11 @@ class MBPO:
                       model_counters=self.counters)
         shell.watch("model", self.model.parameters)
         shell.summary = self.summary
-        self.schedule: AutoSchedule | None = None
-        if auto.enabled:
-            bounds = KnobBounds(cfg.agent.batch_size, auto.max_utd, auto.max_length or cfg.rollout.max_length)
-            initial = Knobs(cfg.real_ratio, cfg.agent.utd, cfg.rollout.min_length)
-            self.schedule = AutoSchedule(auto, max(cfg.warmup_steps, 1), cfg.rollout.epoch_length, initial, bounds,
-                                         learner.agent.actor, cfg.seed)
-            shell.declare(autombpo=self.schedule)
-            shell.after_save.append(lambda: self.schedule.write_log(run_dir.file(DECISIONS_FILE)))
+        self.schedule: ScheduleHook | None = None
+        if schedule is not None:
+            self.schedule = schedule.build(self)
+            shell.declare(**{schedule.name: self.schedule})
+            shell.after_save.append(self.schedule.after_save)
 
     def train(self) -> None:
         """Algorithm 1 from the current step (what the run launcher calls)."""
@@ -189,7 +187,7 @@ class MBPO:
 
     def rollout(self) -> dict[str, Any]:
         """Branched rollouts of length k into D_model (retrains a stale model first); k follows the
-        schedule of epochs, or the controller's setting in a controller-driven run."""
+        schedule of epochs, or the schedule hook's setting."""
         metrics = self.train_model() if self.counters.stale else {}
         if self.schedule is not None:
             k = self.schedule.knobs.rollout_length
@@ -204,12 +202,12 @@ class MBPO:
     # ------------------------------------------------------------------ agent
     @property
     def agent_utd(self) -> int:
-        """SAC updates per env step: ``agent.utd``, or the controller's setting."""
+        """SAC updates per env step: ``agent.utd``, or the schedule hook's setting."""
         return self.cfg.agent.utd if self.schedule is None else self.schedule.knobs.agent_utd
 
     def update_agent(self, n: int) -> dict[str, Any]:
         """``n`` SAC updates on batches of ``real_ratio`` D_env and the rest D_model data."""
-        if self.schedule is not None:  # the controller's ratio (restored with it on resume)
+        if self.schedule is not None:  # the hook's ratio (restored with it on resume)
             self.mixer.real_ratio = self.schedule.knobs.real_ratio
         return self.learner.update(n, self.mixer)
 

@@ -20,7 +20,6 @@ from __future__ import annotations
 from typing import Any
 
 from primacy.agents.seed_axis import AgentSeedAxis
-from primacy.errors import ConfigError
 from primacy.mbpo.config import MBPOConfig, ResetTarget
 from primacy.mbpo.dynamics import ProbabilisticEnsemble
 from primacy.mbpo.loop import MBPO
@@ -82,9 +81,6 @@ class MBPOSeedAxis:
     def __init__(self, cfgs: list[MBPOConfig], run_dirs: list[RunDir],
                  checkpoints: list[dict[str, Any]] | None = None):
         self.cfg = cfg = cfgs[0]
-        if cfg.autombpo.enabled:
-            raise ConfigError("seeds= with an AutoMBPO controller (autombpo.controller) is not built; "
-                              "train one seed per process")
         self.runs = build_members(MBPO, cfgs, run_dirs, checkpoints)
         self.shells = [r.shell for r in self.runs]
         self.agents = AgentSeedAxis([r.learner for r in self.runs], cfg)

@@ -3,6 +3,7 @@
 import ast
 import errno
 import os
+import re
 from pathlib import Path
 
 import numpy as np
@@ -161,13 +162,25 @@ def test_snapshot_backends_resume_exactly_and_unknown_envs_refuse():
         backend_for(make_env("Blackjack-v1"))
 
 
+_MODULE_STRING = re.compile(r"^(primacy(?:\.\w+)+):\w+$")  # a registry's "module:Name"
+
+
 def _imports(path: Path) -> set[str]:
+    """Every primacy module ``path`` imports: import statements anywhere (functions included), the
+    submodules ``from primacy.x import y`` may name, ``"primacy.x:Name"`` strings and the modules named to
+    ``importlib.import_module`` (what is resolved at run time)."""
     names = set()
     for node in ast.walk(ast.parse(path.read_text())):
         if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
             names.add(node.module)
+            names.update(f"{node.module}.{a.name}" for a in node.names)
         elif isinstance(node, ast.Import):
             names.update(a.name for a in node.names)
+        elif isinstance(node, ast.Constant) and isinstance(node.value, str) and (m := _MODULE_STRING.match(node.value)):
+            names.add(m.group(1))
+        elif (isinstance(node, ast.Call) and getattr(node.func, "attr", "") == "import_module" and node.args
+              and isinstance(node.args[0], ast.Constant)):  # a variable's value is a "module:Name" string above
+            names.add(node.args[0].value)
     return {n for n in names if n.startswith("primacy")}
 
 
@@ -184,8 +197,10 @@ def test_the_run_shell_imports_no_algorithm_and_the_graph_has_no_cycle():
             assert not [d for d in deps if d.startswith(algorithms)], (mod, deps)
         if mod.startswith(("primacy.sweep", "primacy.report")):
             assert not [d for d in deps if d.startswith(("primacy.agents", "primacy.mbpo", "primacy.modelfree"))]
+        if mod.startswith("primacy.mbpo"):  # AutoMBPO plugs into MBPO's schedule hook; MBPO does not know it
+            assert not [d for d in deps if d.startswith("primacy.autombpo")], (mod, deps)
 
-    def resolve(name: str) -> str | None:
+    def resolve(name: str) -> str | None:  # a module, or the package of a name imported from it
         while name and name not in graph:
             name = name.rpartition(".")[0]
         return name or None
