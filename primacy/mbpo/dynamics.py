@@ -40,6 +40,7 @@ __all__ = [
     "member_nll",
     "minibatch_step",
     "train_ensemble",
+    "train_epoch",
     "weight_decay_loss",
 ]
 
@@ -411,7 +412,7 @@ def minibatch_step(model: ProbabilisticEnsemble, optimizer: torch.optim.Optimize
     return step
 
 
-def _train_epoch(
+def train_epoch(
     model: ProbabilisticEnsemble,
     optimizer: torch.optim.Optimizer,
     x: torch.Tensor,
@@ -422,8 +423,9 @@ def _train_epoch(
     seeds: int = 0,
     graph: StepGraph | None = None,
 ) -> tuple[torch.Tensor, torch.Tensor, int]:
-    """One pass over ``order [M, N]`` (each member's own index order), at most ``budget``
-    updates (-1: no cap). Returns the mean loss without the weight decay and the mean NLL
+    """One training epoch of :func:`train_ensemble`: a pass over ``order [M, N]`` (each member's
+    own index order) in minibatches of ``cfg.batch_size``, at most ``budget`` updates (-1: no
+    cap). Returns the mean loss without the weight decay and the mean NLL
     (tensors, no host sync) and the number of updates; with ``seeds`` (a seed-axis ensemble)
     each seed's own, ``[S]`` (see :func:`minibatch_step`). ``graph`` (a :class:`StepGraph` of this
     model's :func:`minibatch_step`) takes the full minibatches; a shorter last one runs eagerly."""
@@ -507,8 +509,8 @@ def train_ensemble(
         if budget == 0:
             break
         order = _shuffle_rows(idx, generator, cfg.shared_batches).to(device)
-        train_loss, train_nll, done = _train_epoch(model, optimizer, x_train, y_train, order, cfg, budget,
-                                                     graph=graph)
+        train_loss, train_nll, done = train_epoch(model, optimizer, x_train, y_train, order, cfg, budget,
+                                                    graph=graph)
         with torch.no_grad():
             train_loss = train_loss + weight_decay_loss(model, cfg.weight_decay, cfg.decay_form)
         updates += done

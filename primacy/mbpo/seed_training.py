@@ -27,10 +27,10 @@ from primacy.mbpo.dynamics import (
     _decayed_layers,
     _form_factor,
     _shuffle_rows,
-    _train_epoch,
     bootstrap_indices,
     layer_decays,
     make_optimizer,
+    train_epoch,
 )
 from primacy.nn.seed_adam import SeedAdam
 
@@ -138,7 +138,7 @@ def train_seed_ensembles(model: ProbabilisticEnsemble, optimizer: SeedAdam,
             if active[s]:  # a stopped seed draws no more (its generator is left where a single run leaves it)
                 orders[s] = _shuffle_rows(idx[s], generators[s], cfg.shared_batches).to(device)
         order = torch.cat(orders) + offsets
-        loss, nll, done = _train_epoch(model, optimizer, x_train, y_train, order, cfg, budget, seeds=s_count)
+        loss, nll, done = train_epoch(model, optimizer, x_train, y_train, order, cfg, budget, seeds=s_count)
         with torch.no_grad():
             loss = loss + _decay_per_seed(model, cfg)
         done_updates += done

@@ -71,8 +71,8 @@ def test_shared_batches_give_every_member_the_same_minibatches(monkeypatch):
     assert (idx == idx[0]).all() and sorted(idx[0].tolist()) == list(range(50))
     assert not (_shuffle_rows(idx, g) == _shuffle_rows(idx, g, shared=True)[0]).all()
     seen = []
-    real = dynamics._train_epoch
-    monkeypatch.setattr(dynamics, "_train_epoch", lambda m, o, x, y, order, *a, **kw: seen.append(order) or
+    real = dynamics.train_epoch
+    monkeypatch.setattr(dynamics, "train_epoch", lambda m, o, x, y, order, *a, **kw: seen.append(order) or
                         real(m, o, x, y, order, *a, **kw))
     for shared in (True, False):
         cfg = _cfg(bootstrap=False, shared_batches=shared, max_epochs=1)
