@@ -2,7 +2,7 @@
 
 import torch
 
-from primacy.bench_floor import matmul_floor, profile_step
+from primacy.bench.floor import matmul_floor, profile_step
 
 
 def test_profile_finds_each_matrix_multiply_of_a_step_once_with_its_shapes():

@@ -2,7 +2,7 @@
 
 import torch
 
-from primacy.bench import LOOP_ROWS, bench_loop, bench_loop_process, loop_table
+from primacy.bench.loop import LOOP_ROWS, bench_loop, bench_loop_process, loop_table
 
 
 def test_loop_benchmark_counts_every_phase_of_two_model_intervals():

@@ -1,6 +1,6 @@
 """``primacy bench --only seeds``: the seed axis in one process against single-seed processes (a tiny config)."""
 
-from primacy.bench_seeds import bench_seeds, measure, measure_interval, seeds_table
+from primacy.bench.seeds import bench_seeds, measure, measure_interval, seeds_table
 
 TINY = {"tiny": ("sac", ["env=InvertedPendulum-v5", "overlay=tiny"])}
 

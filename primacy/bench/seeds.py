@@ -151,7 +151,7 @@ def _spawn(algo: str, seeds: int, axis: bool, settings: list[str], device: str, 
     args = dict(seeds=seeds, axis=axis, settings=settings, device=device, seconds=seconds, threads=threads,
                 ready=ready, parties=parties, index=index)
     fn = "measure" if algo == "sac" else "measure_interval"
-    code = (f"import json, torch; torch.set_flush_denormal(True); from primacy.bench_seeds import {fn}; "
+    code = (f"import json, torch; torch.set_flush_denormal(True); from primacy.bench.seeds import {fn}; "
             f"print(json.dumps({fn}(**json.loads({json.dumps(json.dumps(args))}))))")
     return subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 

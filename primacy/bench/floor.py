@@ -7,17 +7,19 @@ forward and backward) with its shapes and dtypes, and the number of ops the step
 those multiplies replayed back to back on fresh tensors of the same shapes and dtypes: the
 time this machine needs for the step's arithmetic, with nothing else (no elementwise ops,
 no optimizer, no Python). The ratio real step / floor says how much is left to win.
+:func:`gemm_floor` gives both for a benchmark's step, and :func:`floor_text` prints them.
 """
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
 import torch
 
-__all__ = ["StepProfile", "floor_replay", "matmul_floor", "profile_step", "rate", "sync"]
+from primacy.bench.common import rate, sync
+
+__all__ = ["StepProfile", "floor_replay", "floor_text", "gemm_floor", "matmul_floor", "profile_step"]
 
 MATMULS = ("aten::mm", "aten::addmm", "aten::bmm", "aten::baddbmm")
 
@@ -42,23 +44,6 @@ class StepProfile:
             batch = a[0] if len(a) == 3 else 1
             total += 2.0 * batch * a[-2] * a[-1] * b[-1]
         return total
-
-
-def sync(device: torch.device) -> None:
-    """Wait for the device's queued work (CUDA); nothing on the CPU."""
-    if device.type == "cuda":
-        torch.cuda.synchronize(device)
-
-
-def rate(fn: Callable[[], int], seconds: float, device: torch.device) -> float:
-    """Items per second of ``fn`` (returns items done) over about ``seconds``, after a warm-up call."""
-    fn()
-    sync(device)
-    done, start = 0, time.perf_counter()
-    while time.perf_counter() - start < seconds:
-        done += fn()
-    sync(device)
-    return done / (time.perf_counter() - start)
 
 
 def _outermost(event) -> bool:
@@ -110,3 +95,22 @@ def floor_replay(profile: StepProfile, device: torch.device, items: int = 1) -> 
         return items
 
     return replay
+
+
+def gemm_floor(ten: Callable[[], int], device: torch.device) -> tuple[Callable[[], int], dict[str, float]]:
+    """The floor of ``ten`` (ten updates or steps): a replay of its matrix multiplies alone that
+    counts ten items, to be timed beside the step itself, and per item its GFLOP and the ops it
+    dispatches (CPU: outermost aten ops; CUDA: kernels)."""
+    ten()
+    prof = profile_step(ten, device)
+    return floor_replay(prof, device, items=10), {"ops": prof.ops / 10, "kernels": prof.kernels / 10,
+                                                  "gflop": prof.flops / 10 / 1e9}
+
+
+def floor_text(items_per_s: float, floor: dict[str, float]) -> str:
+    """The line under a step's rate ``items_per_s``: its ms each, the floor's ms (``floor_ms``) and their
+    ratio, its GFLOP and ops (and kernels on CUDA), as :func:`gemm_floor` gives them."""
+    ms = 1e3 / items_per_s
+    kernels = f", {floor['kernels']:.0f} kernels" if floor["kernels"] else ""
+    return (f"\n        {'':7s}{ms:10.2f} ms each; its matrix multiplies alone {floor['floor_ms']:.2f} ms "
+            f"({ms / floor['floor_ms']:.2f}x the floor, {floor['gflop']:.2f} GFLOP); {floor['ops']:.0f} ops{kernels}")

@@ -1,4 +1,4 @@
-"""Plain-PyTorch baselines for ``primacy bench --only eager``: the same work written the obvious way.
+"""``primacy bench --only eager``: plain-PyTorch baselines, the same work written the obvious way.
 
 The issue's speed targets were set against "torch eager" on a reference machine
 (REFERENCE.md §5). Running these baselines beside the tuned code on the *same* machine
@@ -8,18 +8,25 @@ gives a speed-up that does not depend on how fast that machine is today:
   Python loop for the Polyak update, no denormal flushing;
 - ensemble: a ``[M, in, out]`` weight per layer with ``torch.bmm``, default Adam and the
   weight-decay term added to the loss through autograd.
+
+:func:`print_eager` times each beside the tuned fp32 step, alternately (:func:`~primacy.bench.common.rates`).
 """
 
 from __future__ import annotations
 
 import copy
 import itertools
+from collections.abc import Callable
 
 import torch
 import torch.nn.functional as F
 from torch import nn
 
-__all__ = ["eager_model_step", "eager_sac_update"]
+from primacy.bench.common import ACT, BATCH, OBS, rates
+from primacy.bench.model import model_step
+from primacy.bench.sac import sac_step
+
+__all__ = ["eager_model_step", "eager_sac_update", "print_eager"]
 
 
 def _mlp(i: int, o: int, hidden: int = 256, layers: int = 3) -> nn.Sequential:
@@ -104,3 +111,31 @@ def eager_model_step(obs_dim: int, act_dim: int, width: int, act: str, members: 
         opt.step()
 
     return step
+
+
+def _plain(step: Callable[[], None]) -> Callable[[], int]:
+    """``step`` ten times per call, returning 10, as plain PyTorch runs it: without the flush of
+    denormals the tuned code sets."""
+
+    def ten() -> int:
+        torch.set_flush_denormal(False)
+        try:
+            for _ in range(10):
+                step()
+            return 10
+        finally:
+            torch.set_flush_denormal(True)
+
+    return ten
+
+
+def print_eager(dev: torch.device, seconds: float) -> None:
+    """Plain-PyTorch SAC and ensemble steps against the tuned fp32 code, measured alternately."""
+    r = rates({"eager": _plain(eager_sac_update(OBS, ACT, BATCH, dev)), "tuned": sac_step(dev, "fp32")}, seconds, dev)
+    print(f"sac     [eager] {r['eager']:9.1f} updates/s   (plain PyTorch; tuned fp32 alongside: {r['tuned']:.1f}, "
+          f"x{r['tuned'] / r['eager']:.2f})")
+    for width, act in ((400, "relu"), (200, "swish")):
+        r = rates({"eager": _plain(eager_model_step(OBS, ACT, width, act, 7, BATCH, dev)),
+                   "tuned": model_step(dev, width, act, "fp32")}, seconds, dev)
+        print(f"model   [eager] {r['eager']:9.1f} steps/s     (plain bmm ensemble 7 x 4x{width} {act}; tuned fp32 "
+              f"alongside: {r['tuned']:.1f}, x{r['tuned'] / r['eager']:.2f})")
