@@ -30,7 +30,7 @@ def bench_dreamer(env: str, device: torch.device, seconds: float, precision: str
         while len(run.replay) < 2 * cfg.batch_length:
             run.env_step()  # uniform random actions (the prefill)
 
-        def batch():
+        def batch() -> dict[str, torch.Tensor]:
             raw = run.replay.sample(cfg.batch_size, cfg.batch_length, run.gen)
             return preprocess(raw, device, cfg.behaviour.discount, cfg.reward_transform.value)
 
