@@ -37,7 +37,7 @@ def _mlp(i: int, o: int, hidden: int = 256, layers: int = 3) -> nn.Sequential:
     return nn.Sequential(*mods, nn.Linear(i, o))
 
 
-def eager_sac_update(obs_dim: int, act_dim: int, batch: int, device: torch.device):
+def eager_sac_update(obs_dim: int, act_dim: int, batch: int, device: torch.device) -> Callable[[], None]:
     """A closure doing one plain SAC update per call (critics, actor, temperature, targets)."""
     actor, q1, q2 = (_mlp(obs_dim, 2 * act_dim).to(device), _mlp(obs_dim + act_dim, 1).to(device),
                      _mlp(obs_dim + act_dim, 1).to(device))
@@ -50,7 +50,7 @@ def eager_sac_update(obs_dim: int, act_dim: int, batch: int, device: torch.devic
     a, r, d = torch.rand(batch, act_dim, device=device) * 2 - 1, torch.randn(batch, device=device), torch.zeros(
         batch, device=device)
 
-    def pi(x):
+    def pi(x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         mu, log_std = actor(x).chunk(2, -1)
         log_std = log_std.clamp(-20, 2)
         u = mu + log_std.exp() * torch.randn_like(mu)
@@ -86,7 +86,7 @@ def eager_sac_update(obs_dim: int, act_dim: int, batch: int, device: torch.devic
 
 
 def eager_model_step(obs_dim: int, act_dim: int, width: int, act: str, members: int, batch: int,
-                     device: torch.device):
+                     device: torch.device) -> Callable[[], None]:
     """A closure doing one plain Gaussian-NLL training step of a ``members``-wide bmm ensemble."""
     sizes = [obs_dim + act_dim, width, width, width, width, 2 * (obs_dim + 1)]
     ws = [(torch.randn(members, i, o, device=device) / i**0.5).requires_grad_() for i, o in itertools.pairwise(sizes)]
