@@ -8,21 +8,21 @@ per-domain values and name where they differ from the official code.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from enum import Enum
 
 from primacy.data.sequence import SequenceReplayConfig
 from primacy.envs.atari import AtariConfig
 from primacy.envs.dmc import DMCConfig
 from primacy.envs.stepper import EvalConfig
-from primacy.errors import ConfigError
 from primacy.fields import at_least, in_range, need, positive, setting
 from primacy.nn.ensemble import PRECISION_HELP, Precision
-from primacy.nn.reset import ResetSpec
+from primacy.nn.reset_config import SpecResetConfig
 from primacy.run.config import RunConfig, RunSettings
+from primacy.run.schedule import ResetUnit
 
 __all__ = ["ActorGrad", "AtariConfig", "BehaviourConfig", "DMCConfig", "DreamerConfig", "DreamerEvalConfig",
-           "DreamerResetConfig", "ObsKind", "ResetUnit", "RewardTransform", "WorldModelConfig"]
+           "DreamerResetConfig", "DreamerResetTarget", "ObsKind", "ResetUnit", "RewardTransform", "WorldModelConfig"]
 
 
 class ObsKind(str, Enum):
@@ -41,10 +41,9 @@ class RewardTransform(str, Enum):
     tanh = "tanh"  # DreamerV2 Atari (clip_rewards: tanh)
 
 
-class ResetUnit(str, Enum):
-    env_steps = "env_steps"  # simulator steps: agent steps × action repeat (DMC's step counts)
-    frames = "frames"  # the same count, named as Atari counts it (agent steps × frame skip)
-    agent_steps = "agent_steps"  # policy decisions
+class DreamerResetTarget(str, Enum):
+    none = "none"
+    model = "model"  # the transition predictor's layers (reset.layers), in the world model
 
 
 @dataclass(frozen=True)
@@ -120,33 +119,22 @@ class BehaviourConfig:
 
 
 @dataclass(frozen=True)
-class DreamerResetConfig(ResetSpec):
+class DreamerResetConfig(SpecResetConfig):
     """The paper's DreamerV2 reset (``reset.*``): EMA toward fresh values, φ ← (1−α)φ + α·φ_fresh,
     of the transition predictor's hidden layer, every 2×10⁵ env steps (Sec. 4.1)."""
 
     layers: str = setting("transition_predictor.hidden", "module names inside the world model (a,b); "
                                                          "transition_predictor.hidden = its hidden layer(s)")
     alpha: float = setting(0.8, "new = (1-a)*old + a*fresh (paper: 0.8); 1 = hard reset, 0 = no-op")
-    target: str = setting("none", "none | model (the layers above, in the world model)")
+    target: DreamerResetTarget = setting(DreamerResetTarget.none, "none | model (the layers above, in the world "
+                                                                  "model)")
     interval: int = setting(200_000, "steps between resets, in reset.unit (paper: 2e5 env steps)")
     unit: ResetUnit = setting(ResetUnit.env_steps, "unit of reset.interval: env_steps | frames (agent steps × "
                                                    "action repeat) | agent_steps")
 
-    def __post_init__(self) -> None:
-        try:
-            super().__post_init__()
-        except ValueError as exc:
-            raise ConfigError(f"reset: {exc}") from None
-        need(self.target in ("none", "model"), f"reset.target must be none or model, got {self.target!r}")
-        positive("reset.interval", self.interval)
+    def check_spec(self) -> None:
         need(self.parsed_layers[0] in ("names", "all"), "reset.layers for dreamer takes module names (or all), "
                                                          f"got {self.layers!r}")
-        if self.target == "none":
-            spec = {f.name for f in fields(ResetSpec)}
-            for f in fields(self):
-                if f.name in spec:
-                    need(getattr(self, f.name) == f.default,
-                         f"reset.{f.name} applies to reset.target=model only (reset.target=none)")
 
 
 @dataclass(frozen=True)
@@ -205,10 +193,3 @@ class DreamerConfig(RunSettings):
     @property
     def task(self) -> str:
         return self.env.split("/", 1)[1]
-
-    @property
-    def reset_every_agent_steps(self) -> float:
-        """reset.interval converted to agent steps (2e5 frames at frame skip 4 = 50k agent steps)."""
-        if self.reset.unit is ResetUnit.agent_steps:
-            return float(self.reset.interval)
-        return self.reset.interval / self.action_repeat

@@ -18,7 +18,7 @@ import torch
 
 from primacy.data.sequence import SequenceReplay, step_spec
 from primacy.dreamer.behaviour import ActorCritic
-from primacy.dreamer.config import DreamerConfig, ObsKind, ResetUnit
+from primacy.dreamer.config import DreamerConfig, ObsKind
 from primacy.dreamer.networks import use_channels_last
 from primacy.dreamer.rssm import State
 from primacy.dreamer.world_model import WorldModel, autocast, clip_decay_step, make_adam, preprocess
@@ -29,6 +29,7 @@ from primacy.nn.reset import ResetSpec, reset_
 from primacy.run.counters import Counters
 from primacy.run.metrics import Metric
 from primacy.run.rundir import RunDir
+from primacy.run.schedule import Ratio, ResetSchedule
 from primacy.run.shell import RunShell
 
 __all__ = ["METRICS", "Dreamer", "make_env", "train"]
@@ -152,6 +153,9 @@ class Dreamer:
         self.acting = Acting(env)
         self.counters = Counters(updates=0, resets=0, episodes=0, evaluations=0)
         self.reset_spec = ResetSpec(cfg.reset.layers, cfg.reset.members, cfg.reset.alpha, cfg.reset.optimizer)
+        self.update_rate = Ratio(cfg.train_every, cfg.utd_mult)
+        self.reset_schedule: ResetSchedule = cfg.reset.schedule(factor=cfg.reset.unit.per_step(cfg.action_repeat),
+                                                                last=cfg.total_steps)  # none at the last step
         self.probe = Probe()
         shell.declare(world_model=self.wm, model_optim=self.wm_optim, behaviour=self.ac, replay=self.replay,
                       acting=self.acting, counters=self.counters, probe=self.probe)
@@ -231,7 +235,7 @@ class Dreamer:
         done_prefill = self.shell.step - self.cfg.prefill
         if done_prefill < 0:
             return 0
-        return self.cfg.pretrain + math.floor(done_prefill * self.cfg.utd_mult / self.cfg.train_every)
+        return self.cfg.pretrain + self.update_rate.count(done_prefill)
 
     def update(self) -> dict[str, Any]:
         """One world-model update and one actor-critic update on a batch of replayed sequences."""
@@ -252,10 +256,7 @@ class Dreamer:
     def reset_due(self) -> bool:
         """Whether ``reset.interval`` (in ``reset.unit``) has passed once more since the last reset. Never at
         the run's last step, where nothing would use the reset model (so 2e5 frames fire once in Atari 100k)."""
-        if self.cfg.reset.target == "none" or self.shell.step >= self.cfg.total_steps:
-            return False
-        factor = 1 if self.cfg.reset.unit is ResetUnit.agent_steps else self.cfg.action_repeat
-        return self.shell.step * factor // self.cfg.reset.interval > self.counters.resets
+        return self.reset_schedule(self.shell.step, done=self.counters.resets)
 
     def reset(self) -> dict[str, Any]:
         """The paper's reset: φ ← (1−α)φ + α·φ_fresh of the transition predictor's hidden layer."""

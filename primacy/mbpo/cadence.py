@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from primacy.run.schedule import Periodic, aligned
+from primacy.run.schedule import Periodic, ResetSchedule
 
 __all__ = ["Cadence"]
 
@@ -21,20 +21,20 @@ class Cadence:
         model: model trainings: at the end of the warm-up, then every ``train_every / utd_mult``.
         rollout: rollout events: with every model training when coupled, else every ``rollout.every``.
         reset: resets at the multiples of ``reset.interval`` once learning has started
-            (Algorithm 1: ``step % I_r == 0``).
+            (Algorithm 1: ``step % I_r == 0``), the last step included.
     """
 
     warmup: int
     model: Periodic
     rollout: Periodic
-    reset: Periodic
+    reset: ResetSchedule
 
     @classmethod
     def build(cls, warmup: int, model_every: int, rollout_every: int, reset_every: int) -> Cadence:
         """Intervals in env steps (0 = never)."""
         start = max(warmup, 1)
         return cls(warmup=warmup, model=Periodic(model_every, start), rollout=Periodic(rollout_every, start),
-                   reset=aligned(reset_every, start))
+                   reset=ResetSchedule(reset_every, start=start))
 
     def learning(self, step: int) -> bool:
         """Past the warm-up: the model and the agent learn at this step."""

@@ -15,11 +15,11 @@ from primacy.autombpo.config import PER_TASK, AutoMBPOConfig
 from primacy.data.replay_file import ReplayConfig
 from primacy.envs.stepper import EvalConfig
 from primacy.errors import ConfigError
-from primacy.fields import in_range, need, positive, setting
+from primacy.fields import in_range, need, setting
 from primacy.mbpo.dynamics import DynamicsConfig
 from primacy.mbpo.rollout import RolloutConfig
 from primacy.metrics.config import PlasticityDiagConfig
-from primacy.nn.reset import ResetSpec
+from primacy.nn.reset_config import SpecResetConfig
 from primacy.run.config import RunConfig
 
 __all__ = ["MBPOConfig", "MBPODiagConfig", "ModelResetConfig", "ResetTarget", "Termination"]
@@ -37,26 +37,15 @@ class Termination(str, Enum):
 
 
 @dataclass(frozen=True)
-class ModelResetConfig(ResetSpec):
+class ModelResetConfig(SpecResetConfig):
     """Periodic resets (``reset.*``): the paper's world model resetting, or the agent reset.
 
     ``layers``, ``members``, ``alpha`` and ``optimizer`` (the :class:`ResetSpec`) say how the
-    world model is reset; they are refused unless ``target=model``.
+    world model is reset; they are refused unless ``target=model`` (:class:`SpecResetConfig`).
     """
 
     target: ResetTarget = setting(ResetTarget.none, "what is reset: none | model | agent")
     interval: int = setting(20_000, "env steps between resets (paper: 2e4)")
-
-    def __post_init__(self) -> None:
-        try:
-            super().__post_init__()
-        except ValueError as exc:
-            raise ConfigError(f"reset: {exc}") from None
-        positive("reset.interval", self.interval)
-        if self.target is not ResetTarget.model:
-            for f in fields(ResetSpec):
-                need(getattr(self, f.name) == f.default,
-                     f"reset.{f.name} applies to reset.target=model only (reset.target={self.target.value})")
 
 
 @dataclass(frozen=True)

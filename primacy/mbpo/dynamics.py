@@ -28,6 +28,7 @@ from torch import nn
 from primacy.fields import at_least, finite, in_range, need, positive, setting, widths
 from primacy.nn.ensemble import AUTO_DEFAULT, PRECISION_HELP, Activation, EnsembleLinear, EnsembleMLP, Init, Precision
 from primacy.nn.step_graph import StepGraph
+from primacy.run.schedule import Ratio
 
 __all__ = [
     "STEP_CHUNK",
@@ -108,8 +109,8 @@ class DynamicsConfig:
 
     @property
     def interval(self) -> int:
-        """Env steps between model trainings: ``train_every / utd_mult`` (at least 1)."""
-        return max(1, round(self.train_every / self.utd_mult))
+        """Env steps between model trainings: ``train_every / utd_mult`` rounded (at least 1; :attr:`Ratio.period`)."""
+        return Ratio(self.train_every, self.utd_mult).period
 
 
 STEP_CHUNK = 1024

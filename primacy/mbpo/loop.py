@@ -113,7 +113,7 @@ class MBPO:
         self.gen, self.diag_gen, dev = learner.gen, learner.diag_gen, shell.device
         o, a = learner.obs_dim, learner.act_dim
         model_every = cfg.model.interval
-        reset_every = 0 if cfg.reset.target is ResetTarget.none else cfg.reset.interval
+        reset_every = cfg.reset.every  # 0 (never) with reset.target=none
         rollout_every = cfg.rollout_interval
         self.cadence = Cadence.build(cfg.warmup_steps, model_every, rollout_every, reset_every)
         self.term_fn = termination_fn("never" if cfg.termination is Termination.never else cfg.env)

@@ -9,8 +9,9 @@ from primacy.agents.behaviour import InitConfig, OffPolicySettings
 from primacy.agents.sac import SACConfig
 from primacy.data.replay_file import ReplayConfig
 from primacy.envs.stepper import EvalConfig
-from primacy.fields import positive, setting
+from primacy.fields import setting
 from primacy.metrics.config import PlasticityDiagConfig
+from primacy.nn.reset_config import ResetConfig
 from primacy.run.config import RunConfig
 
 __all__ = ["AgentResetConfig", "AgentResetTarget", "SACRunConfig"]
@@ -22,15 +23,16 @@ class AgentResetTarget(str, Enum):
 
 
 @dataclass(frozen=True)
-class AgentResetConfig:
-    """Periodic full agent resets of model-free SAC (``reset.*``; Nikishin et al. 2022)."""
+class AgentResetConfig(ResetConfig):
+    """Periodic full agent resets of model-free SAC (``reset.*``; Nikishin et al. 2022).
+
+    The reset is always the whole agent, so there are no ``reset.layers``-style knobs (those of
+    MBPO and Dreamer apply to ``reset.target=model``, which SAC alone has not).
+    """
 
     target: AgentResetTarget = setting(
         AgentResetTarget.none, "what is reset: none | agent (actor, critics, targets, temperature, optimizers)")
     interval: int = setting(100_000, "env steps between resets (paper Fig. 2 SAC: 1e5)")
-
-    def __post_init__(self) -> None:
-        positive("reset.interval", self.interval)
 
 
 def _sac_alone() -> SACConfig:

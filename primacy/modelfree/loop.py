@@ -12,10 +12,10 @@ from __future__ import annotations
 from typing import Any
 
 from primacy.agents.offpolicy import AGENT_METRICS, OffPolicyLearner
-from primacy.modelfree.config import AgentResetTarget, SACRunConfig
+from primacy.modelfree.config import SACRunConfig
 from primacy.nn.ensemble import precision_note
 from primacy.run.rundir import RunDir
-from primacy.run.schedule import Periodic, aligned
+from primacy.run.schedule import ResetSchedule
 from primacy.run.shell import RunShell
 
 __all__ = ["METRICS", "SACAlone", "train"]
@@ -51,8 +51,7 @@ class SACAlone:
         self.learner = OffPolicyLearner(cfg, self.shell, standard_entropy)
         self.shell.notes.append(precision_note({"agent": cfg.agent.precision}, self.shell.device))
         self.learning_starts = max(cfg.warmup_steps, 1)  # the first step after the warm-up learns
-        reset_every = cfg.reset.interval if cfg.reset.target is AgentResetTarget.agent else 0
-        self.reset_due: Periodic = aligned(reset_every, self.learning_starts)  # multiples of reset.interval
+        self.reset_due: ResetSchedule = cfg.reset.schedule(start=self.learning_starts)  # multiples of reset.interval
         self.shell.summary = lambda row: (f"return {row['eval_return']:9.1f} ± {row['eval_return_std']:7.1f} | "
                                           f"resets {row['reset_count']}")
 
