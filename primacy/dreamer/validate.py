@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from primacy.dreamer.config import DreamerConfig
+from primacy.dreamer.config import DreamerConfig, DreamerResetTarget
 from primacy.errors import ConfigError
 
 __all__ = ["check_dreamer"]
@@ -36,7 +36,7 @@ def check_dreamer(cfg: DreamerConfig) -> None:
             raise ConfigError(_ATARI) from None
         if cfg.task not in games:
             raise ConfigError(f"unknown atari game {cfg.task!r}: not one of ale-py's ROMs (e.g. pong, ms_pacman)")
-    if cfg.reset.target == "model" and cfg.reset.parsed_layers[0] == "names":
+    if cfg.reset.target is DreamerResetTarget.model and cfg.reset.parsed_layers[0] == "names":
         from primacy.dreamer.rssm import RSSM
 
         tiny = RSSM(4, 2, replace(cfg.model, deter=2, hidden=2, stoch=2, classes=2))
