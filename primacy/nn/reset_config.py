@@ -31,6 +31,8 @@ class ResetConfig:
 
     def __post_init__(self) -> None:
         targets = type(self.__dataclass_fields__["target"].default)
+        if not issubclass(targets, Enum):
+            raise TypeError(f"{type(self).__name__} must declare target with an Enum default (ResetConfig is a base)")
         try:
             object.__setattr__(self, "target", targets(self.target))
         except ValueError:
