@@ -24,7 +24,8 @@ import yaml
 
 from primacy.config import build_config
 from primacy.data.replay import ReplayBuffer
-from primacy.mbpo.dynamics import ProbabilisticEnsemble, make_optimizer, train_ensemble
+from primacy.mbpo.dynamics import ProbabilisticEnsemble
+from primacy.mbpo.trainer import make_optimizer, train_ensemble
 from primacy.run.checkpoint import load_safe
 
 
@@ -59,8 +60,8 @@ def main() -> None:
                 torch.manual_seed(init)
                 model = ProbabilisticEnsemble(data["obs"].shape[1], data["act"].shape[1], cfg)
                 t0 = time.perf_counter()
-                stats = train_ensemble(model, make_optimizer(model, cfg), data["obs"], data["act"], data["rew"],
-                                       data["next_obs"], cfg, torch.Generator().manual_seed(seed))
+                stats = train_ensemble(model, make_optimizer(model, cfg), [data], cfg,
+                                       [torch.Generator().manual_seed(seed)])[0]
                 mse[name] = stats["holdout_mse"]
                 print(f"  seed {seed} {name}: holdout MSE (elites) {stats['holdout_mse']:.5f}, "
                       f"train NLL {stats['train_nll']:.3f}, {stats['epochs']:.0f} epochs, "

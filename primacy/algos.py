@@ -33,13 +33,14 @@ class Algorithm:
         name: what ``primacy train NAME`` takes.
         summary: one line for ``--help``.
         config: the root config dataclass (its defaults are the algorithm's defaults).
-        runner: ``"module:Class"`` (or the class itself) whose ``Class(cfg, run_dir, checkpoint)`` has
-            ``shell`` and ``train()``.
+        runner: ``"module:Class"`` (or the class itself) that builds a run. With ``seed_axis``,
+            ``Class(cfgs, run_dirs, checkpoints)`` builds a run of ``len(cfgs) >= 1`` seeds (``shells``,
+            ``start()``, ``train()``); without, ``Class(cfg, run_dir, checkpoint)`` builds a run of one
+            seed (``shell``, ``train()``).
         presets: folder under ``primacy/presets/`` with ``<preset>.yaml`` and ``overlays/``.
         preset_for: env id → preset stem.
         check: env-dependent checks before anything is built (raises ``ConfigError``).
-        seed_axis: ``"module:Class"`` whose ``Class(cfgs, run_dirs, checkpoints)`` trains several
-            seeds in one process (``seeds=0,1,2``; ``run/seed_group.py``); empty where not built yet.
+        seed_axis: whether one run may train several seeds in one process (``seeds=0,1,2``).
     """
 
     name: str
@@ -49,20 +50,33 @@ class Algorithm:
     presets: str
     preset_for: Callable[[str], str]
     check: Callable[[Any], None]
-    seed_axis: str = ""
+    seed_axis: bool = False
 
-    def build(self, cfg: Any, run_dir: Any, checkpoint: dict[str, Any] | None) -> Any:
-        return _find(self.runner)(cfg, run_dir, checkpoint)
-
-    def check_seed_axis(self) -> None:
-        """``ConfigError`` unless this algorithm can train several seeds in one process."""
-        if not self.seed_axis:
-            raise ConfigError(f"seeds= (several seeds in one process) is not built for {self.name} yet; "
+    def build(self, cfgs: list[Any], run_dirs: list[Any], checkpoints: list[dict[str, Any]] | None) -> Any:
+        """The run of ``cfgs`` (one per seed) in ``run_dirs``, restored from ``checkpoints`` when resuming."""
+        if self.seed_axis:
+            return _find(self.runner)(cfgs, run_dirs, checkpoints)
+        if len(cfgs) != 1:
+            raise ConfigError(f"seeds= (several seeds in one process) is not built for {self.name}; "
                               f"train one seed per process (seed=N, or a sweep)")
+        return _OneSeed(_find(self.runner)(cfgs[0], run_dirs[0], (checkpoints or [None])[0]))
 
-    def build_group(self, cfgs: list[Any], run_dirs: list[Any], checkpoints: list[dict[str, Any]] | None) -> Any:
-        self.check_seed_axis()
-        return _find(self.seed_axis)(cfgs, run_dirs, checkpoints)
+
+class _OneSeed:
+    """A run of one seed built as ``Class(cfg, run_dir, checkpoint)``, seen as a run of ``shells`` (its other
+    attributes are the run's)."""
+
+    def __init__(self, run: Any):
+        self.run, self.shells = run, [run.shell]
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self.run, name)
+
+    def start(self) -> None:
+        self.run.shell.start()
+
+    def train(self) -> None:
+        self.run.train()
 
 
 def _find(where: str | Callable[..., Any]) -> Any:
@@ -103,10 +117,10 @@ def _registry() -> dict[str, Algorithm]:
     return {
         "mbpo": Algorithm("mbpo", "MBPO with world model resetting (Algorithm 1)", ControlledMBPOConfig,
                           "primacy.autombpo.plugin:build_mbpo", "mbpo", gym_preset_name, _check_mbpo,
-                          seed_axis="primacy.autombpo.plugin:build_mbpo_seeds"),
+                          seed_axis=True),
         "sac": Algorithm("sac", "SAC alone with high UTD and agent resets (Fig. 2)", SACRunConfig,
                          "primacy.modelfree.loop:SACAlone", "sac", gym_preset_name, _check_sac,
-                         seed_axis="primacy.modelfree.seed_axis:SACSeedAxis"),
+                         seed_axis=True),
         "dreamer": Algorithm("dreamer", "DreamerV2 with transition-predictor resetting (DMC, Atari 100k)",
                              DreamerConfig, "primacy.dreamer.loop:Dreamer", "dreamer", domain_preset_name,
                              _check_dreamer),

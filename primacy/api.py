@@ -8,6 +8,7 @@ A run directory made here is one ``primacy resume`` and ``primacy report`` read.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from pathlib import Path
 from typing import Any
@@ -16,10 +17,10 @@ from primacy.algos import ALGORITHMS, Algorithm, algorithm
 from primacy.config import build_config, describe, to_yaml
 from primacy.errors import ConfigError
 from primacy.run import launch
+from primacy.run.launch import group_members, seed_run_dir
 from primacy.run.rundir import RunDir
-from primacy.run.seed_group import group_members, parse_seeds, resume_group, seed_run_dir, start_group
 
-__all__ = ["RESUME_KEYS", "open_run", "program", "programs", "resume", "split_seeds", "train", "train_seeds"]
+__all__ = ["RESUME_KEYS", "open_run", "program", "programs", "resume", "train"]
 
 RESUME_KEYS = ("total_steps", "device", "run.threads", "run.progress", "run.checkpoint_every")
 
@@ -71,61 +72,45 @@ def default_run_dir(algo: str, cfg: Any) -> Path:
     return Path("runs") / f"{algo}-{cfg.env.replace('/', '_')}-s{cfg.seed}-{stamp}"
 
 
-def train(algo: str, settings: list[str] | None = None) -> Path:
-    """Run ``algo`` with ``key=value`` settings to the end; returns the run directory.
-
-    Raises:
-        ConfigError: bad settings or run directory (nothing was written).
-    """
-    entry = program(algo)
-    if any(item.startswith("seeds=") for item in settings or []):
-        raise ConfigError("seeds= trains several runs: use primacy.train_seeds (the command line does)")
-    cfg = build_config(entry, settings)
-    run_dir = RunDir(cfg.run.dir or default_run_dir(algo, cfg))
-    launch.start(algo, entry.build, cfg, to_yaml(cfg), run_dir, {FIXED: fixed_settings(cfg)})
-    return run_dir.path
-
-
-def split_seeds(settings: list[str] | None) -> tuple[list[int] | None, list[str]]:
-    """``seeds=0,1,2`` taken out of ``settings`` (``None`` when absent) and the other settings."""
-    rest, seeds = [], None
-    for item in settings or []:
-        if item.startswith("seeds="):
-            seeds = parse_seeds(item.split("=", 1)[1])
-        else:
-            rest.append(item)
-    if seeds is not None and any(item.startswith("seed=") for item in rest):
-        raise ConfigError("give seed= or seeds=, not both")
-    return seeds, rest
-
-
-def train_seeds(algo: str, seeds: list[int], settings: list[str] | None = None) -> list[Path]:
-    """Train ``seeds`` of one config in one process (the seed axis); returns each seed's run directory.
-
-    ``run.dir`` may hold ``{seed}`` (each seed's directory); without it each seed goes to
-    ``run.dir/s<seed>``, and without ``run.dir`` to ``runs/<algo>-<env>-s<seed>-<timestamp>``.
-
-    Raises:
-        ConfigError: bad settings or run directories, or an algorithm without a seed axis
-            (nothing was written).
-    """
-    entry = program(algo)
-    entry.check_seed_axis()
-    base = build_config(entry, settings)  # checks the settings (and the env) once
+def _members(algo: str, entry: Algorithm, cfg: Any) -> tuple[list[Any], list[RunDir]]:
+    """The configs and run directories of the run of ``cfg``: itself, or with ``seeds=`` one per seed (its
+    seed, ``run.dir`` with ``{seed}`` filled in or ``run.dir/s<seed>``)."""
+    seeds = list(getattr(cfg, "seeds", None) or [])
+    if not seeds:
+        return [cfg], [RunDir(cfg.run.dir or default_run_dir(algo, cfg))]
+    if len(seeds) > 1 and not entry.seed_axis:
+        raise ConfigError(f"seeds= (several seeds in one process) is not built for {algo}; "
+                          "train one seed per process (seed=N, or a sweep)")
     stamp = time.strftime("%Y%m%d-%H%M%S")
-    pattern = base.run.dir or str(Path("runs") / f"{algo}-{base.env.replace('/', '_')}-s{{seed}}-{stamp}")
-    cfgs = [build_config(entry, [*(settings or []), f"seed={seed}", f"run.dir={seed_run_dir(pattern, seed)}"],
-                         check=False) for seed in seeds]
+    pattern = cfg.run.dir or str(Path("runs") / f"{algo}-{cfg.env.replace('/', '_')}-s{{seed}}-{stamp}")
+    cfgs = [dataclasses.replace(cfg, seed=s, seeds=[], run=dataclasses.replace(cfg.run, dir=seed_run_dir(pattern, s)))
+            for s in seeds]
     dirs = [RunDir(c.run.dir) for c in cfgs]
     if len({d.path.resolve() for d in dirs}) < len(dirs):
-        raise ConfigError(f"run.dir={base.run.dir} gives two seeds one directory")
-    start_group(algo, entry.build_group, cfgs, [to_yaml(c) for c in cfgs], dirs,
-                [{FIXED: fixed_settings(c)} for c in cfgs])
-    return [d.path for d in dirs]
+        raise ConfigError(f"run.dir={cfg.run.dir} gives two seeds one directory")
+    return cfgs, dirs
+
+
+def train(algo: str, settings: list[str] | None = None) -> Path | list[Path]:
+    """Run ``algo`` with ``key=value`` settings to the end; returns the run directory, or with ``seeds=``
+    (several seeds in one process) each seed's, in seed order.
+
+    With ``seeds=``, ``run.dir`` may hold ``{seed}`` (each seed's directory); without it each seed goes
+    to ``run.dir/s<seed>``, and without ``run.dir`` to ``runs/<algo>-<env>-s<seed>-<timestamp>``.
+
+    Raises:
+        ConfigError: bad settings or run directories (nothing was written).
+    """
+    entry = program(algo)
+    cfg = build_config(entry, settings)
+    cfgs, dirs = _members(algo, entry, cfg)
+    launch.start(algo, entry.build, cfgs, [to_yaml(c) for c in cfgs], dirs, [{FIXED: fixed_settings(c)} for c in cfgs])
+    return [d.path for d in dirs] if getattr(cfg, "seeds", None) else dirs[0].path
 
 
 def resume(run_dir: str | Path, settings: list[str] | None = None) -> Path:
-    """Continue the run in ``run_dir`` from its last checkpoint, exactly; returns the run directory.
+    """Continue the run in ``run_dir`` from its last checkpoint, exactly (a member of a run of several seeds:
+    every member); returns the run directory.
 
     Only :data:`RESUME_KEYS` may be changed. ``config.yaml`` is rewritten only once the
     checkpoint has loaded and the changed settings are known to be valid.
@@ -136,18 +121,12 @@ def resume(run_dir: str | Path, settings: list[str] | None = None) -> Path:
         key = item.split("=", 1)[0]
         if key not in RESUME_KEYS:
             raise ConfigError(f"cannot change {key!r} on resume; allowed: {', '.join(RESUME_KEYS)}")
-    algo = rd.read_meta()["algo"]
-    entry = program(algo)
+    entry = program(rd.read_meta()["algo"])
     members = group_members(rd)
-    if members is not None:  # a member of a seed axis: the whole group continues
-        cfgs = [build_config(entry, settings, base=m.read_config()) for m in members]
-        for m, c in zip(members, cfgs, strict=True):
-            check_unedited(m, c)
-        resume_group(entry.build_group, cfgs, [to_yaml(c) for c in cfgs], members)
-        return rd.path
-    cfg = build_config(entry, settings, base=rd.read_config())
-    check_unedited(rd, cfg)
-    launch.resume(entry.build, cfg, to_yaml(cfg), rd)
+    cfgs = [build_config(entry, settings, base=m.read_config()) for m in members]
+    for m, c in zip(members, cfgs, strict=True):
+        check_unedited(m, c)
+    launch.resume(entry.build, cfgs, [to_yaml(c) for c in cfgs], members)
     return rd.path
 
 
@@ -155,12 +134,12 @@ def open_run(algo: str, settings: list[str] | None = None, resume: bool = False)
     """A run object ready to step or ``train()``, for notebooks and tests.
 
     Unlike :func:`train` it takes no lock and writes no ``config.yaml``/``meta.json``/
-    ``done.json``: the caller drives it (``run.train()``) and closes it (``run.shell.close()``).
-    With ``resume`` it is restored from ``run.dir``'s checkpoint.
+    ``done.json``: the caller drives it (``run.train()``) and closes its shells (``run.shells``).
+    With ``resume`` it is restored from ``run.dir``'s checkpoint. One seed.
     """
     entry = program(algo)
     cfg = build_config(entry, settings)
     run_dir = RunDir(cfg.run.dir or default_run_dir(algo, cfg))
-    run = entry.build(cfg, run_dir, run_dir.load_checkpoint() if resume else None)
-    run.shell.start()
+    run = entry.build([cfg], [run_dir], [run_dir.load_checkpoint()] if resume else None)
+    run.start()
     return run

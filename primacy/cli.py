@@ -60,11 +60,7 @@ def _run(start) -> None:
 def cmd_train(args: argparse.Namespace) -> None:
     from primacy import api
 
-    def start():
-        seeds, rest = api.split_seeds(args.settings)
-        return api.train(args.algo, rest) if seeds is None else api.train_seeds(args.algo, seeds, rest)
-
-    _run(start)
+    _run(lambda: api.train(args.algo, args.settings))
 
 
 def cmd_resume(args: argparse.Namespace) -> None:

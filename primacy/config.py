@@ -59,6 +59,8 @@ def _split(overrides: list[str]) -> tuple[list[str], list[str]]:
         key, value = item.split("=", 1)
         if key == "overlay":
             overlays += [v for v in value.split(",") if v]
+        elif key == "seeds" and not value.strip().startswith("["):  # seeds=0,1,2 as the command line writes it
+            rest.append(f"seeds=[{value}]")
         else:
             rest.append(item)
     return overlays, rest

@@ -54,16 +54,15 @@ class Behaviour:
     """Chooses each env step's action (see the module docstring).
 
     Args:
-        agent: has ``act(obs)`` (a sample in [-1, 1]).
         act_dim: action width.
         warmup_steps: steps of random (or saved-policy) actions.
         init: the saved policy settings; its policy is checked against ``env`` and ``dims``.
         generator: draws the warm-up's uniform actions.
     """
 
-    def __init__(self, agent: Any, act_dim: int, warmup_steps: int, init: InitConfig, env: str,
-                 dims: tuple[int, int], generator: torch.Generator):
-        self.agent, self.act_dim, self.warmup_steps, self.gen = agent, act_dim, warmup_steps, generator
+    def __init__(self, act_dim: int, warmup_steps: int, init: InitConfig, env: str, dims: tuple[int, int],
+                 generator: torch.Generator):
+        self.act_dim, self.warmup_steps, self.gen = act_dim, warmup_steps, generator
         self.init_policy = load_policy(init.policy, env, dims, generator.device) if init.policy else None
         self.init_steps = (init.steps or warmup_steps) if init.policy else 0
         self.deterministic = init.deterministic
@@ -73,9 +72,10 @@ class Behaviour:
         return step >= max(self.init_steps, self.warmup_steps)
 
     def __call__(self, step: int) -> Any:
-        """The policy acting at 0-based env step ``step``: ``obs [o] -> action [a]``."""
+        """The policy acting at 0-based env step ``step`` before the agent does (:meth:`uses_agent`):
+        ``obs [o] -> action [a]``."""
         if step < self.init_steps:
             return lambda obs: self.init_policy.act(obs, deterministic=self.deterministic)
         if step < self.warmup_steps:
             return lambda obs: torch.rand(self.act_dim, generator=self.gen, device=self.gen.device) * 2 - 1
-        return self.agent.act
+        raise ValueError(f"the agent acts at env step {step} (past the warm-up and the saved policy's steps)")

@@ -23,9 +23,10 @@ from primacy.envs.stepper import BoxStepper
 from primacy.errors import ConfigError
 from primacy.metrics.plasticity import plasticity
 from primacy.nn.ensemble import resolve_precision
+from primacy.nn.seed_slices import seed_views
 from primacy.run.counters import Counters
 from primacy.run.memory import check_memory
-from primacy.run.metrics import Metric
+from primacy.run.metrics import Metric, PerSeed
 from primacy.run.shell import RunShell, resolve_device
 
 __all__ = ["AGENT_METRICS", "OffPolicyLearner", "check_offpolicy", "plasticity_metrics", "transition_bytes"]
@@ -56,92 +57,135 @@ AGENT_METRICS = [
 
 
 class OffPolicyLearner:
-    """Stepper, D_env, SAC and behaviour of one run, declared on ``shell``.
+    """Steppers, D_env buffers, behaviours and counters of ``S`` seeds and one SAC of ``S`` seeds, each
+    seed's parts declared on its shell (a single run: ``S = 1``).
 
     Args:
-        cfg: an :class:`~primacy.agents.behaviour.OffPolicySettings` config with ``agent``,
-            ``init``, ``eval``, ``replay`` and ``diag`` nodes.
-        shell: the run shell (device, generators; the parts are declared on it).
+        cfgs: one :class:`~primacy.agents.behaviour.OffPolicySettings` config per seed (equal but for
+            ``seed`` and ``run.*``), with ``agent``, ``init``, ``eval``, ``replay`` and ``diag`` nodes.
+        shells: each seed's run shell (device, generators; the seed's parts are declared on it).
         default_entropy: ``(env_id, act_dim) -> target entropy`` used when
             ``agent.target_entropy`` is null (MBPO: official MBPO's per-env values; SAC alone: −|A|).
+
+    Each seed's checkpoint holds its stepper, D_env, counters and its slice of the SAC
+    (``agent``, a one-seed SAC's state); its ``policy.pt`` is its actor.
     """
 
-    def __init__(self, cfg: Any, shell: RunShell, default_entropy: Callable[[str, int], float]):
-        self.cfg, self.shell = cfg, shell
-        dev, self.gen, self.diag_gen = shell.device, shell.seeds["main"], shell.seeds["diag"]
-        self.stepper = BoxStepper(cfg.env, cfg.seed, cfg.max_episode_steps, dev)
-        o, a = self.obs_dim, self.act_dim = self.stepper.obs_dim, self.stepper.act_dim
-        self.env_buffer = ReplayBuffer(o, a, cfg.total_steps, dev)
+    def __init__(self, cfgs: list[Any], shells: list[RunShell], default_entropy: Callable[[str, int], float]):
+        self.cfgs, self.shells = cfgs, shells
+        self.cfg = cfg = cfgs[0]
+        dev = shells[0].device
+        self.gens = [sh.seeds["main"] for sh in shells]
+        self.diag_gens = [sh.seeds["diag"] for sh in shells]
+        self.steppers = [BoxStepper(c.env, c.seed, c.max_episode_steps, dev) for c in cfgs]
+        o, a = self.obs_dim, self.act_dim = self.steppers[0].obs_dim, self.steppers[0].act_dim
+        self.env_buffers = [ReplayBuffer(o, a, cfg.total_steps, dev) for _ in cfgs]
         ent = default_entropy(cfg.env, a) if cfg.agent.target_entropy is None else cfg.agent.target_entropy
-        self.agent = SAC(o, a, cfg.agent, target_entropy=ent, device=dev, graphs=cfg.cuda_graphs)
-        self.behaviour = Behaviour(self.agent, a, cfg.warmup_steps, cfg.init, cfg.env, (o, a), self.gen)
-        self.counters = Counters(resets=0, updates=0)
-        shell.declare(stepper=self.stepper, env_buffer=self.env_buffer, agent=self.agent, agent_counters=self.counters)
-        shell.watch("agent", lambda: [*self.agent.actor.parameters(), *self.agent.critic.parameters(),
-                                      self.agent.log_alpha])
-        shell.after_save.append(self.save_policy)
+        self.agent = SAC(o, a, cfg.agent, target_entropy=ent, device=dev, seeds=len(cfgs), graphs=cfg.cuda_graphs)
+        self.behaviours = [Behaviour(a, cfg.warmup_steps, cfg.init, cfg.env, (o, a), g) for g in self.gens]
+        self.counters = [Counters(resets=0, updates=0) for _ in cfgs]
+        for shell, stepper, buffer, view, counters, s in zip(shells, self.steppers, self.env_buffers,
+                                                              seed_views(self.agent, len(cfgs)), self.counters,
+                                                              range(len(cfgs)), strict=True):
+            shell.declare(stepper=stepper, env_buffer=buffer, agent=view, agent_counters=counters)
+            shell.watch("agent", lambda: [*self.agent.actor.parameters(), *self.agent.critic.parameters(),
+                                          self.agent.log_alpha])
+            shell.after_save.append(lambda s=s: self.save_policy(s))
         if cfg.cuda_graphs:
-            shell.notes.append("CUDA graphs: each env step's SAC updates (and MBPO's model minibatch steps) replay "
-                               "from graphs recorded on first use")
+            shells[0].notes.append("CUDA graphs: each env step's SAC updates (and MBPO's model minibatch steps) "
+                                   "replay from graphs recorded on first use")
 
-    def env_step(self, policy: Callable[[torch.Tensor], torch.Tensor] | None = None) -> dict[str, float]:
-        """One env step with ``policy`` (default: the behaviour's), stored in D_env (the shell's step advances)."""
-        policy = policy or self.behaviour(self.shell.step)
-        transition, metrics = self.stepper.step(policy, self.shell.step + 1)
-        self.env_buffer.add(*transition[:4], float(transition[4]))
-        self.shell.step += 1
+    @property
+    def seeds(self) -> int:
+        return len(self.shells)
+
+    def init_seeds(self) -> None:
+        """Each seed's initial weights as its single run draws them (the global RNG seeded with its seed)."""
+        for s, c in enumerate(self.cfgs):
+            torch.manual_seed(c.seed)
+            self.agent.init_seed(s)
+
+    def env_step(self) -> PerSeed:
+        """One env step of every seed, stored in its D_env (each shell's step advances); past the warm-up one
+        batched forward acts for all seeds."""
+        step = self.shells[0].step
+        if self.behaviours[0].uses_agent(step):
+            obs = torch.stack([st.tensor(st.obs) for st in self.steppers])
+            actions = self.agent.act(obs)  # [S, a]
+            policies = [lambda _, a=actions[s]: a for s in range(self.seeds)]
+        else:
+            policies = [b(step) for b in self.behaviours]
+        metrics = PerSeed()
+        for shell, stepper, buffer, policy in zip(self.shells, self.steppers, self.env_buffers, policies,
+                                                  strict=True):
+            transition, out = stepper.step(policy, shell.step + 1)
+            buffer.add(*transition[:4], float(transition[4]))
+            shell.step += 1
+            metrics.append(out)
         return metrics
 
-    def update(self, n: int, batches: Batches | None = None) -> dict[str, Any]:
-        """``n`` SAC updates on ``batches(n, generator)`` (default: uniform D_env batches)."""
+    def update(self, n: int, batches: list[Batches] | None = None) -> PerSeed:
+        """``n`` SAC updates of every seed, seed ``s`` on ``batches[s](n, its generator)`` (default: uniform
+        D_env batches), each ``[n, B, ...]``."""
         if n <= 0:
-            return {}
+            return PerSeed.empty(self.seeds)
+        b = self.cfg.agent.batch_size
         if batches is None:
-            b = self.cfg.agent.batch_size
-            batch = {k: v.view(n, b, *v.shape[1:]) for k, v in self.env_buffer.sample(n * b, self.gen).items()}
+            draws = [{k: v.view(n, b, *v.shape[1:]) for k, v in buf.sample(n * b, g).items()}
+                     for buf, g in zip(self.env_buffers, self.gens, strict=True)]
         else:
-            batch = batches(n, self.gen)
+            draws = [draw(n, g) for draw, g in zip(batches, self.gens, strict=True)]
+        batch = {k: torch.stack([d[k] for d in draws], 1) for k in draws[0]}  # [n, S, B, ...]
         out = self.agent.updates(batch)
-        self.counters.updates += n
-        return {**{f"sac_{k}": v for k, v in out.items()}, "sac_updates": self.counters.updates}
+        metrics = PerSeed()
+        for s, counters in enumerate(self.counters):
+            counters.updates += n
+            metrics.append({**{f"sac_{k}": v[s] for k, v in out.items()}, "sac_updates": counters.updates})
+        return metrics
 
-    def record_reset(self, target: str, what: str) -> dict[str, int]:
-        """Count a reset and log it as an event."""
-        self.counters.resets += 1
-        self.shell.event(what, target=target, count=self.counters.resets)
-        return {"reset_count": self.counters.resets}
+    def record_reset(self, s: int, target: str, what: str) -> dict[str, int]:
+        """Count seed ``s``'s reset and log it as an event."""
+        counters = self.counters[s]
+        counters.resets += 1
+        self.shells[s].event(what, target=target, count=counters.resets)
+        return {"reset_count": counters.resets}
 
-    def reset_agent(self) -> dict[str, int]:
-        """The agent reset of Nikishin et al. (2022)."""
-        self.agent.reset_agent(self.gen)
-        return self.record_reset("agent", "reset actor, critics, targets, temperature and their optimizers")
+    def reset_agent(self) -> PerSeed:
+        """The agent reset of Nikishin et al. (2022), each seed's fresh weights drawn with its generator."""
+        self.agent.reset_agent(self.gens)
+        return PerSeed(self.record_reset(s, "agent", "reset actor, critics, targets, temperature and their "
+                                                     "optimizers") for s in range(self.seeds))
 
-    def plasticity(self, batch: dict[str, torch.Tensor]) -> dict[str, float]:
-        """Dormant fraction, parameter norm and srank of critic and actor on ``batch``."""
+    def plasticity(self, s: int, batch: dict[str, torch.Tensor]) -> dict[str, float]:
+        """Dormant fraction, parameter norm and srank of seed ``s``'s critics and actor on ``batch``."""
         obs, act = batch["obs"], batch["act"]
         out = {}
-        for name, (net, x) in {"critic": (self.agent.critic, torch.cat([obs, act], -1)),
-                               "actor": (self.agent.actor, obs)}.items():
-            out.update({f"{name}_{k}": v for k, v in plasticity(net, x, self.cfg.diag.dormant_threshold).items()})
+        for name, (net, x, rows) in {"critic": (self.agent.critic, torch.cat([obs, act], -1), 2),
+                                     "actor": (self.agent.actor, obs, 1)}.items():
+            members = torch.arange(rows * s, rows * (s + 1), device=x.device)
+            out.update({f"{name}_{k}": v for k, v in plasticity(net, x, self.cfg.diag.dormant_threshold,
+                                                                  members).items()})
         return out
 
-    def evaluate(self) -> dict[str, Any]:
-        """Deterministic-policy returns and the counters every row carries."""
-        out = self.stepper.evaluate(lambda obs: self.agent.act(obs, deterministic=True), self.cfg.eval.episodes)
-        return {**out, "reset_count": self.counters.resets, "sac_updates": self.counters.updates}
+    def evaluate(self, s: int) -> dict[str, Any]:
+        """Seed ``s``'s deterministic-policy returns and the counters every row carries."""
+        out = self.steppers[s].evaluate(lambda obs: self.agent.act(obs, deterministic=True, seed=s),
+                                        self.cfg.eval.episodes)
+        return {**out, "reset_count": self.counters[s].resets, "sac_updates": self.counters[s].updates}
 
-    def save_policy(self) -> None:
-        a = self.cfg.agent
-        save_policy(self.shell.dir.file(POLICY_FILE), self.agent.actor, env=self.cfg.env, obs_dim=self.obs_dim,
-                    act_dim=self.act_dim, hidden=a.hidden, act=a.act, env_step=self.shell.step,
-                    precision=resolve_precision(a.precision, self.shell.device).value)
+    def save_policy(self, s: int) -> None:
+        a, shell = self.cfg.agent, self.shells[s]
+        save_policy(shell.dir.file(POLICY_FILE), self.agent.actor_state(s), env=self.cfg.env, obs_dim=self.obs_dim,
+                    act_dim=self.act_dim, hidden=a.hidden, act=a.act, env_step=shell.step,
+                    precision=resolve_precision(a.precision, shell.device).value)
 
     def finish(self) -> None:
-        """End of the run: the final ``policy.pt`` and, with ``replay.save``, D_env as ``replay.npz``."""
-        self.save_policy()  # again: a kill between the last checkpoint and its policy.pt must not leave it stale
-        if self.cfg.replay.save:
-            path = save_replay(self.shell.dir.file(REPLAY_FILE), self.env_buffer, self.cfg.env, self.shell.step)
-            self.shell.log.print(f"replay buffer ({len(self.env_buffer)} transitions): {path}")
+        """End of the run: each seed's final ``policy.pt`` and, with ``replay.save``, its D_env as ``replay.npz``."""
+        for s, (shell, buffer) in enumerate(zip(self.shells, self.env_buffers, strict=True)):
+            self.save_policy(s)  # again: a kill between the last checkpoint and its policy.pt must not leave it stale
+            if self.cfg.replay.save:
+                path = save_replay(shell.dir.file(REPLAY_FILE), buffer, self.cfg.env, shell.step)
+                shell.log.print(f"replay buffer ({len(buffer)} transitions): {path}")
 
 
 def transition_bytes(obs_dim: int, act_dim: int) -> int:

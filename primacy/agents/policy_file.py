@@ -25,16 +25,17 @@ POLICY_FILE = "policy.pt"
 POLICY_FORMAT = "primacy-policy-1"
 
 
-def save_policy(path: str | Path, actor: torch.nn.Module, *, env: str, obs_dim: int, act_dim: int,
-                hidden: list[int], act: str, env_step: int, precision: str = "fp32") -> None:
-    """Write the actor, its shape and its matmul precision (``fp32`` or ``bf16``, the agent's as it
-    acted) to ``path`` atomically (a ``torch.save`` dict)."""
+def save_policy(path: str | Path, actor: torch.nn.Module | dict[str, torch.Tensor], *, env: str, obs_dim: int,
+                act_dim: int, hidden: list[int], act: str, env_step: int, precision: str = "fp32") -> None:
+    """Write the actor (a one-member actor, or its state dict), its shape and its matmul precision (``fp32``
+    or ``bf16``, the agent's as it acted) to ``path`` atomically (a ``torch.save`` dict)."""
     precision = str(getattr(precision, "value", precision))
     if precision not in ("fp32", "bf16"):
         raise ValueError(f"a saved policy's precision is fp32 or bf16 (resolve auto first), not {precision!r}")
     state = {"format": POLICY_FORMAT, "env": env, "obs_dim": obs_dim, "act_dim": act_dim,
              "hidden": list(hidden), "act": str(getattr(act, "value", act)), "env_step": env_step,
-             "precision": precision, "actor": {k: v.detach().cpu().clone() for k, v in actor.state_dict().items()}}
+             "precision": precision, "actor": {k: v.detach().cpu().clone() for k, v in
+                                               (actor if isinstance(actor, dict) else actor.state_dict()).items()}}
     buf = io.BytesIO()
     torch.save(state, buf)
     atomic_write(Path(path), lambda f: f.write(buf.getvalue()))

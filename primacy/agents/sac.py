@@ -16,8 +16,8 @@ Choices and deviations:
       (against the freshly updated critics and the pre-update temperature), then the
       targets (the order of SpinUp/SB3; softlearning steps all from one graph).
     * :meth:`SAC.reset_agent` (Nikishin et al. 2022) goes through the reset operator
-      (``ResetSpec("all", optimizer="fresh")`` on actor and critics) and also sets
-      ``log_alpha`` back to ``log(init_alpha)`` with a fresh temperature optimizer state.
+      (``ResetSpec("all")`` on each seed's actor and critics) and drops every optimizer
+      state; ``log_alpha`` goes back to ``log(init_alpha)``.
 """
 
 from __future__ import annotations
@@ -32,8 +32,9 @@ import torch.nn.functional as F
 from torch import Tensor
 
 from primacy.fields import at_least, in_range, positive, setting, widths
-from primacy.nn.ensemble import AUTO_DEFAULT, PRECISION_HELP, Activation, EnsembleMLP, Precision
+from primacy.nn.ensemble import AUTO_DEFAULT, PRECISION_HELP, Activation, EnsembleMLP, Precision, init_block_
 from primacy.nn.reset import ResetSpec, reset_
+from primacy.nn.seed_slices import cut_module, cut_optimizer, join_modules, join_optimizers
 from primacy.nn.step_graph import StepGraph
 
 __all__ = ["SAC", "SACConfig", "squashed_gaussian", "tanh_gaussian_log_prob"]
@@ -100,16 +101,16 @@ def _adam(params: list[Tensor], lr: float) -> torch.optim.Adam:
 
 
 def squashed_gaussian(
-    actor: EnsembleMLP, obs: Tensor, deterministic: bool = False, precision: str = "fp32", stacked: bool = False
+    actor: EnsembleMLP, obs: Tensor, deterministic: bool = False, precision: str = "fp32",
+    members: Tensor | None = None,
 ) -> tuple[Tensor, Tensor | None]:
-    """The tanh-Gaussian policy of ``actor`` (an MLP that outputs mean and log-std).
+    """The tanh-Gaussian policy of ``actor`` (an MLP that outputs mean and log-std), per member.
 
-    Returns an action ``[B, a]`` in ``[-1, 1]`` and its log-prob ``[B]`` (``None`` when
-    ``deterministic``: then the action is ``tanh(mean)``). ``actor`` has one member, or with
-    ``stacked`` one member per seed and ``obs [S, B, o]``: then ``[S, B, a]`` and ``[S, B]``.
+    ``obs`` is ``[M, B, o]`` (one batch per member; with ``members``, one per chosen member) or
+    ``[B, o]`` (the same batch for every member). Returns an action ``[M, B, a]`` in ``[-1, 1]``
+    and its log-prob ``[M, B]`` (``None`` when ``deterministic``: then the action is ``tanh(mean)``).
     """
-    out = actor.mixed(obs, precision)  # the output layer in fp32 (EnsembleMLP.mixed)
-    out = out if stacked else out.squeeze(0)
+    out = actor.mixed(obs, precision, members)  # the output layer in fp32 (EnsembleMLP.mixed)
     mean, log_std = out.chunk(2, dim=-1)
     if deterministic:
         return torch.tanh(mean), None
@@ -120,7 +121,13 @@ def squashed_gaussian(
 
 
 class SAC:
-    """Soft actor-critic on flat observations with actions in ``[-1, 1]``.
+    """Soft actor-critic on flat observations with actions in ``[-1, 1]``, for ``S`` seeds at once.
+
+    Every run has a leading seed axis (``seeds=1`` for a single run): ``S`` independent agents of
+    one config, an actor of ``S`` members, critics of ``2S`` (seed-major: seed ``s``'s twins are
+    members ``2s`` and ``2s + 1``), ``log_alpha [S]``, and every loss the sum of the seeds' own.
+    Adam is elementwise and nothing is clipped, so each seed learns as an agent of its own would;
+    at ``S = 1`` the seed axis is a dimension of size one that every reduction coalesces away.
 
     Args:
         obs_dim: observation width ``o``.
@@ -128,37 +135,36 @@ class SAC:
         cfg: hyper-parameters (hidden widths, activation, lr, gamma, tau, init_alpha).
         target_entropy: entropy the temperature is tuned towards (e.g. ``-act_dim``).
         device: where networks and optimizer states live.
-        seeds: 0 = one agent (batches ``[B, ...]``). ``S >= 1`` = ``S`` independent agents of one
-            config on a leading seed axis (issue 12's seed axis): batches ``[S, B, ...]``, an
-            actor of ``S`` members, critics of ``2S`` (seed-major: seed ``s``'s twins are members
-            ``2s`` and ``2s + 1``), ``log_alpha [S]``, every loss the sum of the seeds' own. Adam
-            is elementwise and nothing is clipped, so each seed's slice learns as an agent of
-            its own would, up to float rounding.
+        seeds: ``S``, the number of seeds (batches are ``[S, B, ...]``).
         graphs: on CUDA, :meth:`updates` replays its ``n`` updates from one CUDA graph
             (:class:`~primacy.nn.step_graph.StepGraph`); elsewhere it is ignored.
 
+    A seed's state in the checkpoint is a one-seed SAC's (:meth:`seed_state`, :meth:`load_seed_states`).
+
     Example:
-        >>> agent = SAC(11, 3, SACConfig(hidden=[32, 32]), target_entropy=-1.0)
-        >>> agent.act(torch.zeros(5, 11)).shape
-        torch.Size([5, 3])
+        >>> agent = SAC(11, 3, SACConfig(hidden=[32, 32]), target_entropy=-1.0, seeds=2)
+        >>> agent.act(torch.zeros(2, 5, 11)).shape
+        torch.Size([2, 5, 3])
     """
+
+    ROWS = {"actor": 1, "critic": 2, "critic_target": 2}
+    """Members per seed of each network (the critics and their targets are twins)."""
+    OPTIM_ROWS = {"actor_optim": 1, "critic_optim": 2, "alpha_optim": 0}  # 0: log_alpha, one entry per seed
 
     def __init__(
         self, obs_dim: int, act_dim: int, cfg: SACConfig, target_entropy: float, device: torch.device | str = "cpu",
-        seeds: int = 0, graphs: bool = False,
+        seeds: int = 1, graphs: bool = False,
     ):
-        if seeds < 0:
-            raise ValueError(f"seeds must be >= 0, got {seeds}")
+        if seeds < 1:
+            raise ValueError(f"seeds must be >= 1, got {seeds}")
         self.obs_dim, self.act_dim, self.cfg, self.seeds = obs_dim, act_dim, cfg, seeds
         self.target_entropy = float(target_entropy)
         self.device = torch.device(device)
-        n = max(seeds, 1)
         with self.device:
-            self.actor = EnsembleMLP(n, obs_dim, cfg.hidden, 2 * act_dim, cfg.act, init="uniform")
-            self.critic = EnsembleMLP(2 * n, obs_dim + act_dim, cfg.hidden, 1, cfg.act, init="uniform")
-            self.critic_target = EnsembleMLP(2 * n, obs_dim + act_dim, cfg.hidden, 1, cfg.act, init="uniform")
-            shape = (seeds,) if seeds else ()
-            self.log_alpha = torch.full(shape, math.log(cfg.init_alpha), requires_grad=True)
+            self.actor = EnsembleMLP(seeds, obs_dim, cfg.hidden, 2 * act_dim, cfg.act, init="uniform")
+            self.critic = EnsembleMLP(2 * seeds, obs_dim + act_dim, cfg.hidden, 1, cfg.act, init="uniform")
+            self.critic_target = EnsembleMLP(2 * seeds, obs_dim + act_dim, cfg.hidden, 1, cfg.act, init="uniform")
+            self.log_alpha = torch.full((seeds,), math.log(cfg.init_alpha), requires_grad=True)
         self.critic_target.load_state_dict(self.critic.state_dict())
         self.critic_target.requires_grad_(False)
         self._critic_params = list(self.critic.parameters())
@@ -174,65 +180,64 @@ class SAC:
 
     @property
     def alpha(self) -> Tensor:
-        """The temperature ``exp(log_alpha)``, detached (0-dim; ``[S]`` with seeds)."""
+        """The temperatures ``exp(log_alpha)``, detached, ``[S]``."""
         return self.log_alpha.detach().exp()
 
-    def _policy(self, obs: Tensor, deterministic: bool = False) -> tuple[Tensor, Tensor | None]:
-        """A squashed action ``[B, a]`` and its log-prob ``[B]`` (None when deterministic); ``[S, B, ...]``
-        with seeds."""
-        return squashed_gaussian(self.actor, obs, deterministic, self.cfg.precision, stacked=self.seeds > 0)
+    def _members(self, seed: int, rows: int) -> Tensor:
+        return torch.arange(rows * seed, rows * (seed + 1), device=self.device)
 
     @torch.no_grad()
-    def act(self, obs: Tensor, deterministic: bool = False) -> Tensor:
-        """Actions in ``[-1, 1]`` for ``obs`` ``[B, o]`` (→ ``[B, a]``) or ``[o]`` (→ ``[a]``); with seeds,
-        ``[S, B, o]`` (→ ``[S, B, a]``) or one observation per seed ``[S, o]`` (→ ``[S, a]``)."""
+    def act(self, obs: Tensor, deterministic: bool = False, seed: int | None = None) -> Tensor:
+        """Actions in ``[-1, 1]``: for ``obs [S, B, o]`` (→ ``[S, B, a]``) or one observation per seed
+        ``[S, o]`` (→ ``[S, a]``); with ``seed``, seed ``seed``'s for ``[B, o]`` (→ ``[B, a]``) or ``[o]``."""
         obs = obs.to(device=self.device, dtype=self.actor.head.weight.dtype)
-        single = obs.dim() == (2 if self.seeds else 1)
-        action, _ = self._policy(obs.unsqueeze(-2) if single else obs, deterministic)
+        single = obs.dim() == (1 if seed is not None else 2)
+        x = obs.unsqueeze(-2) if single else obs
+        members = None if seed is None else self._members(seed, 1)
+        action, _ = squashed_gaussian(self.actor, x, deterministic, self.cfg.precision, members)
+        if seed is not None:
+            action = action.squeeze(0)
         return action.squeeze(-2) if single else action
 
-    @torch.no_grad()
-    def q_value(self, obs: Tensor, act: Tensor) -> Tensor:
-        """Both online critics' values ``[2, B]`` for ``obs [B, o]`` and ``act [B, a]`` (no grad);
-        ``[S, 2, B]`` for ``[S, B, ...]`` with seeds."""
-        return self._q(self.critic, obs, act)
+    def _policy(self, obs: Tensor) -> tuple[Tensor, Tensor]:
+        """A sampled action ``[S, B, a]`` and its log-prob ``[S, B]`` for ``obs [S, B, o]``."""
+        return squashed_gaussian(self.actor, obs, False, self.cfg.precision)
 
     def _q(self, net: EnsembleMLP, obs: Tensor, act: Tensor) -> Tensor:
-        """``[2, B]`` (``[S, 2, B]``) values of ``net`` (critic or target), matmuls in ``cfg.precision``."""
+        """``[S, 2, B]`` values of ``net`` (critic or target) for ``[S, B, ...]``, matmuls in ``cfg.precision``."""
         x = torch.cat([obs, act], -1)
-        if self.seeds:
-            x = x.repeat_interleave(2, dim=0)  # seed s's batch to its twins, members 2s and 2s + 1
-        q = net.mixed(x, self.cfg.precision).squeeze(-1)  # the output layer in fp32 (EnsembleMLP.mixed)
-        return q.view(self.seeds, 2, -1) if self.seeds else q
+        s, b, d = x.shape
+        x = x.unsqueeze(1).expand(s, 2, b, d).reshape(2 * s, b, d)  # seed s's batch to its twins 2s, 2s + 1
+        return net.mixed(x, self.cfg.precision).view(s, 2, b)  # the output layer in fp32 (EnsembleMLP.mixed)
 
     @torch.no_grad()
-    def min_q(self, obs: Tensor, act: Tensor) -> Tensor:
-        """The clipped double-Q value ``min(Q1, Q2)`` ``[B]`` (``[S, B]``; no grad)."""
-        return self.q_value(obs, act).amin(-2)
+    def q_value(self, obs: Tensor, act: Tensor, seed: int | None = None) -> Tensor:
+        """Both online critics' values (no grad): ``[S, 2, B]`` for ``[S, B, ...]``; with ``seed``, that
+        seed's ``[2, B]`` for ``obs [B, o]`` and ``act [B, a]``."""
+        if seed is None:
+            return self._q(self.critic, obs, act)
+        x = torch.cat([obs, act], -1)
+        return self.critic.mixed(x, self.cfg.precision, self._members(seed, 2)).squeeze(-1)
 
-    def _per_seed(self, x: Tensor) -> Tensor:
-        """``x [B]`` (``[S, B]``) → its mean over the batch (the sum over seeds of each seed's mean)."""
-        return x.mean(-1).sum() if self.seeds else x.mean()
-
-    def _seedwise(self, x: Tensor) -> Tensor:
-        """A per-seed value ``[S]`` as ``[S, 1]`` so it broadcasts against ``[S, B]`` (0-dim as is)."""
-        return x.unsqueeze(-1) if self.seeds else x
+    @torch.no_grad()
+    def min_q(self, obs: Tensor, act: Tensor, seed: int | None = None) -> Tensor:
+        """The clipped double-Q value ``min(Q1, Q2)``: ``[S, B]``, or ``[B]`` with ``seed`` (no grad)."""
+        return self.q_value(obs, act, seed).amin(-2)
 
     def update(self, batch: dict[str, Tensor]) -> dict[str, Tensor]:
-        """One gradient step: critics, then actor and temperature, then Polyak targets.
+        """One gradient step of every seed: critics, then actor and temperature, then Polyak targets.
 
         Args:
-            batch: ``obs [B, o]``, ``act [B, a]``, ``rew [B]``, ``next_obs [B, o]``,
-                ``done [B]`` (float or bool; 1 stops the bootstrap); ``[S, B, ...]`` with seeds.
+            batch: ``obs [S, B, o]``, ``act [S, B, a]``, ``rew [S, B]``, ``next_obs [S, B, o]``,
+                ``done [S, B]`` (float or bool; 1 stops the bootstrap).
 
         Returns:
-            Detached 0-dim tensors ``critic_loss``, ``actor_loss``, ``alpha`` (used in this
-            step), ``entropy`` (``-mean log_pi`` of the actor's sample) and ``q_mean``; with
-            seeds each is ``[S]``, one value per seed.
+            Detached ``[S]`` tensors, one value per seed: ``critic_loss``, ``actor_loss``, ``alpha``
+            (used in this step), ``entropy`` (``-mean log_pi`` of the actor's sample) and ``q_mean``.
         """
         obs, rew, done = batch["obs"], batch["rew"], batch["done"]
         alpha = self.alpha
-        a = self._seedwise(alpha)
+        a = alpha.unsqueeze(-1)  # [S, 1] against [S, B]
         with torch.no_grad():
             next_obs = batch["next_obs"]
             next_act, next_logp = self._policy(next_obs)
@@ -241,10 +246,9 @@ class SAC:
             target = rew + self.cfg.gamma * not_done * (q_next - a * next_logp)
 
         q = self._q(self.critic, obs, batch["act"])
-        critic_losses = 0.5 * (q - target.unsqueeze(-2)).square().mean(-1).sum(-1)  # per seed (0-dim without)
-        critic_loss = critic_losses.sum()
+        critic_losses = 0.5 * (q - target.unsqueeze(-2)).square().mean(-1).sum(-1)  # [S]
         self.critic_optim.zero_grad(set_to_none=True)
-        critic_loss.backward()
+        critic_losses.sum().backward()
         self.critic_optim.step()
 
         # The critics only pass the action gradient through: no weight gradients are built.
@@ -253,8 +257,8 @@ class SAC:
         q_pi = self._q(self.critic, obs, action).amin(-2)
         self.critic.requires_grad_(True)
         actor_terms = a * logp - q_pi
-        actor_loss = self._per_seed(actor_terms)
-        alpha_loss = -self._per_seed(self._seedwise(self.log_alpha) * (logp.detach() + self.target_entropy))
+        actor_loss = actor_terms.mean(-1).sum()
+        alpha_loss = -(self.log_alpha.unsqueeze(-1) * (logp.detach() + self.target_entropy)).mean(-1).sum()
         self.actor_optim.zero_grad(set_to_none=True)
         self.alpha_optim.zero_grad(set_to_none=True)
         (actor_loss + alpha_loss).backward()
@@ -266,8 +270,8 @@ class SAC:
                 "entropy": -logp.detach().mean(-1), "q_mean": q.detach().mean((-2, -1))}
 
     def updates(self, batch: dict[str, Tensor]) -> dict[str, Tensor]:
-        """``n`` :meth:`update` steps, the ``i``-th on ``batch[k][i]`` (``[n, B, ...]``; ``[n, S, B, ...]``
-        with seeds); returns the last step's dict. With ``graphs`` on CUDA, one graph replay."""
+        """``n`` :meth:`update` steps, the ``i``-th on ``batch[k][i]`` (``[n, S, B, ...]``); returns the
+        last step's dict. With ``graphs`` on CUDA, one graph replay."""
         return self._graph(**batch)
 
     def _updates(self, **batch: Tensor) -> dict[str, Tensor]:
@@ -282,24 +286,41 @@ class SAC:
         torch._foreach_lerp_(self._target_params, self._critic_params, self.cfg.tau)
 
     @torch.no_grad()
-    def reset_agent(self, generator: torch.Generator | None = None) -> None:
-        """Full agent reset (Nikishin et al. 2022): fresh actor, critics, targets, temperature, optimizers.
+    def reset_agent(self, generators: list[torch.Generator | None] | None = None) -> None:
+        """Full agent reset of every seed (Nikishin et al. 2022): fresh actor, critics, targets,
+        temperature, optimizers.
 
-        Every layer of actor and critics is re-drawn from its initialiser (with ``generator``
-        or the global RNG) by the reset operator with ``optimizer="fresh"``, targets are copied
-        from the fresh critics, ``log_alpha`` returns to ``log(cfg.init_alpha)`` and its optimizer
-        state is dropped too, so no Adam moment or step count survives (as if the optimizers
+        Seed ``s``'s layers are re-drawn from their initialiser with ``generators[s]`` (``None``: the
+        global RNG), in a one-seed agent's order (actor, then critics), by the reset operator; targets
+        are copied from the fresh critics, ``log_alpha`` returns to ``log(cfg.init_alpha)`` and every
+        optimizer state is dropped, so no Adam moment or step count survives (as if the optimizers
         were rebuilt). The config and target entropy are kept.
         """
-        spec = ResetSpec("all", optimizer="fresh")
-        reset_(self.actor, spec, generator, self.actor_optim)
-        reset_(self.critic, spec, generator, self.critic_optim)
+        spec = ResetSpec("all", optimizer="keep")
+        for s, g in enumerate(generators or [None] * self.seeds):
+            reset_(self.actor, spec, g, block=(s, 1))
+            reset_(self.critic, spec, g, block=(2 * s, 2))
+        for optim in (self.actor_optim, self.critic_optim, self.alpha_optim):
+            optim.state.clear()
         torch._foreach_copy_(self._target_params, self._critic_params)
         self.log_alpha.fill_(math.log(self.cfg.init_alpha))
-        self.alpha_optim.state.pop(self.log_alpha, None)
 
+    @torch.no_grad()
+    def init_seed(self, s: int, generator: torch.Generator | None = None) -> None:
+        """Draw seed ``s``'s initial weights as a one-seed agent built now would draw them (actor, critics,
+        their targets; from ``generator`` or the global RNG); the targets then copy the critics."""
+        for net, rows in ((self.actor, 1), (self.critic, 2), (self.critic_target, 2)):
+            init_block_(net, s, rows, generator)
+        for target, online in zip(self._target_params, self._critic_params, strict=True):
+            target[2 * s: 2 * s + 2].copy_(online[2 * s: 2 * s + 2])
+
+    def actor_state(self, s: int) -> dict[str, Tensor]:
+        """Seed ``s``'s actor as a one-member actor's ``state_dict`` (what ``policy.pt`` holds)."""
+        return cut_module(self.actor.state_dict(), 1, s)
+
+    # ------------------------------------------------------------------ state
     def state_dict(self) -> dict[str, Any]:
-        """A snapshot (deep copy) of networks, targets, ``log_alpha`` and the three optimizer states."""
+        """A snapshot (deep copy) of networks, targets, ``log_alpha`` and the three optimizer states, all seeds."""
         return copy.deepcopy(
             {
                 "actor": self.actor.state_dict(),
@@ -327,3 +348,24 @@ class SAC:
         self.actor_optim.load_state_dict(state["actor_optim"])
         self.critic_optim.load_state_dict(state["critic_optim"])
         self.alpha_optim.load_state_dict(state["alpha_optim"])
+
+    def seed_state(self, s: int, state: dict[str, Any] | None = None) -> dict[str, Any]:
+        """Seed ``s``'s part of :meth:`state_dict` (or of ``state``), shaped as a one-seed SAC's: what a
+        single run's checkpoint holds (actor member ``s``, critic members ``2s``, ``2s + 1``, ``log_alpha[s]``
+        and the same rows of every Adam moment)."""
+        state = self.state_dict() if state is None else state
+        out: dict[str, Any] = {net: cut_module(state[net], rows, s) for net, rows in self.ROWS.items()}
+        out["log_alpha"] = state["log_alpha"][s].clone()
+        for name, rows in self.OPTIM_ROWS.items():
+            out[name] = cut_optimizer(state[name], rows, s)
+        return out
+
+    def load_seed_states(self, states: list[dict[str, Any]]) -> None:
+        """Load one one-seed state per seed (:meth:`seed_state`'s inverse); Adam's step counts must agree."""
+        if len(states) != self.seeds:
+            raise ValueError(f"{len(states)} seed states for an agent of {self.seeds} seeds")
+        out: dict[str, Any] = {net: join_modules([st[net] for st in states], rows) for net, rows in self.ROWS.items()}
+        out["log_alpha"] = torch.stack([torch.as_tensor(st["log_alpha"]).reshape(()) for st in states])
+        for name, rows in self.OPTIM_ROWS.items():
+            out[name] = join_optimizers([st[name] for st in states], rows)
+        self.load_state_dict(out)

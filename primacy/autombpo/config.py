@@ -72,6 +72,9 @@ class ControlledMBPOConfig(MBPOConfig):
 
     def __post_init__(self) -> None:
         super().__post_init__()
+        need(not (self.autombpo.enabled and len(self.seeds) > 1),
+             "seeds= with an AutoMBPO controller (autombpo.controller) is not built: a controller drives one run "
+             "and its decisions move that run's settings; train one seed per process (seed=N, or a sweep)")
         if not self.autombpo.enabled:
             for f in fields(AutoMBPOConfig):
                 if f.name not in PER_TASK:  # per-task values live in the env presets

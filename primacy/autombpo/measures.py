@@ -20,13 +20,15 @@ _EDGE = 1.0 - 1e-6
 
 @torch.no_grad()
 def q_loss(agent: SAC, batch: dict[str, torch.Tensor]) -> float:
-    """``0.5 · Σ_critics mean (Q(s, a) − y)²`` with SAC's target ``y`` (as in :meth:`SAC.update`)."""
-    obs, rew, done, next_obs = batch["obs"], batch["rew"], batch["done"], batch["next_obs"]
+    """``0.5 · Σ_critics mean (Q(s, a) − y)²`` with SAC's target ``y`` (as in :meth:`SAC.update`), of a
+    one-seed agent on ``batch [B, ...]``."""
+    b = {k: v.unsqueeze(0) for k, v in batch.items()}  # the agent's seed axis of one
+    obs, rew, done, next_obs = b["obs"], b["rew"], b["done"], b["next_obs"]
     next_act, next_logp = agent._policy(next_obs)
-    q_next = agent._q(agent.critic_target, next_obs, next_act).amin(0)
-    target = rew + agent.cfg.gamma * (1.0 - done.to(rew.dtype)) * (q_next - agent.alpha * next_logp)
-    q = agent._q(agent.critic, obs, batch["act"])
-    return float(0.5 * (q - target).square().mean(-1).sum())
+    q_next = agent._q(agent.critic_target, next_obs, next_act).amin(-2)
+    target = rew + agent.cfg.gamma * (1.0 - done.to(rew.dtype)) * (q_next - agent.alpha.unsqueeze(-1) * next_logp)
+    q = agent._q(agent.critic, obs, b["act"])
+    return float(0.5 * (q - target.unsqueeze(-2)).square().mean(-1).sum())
 
 
 @torch.no_grad()

@@ -6,8 +6,8 @@ module is what the registry (``algos.py``) uses to give ``primacy train mbpo`` t
 - :class:`~primacy.autombpo.config.ControlledMBPOConfig`: MBPO's config with the ``autombpo.*`` node;
 - :data:`AUTOMBPO`: the :class:`~primacy.mbpo.schedule_hook.SchedulePlugin` whose hook is an
   :class:`~primacy.autombpo.schedule.AutoSchedule`;
-- :func:`build_mbpo` / :func:`build_mbpo_seeds`: an MBPO run (or seed axis) with the plug-in
-  when ``autombpo.controller`` is set, plain MBPO otherwise;
+- :func:`build_mbpo`: an MBPO run with the plug-in when ``autombpo.controller`` is set, plain
+  MBPO otherwise;
 - :func:`check_controlled_mbpo`: MBPO's checks with D_model sized for the controller's longest
   rollouts, and the controller's own (readable, trained on this env).
 """
@@ -20,16 +20,13 @@ from primacy.autombpo.config import ControlledMBPOConfig
 from primacy.autombpo.controller_file import read_controller
 from primacy.autombpo.knobs import KnobBounds
 from primacy.autombpo.schedule import DECISIONS_FILE, SCHEDULE_METRICS, AutoSchedule
-from primacy.errors import ConfigError
 from primacy.fields import need
 from primacy.mbpo.loop import MBPO
 from primacy.mbpo.schedule_hook import Knobs
-from primacy.mbpo.seed_axis import MBPOSeedAxis
 from primacy.mbpo.validate import check_mbpo
 from primacy.run.rundir import RunDir
 
-__all__ = ["AUTOMBPO", "AutoMBPOPlugin", "ControlledMBPOConfig", "build_mbpo", "build_mbpo_seeds",
-           "check_controlled_mbpo"]
+__all__ = ["AUTOMBPO", "AutoMBPOPlugin", "build_mbpo", "check_controlled_mbpo"]
 
 
 class AutoMBPOPlugin:
@@ -44,24 +41,17 @@ class AutoMBPOPlugin:
         bounds = KnobBounds(cfg.agent.batch_size, auto.max_utd, auto.max_length or cfg.rollout.max_length)
         initial = Knobs(cfg.real_ratio, cfg.agent.utd, cfg.rollout.min_length)
         return AutoSchedule(auto, max(cfg.warmup_steps, 1), cfg.rollout.epoch_length, initial, bounds,
-                            run.learner.agent.actor, cfg.seed, log=run.shell.dir.file(DECISIONS_FILE))
+                            run.learner.agent.actor, cfg.seed, log=run.shells[0].dir.file(DECISIONS_FILE))
 
 
 AUTOMBPO = AutoMBPOPlugin()
 
 
-def build_mbpo(cfg: ControlledMBPOConfig, run_dir: RunDir, checkpoint: dict[str, Any] | None = None) -> MBPO:
-    """One MBPO run, scheduled by the controller when ``autombpo.controller`` is set."""
-    return MBPO(cfg, run_dir, checkpoint, AUTOMBPO if cfg.autombpo.enabled else None)
-
-
-def build_mbpo_seeds(cfgs: list[ControlledMBPOConfig], run_dirs: list[RunDir],
-                     checkpoints: list[dict[str, Any]] | None = None) -> Any:
-    """Several seeds of one MBPO config in one process; refused for a controller-driven config."""
-    if cfgs[0].autombpo.enabled:
-        raise ConfigError("seeds= with an AutoMBPO controller (autombpo.controller) is not built; "
-                          "train one seed per process (seed=N, or a sweep)")
-    return MBPOSeedAxis(cfgs, run_dirs, checkpoints)
+def build_mbpo(cfgs: list[ControlledMBPOConfig], run_dirs: list[RunDir],
+               checkpoints: list[dict[str, Any]] | None = None) -> MBPO:
+    """An MBPO run of ``len(cfgs)`` seeds, scheduled by the controller when ``autombpo.controller`` is set
+    (one seed only: the config refuses ``seeds=`` with a controller)."""
+    return MBPO(cfgs, run_dirs, checkpoints, AUTOMBPO if cfgs[0].autombpo.enabled else None)
 
 
 def check_controlled_mbpo(cfg: ControlledMBPOConfig) -> None:

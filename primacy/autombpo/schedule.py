@@ -79,20 +79,20 @@ class AutoSchedule:
         self.log_path = log
 
     def decide(self, step: int, run: Any, fresh: dict[str, Any]) -> dict[str, Any]:
-        """One decision at env step ``step`` of the MBPO run ``run`` (its agent, buffers, mixer and
-        latest metrics, ``fresh`` being this step's so far): measure the state, act, apply;
+        """One decision at env step ``step`` of the MBPO run ``run`` of one seed (its agent, buffers, mixer
+        and latest metrics, ``fresh`` being this step's so far): measure the state, act, apply;
         returns the metrics of the decision."""
-        agent, env_buffer = run.learner.agent, run.learner.env_buffer
+        agent, env_buffer, mixer, shell = run.learner.agent, run.learner.env_buffers[0], run.mixers[0], run.shells[0]
         first = self.epoch(step)
         if first:  # the policy shift is recomputed once per epoch, over the epoch just ended
             recent = env_buffer.recent(self.cfg.shift_window)
             if self.old_actor is not None:
                 self.shift = policy_shift(self.old_actor, agent.actor, recent["obs"], recent["act"])
             self.old_actor = copy.deepcopy(agent.actor)
-        run.mixer.real_ratio = self.knobs.real_ratio  # the Q-loss batch is mixed at the current ratio
-        n = max(1, self.cfg.q_batch // run.mixer.batch_size)
-        batch = {k: v.flatten(0, 1) for k, v in run.mixer(n, self.gen).items()}
-        latest = {**run.shell.latest, **fresh}
+        mixer.real_ratio = self.knobs.real_ratio  # the Q-loss batch is mixed at the current ratio
+        n = max(1, self.cfg.q_batch // mixer.batch_size)
+        batch = {k: v.flatten(0, 1) for k, v in mixer(n, self.gen).items()}
+        latest = {**shell.latest, **fresh}
         raw = {"progress": min(1.0, step / self.horizon), "model_loss": float(latest.get("model_holdout_mse", 0.0)),
                "q_loss": q_loss(agent, batch), "policy_shift": self.shift,
                "eval_return": float(latest.get("eval_return", 0.0))}
@@ -108,7 +108,7 @@ class AutoSchedule:
                "autombpo_model_loss": raw["model_loss"], "autombpo_q_loss": raw["q_loss"],
                "autombpo_policy_shift": raw["policy_shift"],
                **{f"autombpo_state_{n}": float(v) for n, v in zip(STATE_NAMES, state.tolist(), strict=True)}}
-        run.shell.scalars(out)  # every decision in TensorBoard; metrics.csv keeps the newest at each row
+        shell.scalars(out)  # every decision in TensorBoard; metrics.csv keeps the newest at each row
         return out
 
     def after_save(self) -> None:

@@ -63,11 +63,11 @@ def peak_rss_mb() -> float:
 
 def mbpo_run(settings: list[str], tmp: str) -> tuple[MBPOConfig, MBPO]:
     """An MBPO run of ``settings`` in the run dir ``tmp``, started, quiet (no progress bar, TensorBoard
-    or periodic checkpoints); the caller closes ``run.shell``."""
+    or periodic checkpoints), of one seed; the caller closes ``run.shells``."""
     from primacy.mbpo.loop import MBPO
 
     cfg = build_config("mbpo", [*settings, f"run.dir={tmp}", "run.progress=false", "run.tensorboard=false",
                                 "run.checkpoint_every=0"])
-    run = MBPO(cfg, RunDir(tmp))
-    run.shell.start()
+    run = MBPO([cfg], [RunDir(tmp)])
+    run.start()
     return cfg, run

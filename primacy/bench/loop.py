@@ -48,7 +48,7 @@ def bench_loop(device: torch.device, env: str = "Hopper-v5", precision: str = "f
                 t0 = time.perf_counter()
                 out = fn(*a, **kw)
                 sync(device)
-                if run.shell.step >= cfg.warmup_steps:
+                if run.step >= cfg.warmup_steps:
                     end[0] = time.perf_counter()
                     calls[name].append((end[0] - t0, count(a, out)))
                     start[0] = start[0] or t0
@@ -59,12 +59,12 @@ def bench_loop(device: torch.device, env: str = "Hopper-v5", precision: str = "f
             return 1.0
 
         run.learner.env_step = timed("env", run.learner.env_step, once)
-        run.train_model = timed("model", run.train_model, lambda a, out: out["model_updates"])  # iterations
+        run.train_model = timed("model", run.train_model, lambda a, out: out[0]["model_updates"])  # iterations
         run.rollout = timed("rollout", run.rollout, once)
         run.update_agent = timed("agent", run.update_agent, lambda a, out: a[0])  # SAC updates
         train(run)
         total = end[0] - start[0]
-        run.shell.close()
+        run.shells[0].close()
     spent = {k: sum(sec for sec, _ in c) for k, c in calls.items()}
     done = {k: sum(n for _, n in c) for k, c in calls.items()}
     first, later = calls["model"][0], calls["model"][1:] or calls["model"]

@@ -40,9 +40,9 @@ def bench_memory(env: str) -> float:
     """Peak RSS (MB) of a preset's run with its buffers filled to physical capacity."""
     with tempfile.TemporaryDirectory() as tmp:
         _, run = mbpo_run([f"env={env}", "device=cpu"], tmp)
-        for buf in (run.model_buffer, run.learner.env_buffer):
+        for buf in (run.model_buffers[0], run.learner.env_buffers[0]):
             _fill(buf, buf.max_capacity)
-        run.shell.close()
+        run.shells[0].close()
         return peak_rss_mb()
 
 
@@ -59,7 +59,7 @@ def bench_memory_schedule(env: str = "Hopper-v5", utd_mult: float = 10.0, length
 
     with tempfile.TemporaryDirectory() as tmp:
         cfg, run = mbpo_run([f"env={env}", "device=cpu", f"model.utd_mult={utd_mult}"], tmp)
-        buf, every = run.model_buffer, run.cadence.rollout.every
+        buf, every = run.model_buffers[0], run.cadence.rollout.every
         base = peak_rss_mb()
         start = time.perf_counter()
         for k in lengths:
@@ -71,7 +71,7 @@ def bench_memory_schedule(env: str = "Hopper-v5", utd_mult: float = 10.0, length
         out = {"d_model_mb": buf.capacity * 4 * sum(max(w, 1) for w in buf.widths.values()) / 2**20,
                "rows": float(buf.capacity), "before_mb": base, "filled_mb": filled, "peak_mb": peak_rss_mb(),
                "seconds": seconds}
-        run.shell.close()
+        run.shells[0].close()
         return out
 
 

@@ -7,7 +7,8 @@ from collections.abc import Callable
 import torch
 
 from primacy.bench.common import ACT, OBS
-from primacy.mbpo.dynamics import DynamicsConfig, ProbabilisticEnsemble, make_optimizer, minibatch_step, train_epoch
+from primacy.mbpo.dynamics import DynamicsConfig, ProbabilisticEnsemble
+from primacy.mbpo.trainer import make_optimizer, minibatch_step, train_epoch
 from primacy.nn.step_graph import StepGraph
 
 __all__ = ["model_step", "rollout_step"]
@@ -15,7 +16,7 @@ __all__ = ["model_step", "rollout_step"]
 
 def model_step(device: torch.device, width: int, act: str, precision: str, graphs: bool = False
                ) -> Callable[[], int]:
-    """Ten minibatch steps of the real ensemble training epoch (:func:`~primacy.mbpo.dynamics.train_epoch`,
+    """Ten minibatch steps of the real ensemble training epoch (:func:`~primacy.mbpo.trainer.train_epoch`,
     7 members, batch 256 each); with ``graphs`` (CUDA), each replayed from a CUDA graph as a training
     with ``cuda_graphs=true`` runs it."""
     cfg = DynamicsConfig(hidden=[width] * 4, act=act, precision=precision)

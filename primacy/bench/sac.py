@@ -18,9 +18,9 @@ def sac_step(device: torch.device, precision: str, graphs: bool = False,
     as one :meth:`SAC.updates` replay of a CUDA graph, as the loop runs them."""
     agent = SAC(OBS, ACT, SACConfig(hidden=list(hidden), precision=precision), target_entropy=-1.0, device=device,
                 graphs=graphs)
-    pool = [{"obs": torch.randn(BATCH, OBS, device=device), "act": torch.rand(BATCH, ACT, device=device) * 2 - 1,
-             "rew": torch.randn(BATCH, device=device), "next_obs": torch.randn(BATCH, OBS, device=device),
-             "done": torch.zeros(BATCH, device=device)} for _ in range(4)]
+    pool = [{"obs": torch.randn(1, BATCH, OBS, device=device), "act": torch.rand(1, BATCH, ACT, device=device) * 2 - 1,
+             "rew": torch.randn(1, BATCH, device=device), "next_obs": torch.randn(1, BATCH, OBS, device=device),
+             "done": torch.zeros(1, BATCH, device=device)} for _ in range(4)]  # one seed
     stacked = {k: torch.stack([pool[i % 4][k] for i in range(10)]) for k in pool[0]}
 
     def ten() -> int:

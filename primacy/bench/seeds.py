@@ -5,7 +5,7 @@ env steps/s: for SAC alone, of its loop past the warm-up for ``seconds`` (act, e
 the UTD updates); for MBPO, of its real loop over its second model interval after the warm-up
 (the env steps with their UTD updates, one model training and its rollouts):
 
-- **one process**: the seed axis (:class:`~primacy.modelfree.seed_axis.SACSeedAxis`) of S seeds
+- **one process**: a run of S seeds (:class:`~primacy.modelfree.loop.SACAlone` with S configs)
   with all ``threads``;
 - **S processes**: S single runs (:class:`~primacy.modelfree.loop.SACAlone`) side by side, each
   with ``max(1, threads // S)`` threads; they start timing together (a file barrier) and their
@@ -66,7 +66,6 @@ def measure(seeds: int, axis: bool, settings: list[str], device: str, seconds: f
     import torch
 
     from primacy.modelfree.loop import SACAlone
-    from primacy.modelfree.seed_axis import SACSeedAxis
 
     if not axis and seeds != 1:
         raise ValueError("a single run has one seed")
@@ -74,22 +73,13 @@ def measure(seeds: int, axis: bool, settings: list[str], device: str, seconds: f
         cfgs, dirs = _configs("sac", settings, seeds, index, tmp, device, threads,
                               [f"warmup_steps={_WARMUP}", f"total_steps={_WARMUP + 1_000_000}"])
         utd = cfgs[0].agent.utd
-        if axis:
-            run = SACSeedAxis(cfgs, dirs)
-            run.start()
+        run = SACAlone(cfgs, dirs)  # a run of `seeds` seeds, one process
+        run.start()
 
-            def step() -> None:
-                run.agents.env_steps(run.shell.step)
-                if run.shell.step > _WARMUP:
-                    run.agents.update(utd)
-        else:
-            run = SACAlone(cfgs[0], dirs[0])
-            run.shell.start()
-
-            def step() -> None:
-                run.learner.env_step()
-                if run.shell.step > _WARMUP:
-                    run.learner.update(utd)
+        def step() -> None:
+            run.learner.env_step()
+            if run.step > _WARMUP:
+                run.learner.update(utd)
 
         for _ in range(_WARMUP + 2):  # the warm-up, then two learning steps untimed
             step()
@@ -102,7 +92,7 @@ def measure(seeds: int, axis: bool, settings: list[str], device: str, seconds: f
             n += 1
         sync()
         elapsed = time.perf_counter() - t0
-        for shell in run.shells if axis else [run.shell]:
+        for shell in run.shells:
             shell.close()
     return {"env_steps_per_s": seeds * n / elapsed, "env_steps": seeds * n, "seconds": elapsed}
 
@@ -111,22 +101,23 @@ def measure_interval(seeds: int, axis: bool, settings: list[str], device: str, s
                      ready: str | None = None, parties: int = 1, index: int = 0) -> dict[str, Any]:
     """Env steps/s of ``seeds`` seeds (summed) of MBPO in this process over its second model interval
     after the warm-up (``interval`` env steps with their UTD updates, one model training and its rollout),
-    in the real loop (``MBPO.train`` or ``MBPOSeedAxis.train``); evaluations and checkpoints are left out.
+    in the real loop (``MBPO.train``); evaluations and checkpoints are left out.
     ``seconds`` is not used: the window is one model interval."""
     from primacy.config import build_config
     from primacy.mbpo.loop import MBPO
-    from primacy.mbpo.seed_axis import MBPOSeedAxis
 
     base = build_config("mbpo", settings, check=False)
     start, window = base.warmup_steps + base.model.interval, base.model.interval
     with tempfile.TemporaryDirectory() as tmp:
         cfgs, dirs = _configs("mbpo", settings, seeds, index, tmp, device, threads,
                               [f"total_steps={start + window}", f"eval.every={10 * (start + window)}"])
-        run = MBPOSeedAxis(cfgs, dirs) if axis else MBPO(cfgs[0], dirs[0])
-        shells = run.shells if axis else [run.shell]
+        if not axis and seeds != 1:
+            raise ValueError("a single run has one seed")
+        run = MBPO(cfgs, dirs)  # a run of `seeds` seeds, one process
+        shells = run.shells
         for shell in shells:
             shell.write_checkpoint = lambda: None  # no checkpoint inside the window
-        (run.start if axis else run.shell.start)()
+        run.start()
         marks: dict[str, float] = {}
         advance = shells[0].log.advance
 

@@ -6,7 +6,7 @@ MBPO (REFERENCE.md §2). Deviations are named in the preset files.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from enum import Enum
 
 from primacy.agents.behaviour import InitConfig, OffPolicySettings
@@ -14,7 +14,7 @@ from primacy.agents.sac import SACConfig
 from primacy.data.replay_file import ReplayConfig
 from primacy.envs.stepper import EvalConfig
 from primacy.errors import ConfigError
-from primacy.fields import in_range, need, setting
+from primacy.fields import in_range, setting
 from primacy.mbpo.dynamics import DynamicsConfig
 from primacy.mbpo.rollout import RolloutConfig
 from primacy.metrics.config import PlasticityDiagConfig

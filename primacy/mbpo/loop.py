@@ -18,20 +18,23 @@ from primacy.data.replay_file import load_replay
 from primacy.envs import target_entropy, termination_fn
 from primacy.mbpo.cadence import Cadence
 from primacy.mbpo.config import MBPOConfig, ResetTarget, Termination
-from primacy.mbpo.dynamics import ProbabilisticEnsemble, make_optimizer, minibatch_step, train_ensemble
+from primacy.mbpo.dynamics import ProbabilisticEnsemble
 from primacy.mbpo.mixing import BatchMixer
 from primacy.mbpo.rollout import branched_rollout, model_buffer_capacity, rollout_batch, rollout_length
 from primacy.mbpo.schedule_hook import ScheduleHook, SchedulePlugin
+from primacy.mbpo.trainer import make_optimizer, minibatch_step, train_ensemble
 from primacy.metrics.model_error import model_errors
 from primacy.metrics.plasticity import plasticity
 from primacy.nn.ensemble import precision_note
 from primacy.nn.reset import reset_
+from primacy.nn.seed_slices import seed_views
 from primacy.nn.step_graph import StepGraph
 from primacy.run.counters import Counters
 from primacy.run.memory import human
-from primacy.run.metrics import Metric
+from primacy.run.metrics import Metric, PerSeed
 from primacy.run.rundir import RunDir
-from primacy.run.shell import RunShell
+from primacy.run.seeding import init_per_seed, same_but_seed
+from primacy.run.shell import end_steps, group_shells, start_shells
 
 __all__ = ["MBPO", "METRICS", "train"]
 
@@ -63,7 +66,7 @@ METRICS = [
 
 
 def train(run: MBPO) -> None:
-    """Algorithm 1 (MBPO with model reset), from ``run.shell.step`` to ``cfg.total_steps``.
+    """Algorithm 1 (MBPO with model reset) for every seed of ``run``, from its env step to ``cfg.total_steps``.
 
     Where the order follows official MBPO and the paper's code rather than the listing of
     Algorithm 1: the listing rolls out and updates the agent at every step and trains the
@@ -76,42 +79,48 @@ def train(run: MBPO) -> None:
     (``mbpo/schedule_hook.py``, e.g. AutoMBPO's controller) decides after the model training, so
     it sees the newest holdout loss and acts on this step's rollout and agent updates.
     """
-    cfg, when, shell = run.cfg, run.cadence, run.shell
-    while shell.step < cfg.total_steps:
+    cfg, when = run.cfg, run.cadence
+    while run.step < cfg.total_steps:
         metrics = run.learner.env_step()  # act (random during warm-up), add to D_env
-        step = shell.step
+        step = run.step
         if when.model(step):
             metrics |= run.train_model()  # maximum likelihood on D_env, early stopping, elites
         if run.schedule is not None and run.schedule.due(step):
-            metrics |= run.schedule.decide(step, run, metrics)  # a plug-in moves real ratio, agent UTD, k
+            metrics |= [run.schedule.decide(step, run, metrics[0])]  # a plug-in moves real ratio, agent UTD, k
         if when.rollout(step):
             metrics |= run.rollout()  # k-step branched rollouts from D_env into D_model
         if when.learning(step):
             metrics |= run.update_agent(run.agent_utd)  # U_a SAC updates on D_env ∪ D_model
         if when.reset(step):
             metrics |= run.reset()  # the paper's world model reset (or the agent reset)
-        shell.end_step(metrics, run.evaluate)  # evaluation, metrics row, checkpoint, progress
+        end_steps(run.shells, metrics, run.evaluate)  # evaluation, metrics row, checkpoint, progress
     run.learner.finish()
 
 
 class MBPO:
-    """The parts of one MBPO run and the steps Algorithm 1 is made of.
+    """The parts of an MBPO run of ``S`` seeds (a single run: one) and the steps Algorithm 1 is made of.
+
+    Each seed has its own shell and run directory, env, D_env, D_model, generators and counters; one
+    SAC and one dynamics ensemble carry every seed on a leading axis, and each seed's checkpoint holds
+    its slice of them in the single-run format. Every step returns one metrics dict per seed.
 
     Args:
-        cfg: the resolved config.
-        run_dir: the (locked) run directory.
-        checkpoint: the loaded checkpoint when resuming (restored by ``shell.start()``).
+        cfgs: the resolved config of each seed (equal but for ``seed`` and ``run.*``).
+        run_dirs: each seed's (locked) run directory.
+        checkpoints: each seed's loaded checkpoint when resuming (restored by :meth:`start`).
         schedule: a plug-in that moves the real ratio, agent UTD and rollout length during the run
-            (``mbpo/schedule_hook.py``); ``None``: they follow the config.
+            (``mbpo/schedule_hook.py``; one seed only); ``None``: they follow the config.
     """
 
-    def __init__(self, cfg: MBPOConfig, run_dir: RunDir, checkpoint: dict[str, Any] | None = None,
-                 schedule: SchedulePlugin | None = None):
-        self.cfg = cfg
+    def __init__(self, cfgs: list[MBPOConfig], run_dirs: list[RunDir],
+                 checkpoints: list[dict[str, Any]] | None = None, schedule: SchedulePlugin | None = None):
+        same_but_seed(cfgs)
+        self.cfgs, self.cfg = cfgs, cfgs[0]
+        cfg, seeds = cfgs[0], len(cfgs)
         metrics = METRICS + (list(schedule.metrics) if schedule is not None else [])
-        self.shell = shell = RunShell(run_dir, cfg, metrics, cfg.eval.every, checkpoint)
-        self.learner = learner = OffPolicyLearner(cfg, shell, target_entropy)  # official MBPO's per-env targets
-        self.gen, self.diag_gen, dev = learner.gen, learner.diag_gen, shell.device
+        self.shells = shells = group_shells(run_dirs, cfgs, metrics, cfg.eval.every, checkpoints)
+        self.learner = learner = OffPolicyLearner(cfgs, shells, target_entropy)  # official MBPO's per-env targets
+        self.gens, self.diag_gens, dev = learner.gens, learner.diag_gens, shells[0].device
         o, a = learner.obs_dim, learner.act_dim
         model_every = cfg.model.interval
         reset_every = cfg.reset.every  # 0 (never) with reset.target=none
@@ -119,85 +128,102 @@ class MBPO:
         self.cadence = Cadence.build(cfg.warmup_steps, model_every, rollout_every, reset_every)
         self.term_fn = termination_fn("never" if cfg.termination is Termination.never else cfg.env)
         capacity = model_buffer_capacity(cfg.rollout.max_length, cfg.rollout, rollout_every)
-        self.model_buffer = ReplayBuffer(o, a, capacity, dev)
+        self.model_buffers = [ReplayBuffer(o, a, capacity, dev) for _ in cfgs]
         per = transition_bytes(o, a)
-        shell.notes.append(f"buffers: D_env {human(cfg.total_steps * per)} ({cfg.total_steps:,} transitions), "
-                           f"D_model up to {human(capacity * per)} ({capacity:,} at k={cfg.rollout.max_length}), "
-                           "allocated as they fill")
-        shell.notes.append(precision_note({"agent": cfg.agent.precision, "model": cfg.model.precision}, dev))
-        self.model = ProbabilisticEnsemble(o, a, cfg.model).to(dev)
+        shells[0].notes.append(f"buffers: D_env {human(cfg.total_steps * per)} ({cfg.total_steps:,} transitions), "
+                               f"D_model up to {human(capacity * per)} ({capacity:,} at k={cfg.rollout.max_length}), "
+                               "allocated as they fill" + (f", per seed ({seeds} seeds)" if seeds > 1 else ""))
+        shells[0].notes.append(precision_note({"agent": cfg.agent.precision, "model": cfg.model.precision}, dev))
+        self.model = ProbabilisticEnsemble(o, a, cfg.model, seeds=seeds).to(dev)
         self.model_optim = make_optimizer(self.model, cfg.model)
         self.model_graph = StepGraph(minibatch_step(self.model, self.model_optim, cfg.model), [self.model],
                                      [self.model_optim], enabled=cfg.cuda_graphs)
-        self.mixer = BatchMixer(learner.env_buffer, self.model_buffer, cfg.real_ratio, cfg.agent.batch_size)
-        self.reserved = _fixed_subset(cfg, (o, a), dev) if cfg.diag.reserved_buffer else None
-        self.counters = Counters(trainings=0, stale=False)
-        shell.declare(model=self.model, model_optim=self.model_optim, model_buffer=self.model_buffer,
-                      model_counters=self.counters)
-        shell.watch("model", self.model.parameters)
-        shell.summary = self.summary
+        init_per_seed([c.seed for c in cfgs], learner.agent.init_seed, self.model.init_seed)
+        self.mixers = [BatchMixer(env, model, cfg.real_ratio, cfg.agent.batch_size)
+                       for env, model in zip(learner.env_buffers, self.model_buffers, strict=True)]
+        self.reserved = [_fixed_subset(c, (o, a), dev) if cfg.diag.reserved_buffer else None for c in cfgs]
+        self.counters = [Counters(trainings=0, stale=False) for _ in cfgs]
+        for shell, model, optim, buffer, counters in zip(shells, seed_views(self.model, seeds),
+                                                          seed_views(self.model_optim, seeds), self.model_buffers,
+                                                          self.counters, strict=True):
+            shell.declare(model=model, model_optim=optim, model_buffer=buffer, model_counters=counters)
+            shell.watch("model", self.model.parameters)
+            shell.summary = self.summary
         self.schedule: ScheduleHook | None = None
         if schedule is not None:
             self.schedule = schedule.build(self)
-            shell.declare(**{schedule.name: self.schedule})
-            shell.after_save.append(self.schedule.after_save)
+            shells[0].declare(**{schedule.name: self.schedule})
+            shells[0].after_save.append(self.schedule.after_save)
+
+    @property
+    def step(self) -> int:
+        """Env steps taken (by every seed)."""
+        return self.shells[0].step
+
+    def start(self) -> None:
+        """Start every seed's shell (on resume: restore each seed's parts)."""
+        start_shells(self.shells)
 
     def train(self) -> None:
         """Algorithm 1 from the current step (what the run launcher calls)."""
         train(self)
 
     # ------------------------------------------------------------------ model
-    def train_model(self) -> dict[str, Any]:
-        """Fit the ensemble on all of D_env (early stopping, per-member best weights, elites)."""
-        data = self.learner.env_buffer.all()
-        stats = train_ensemble(self.model, self.model_optim, data["obs"], data["act"], data["rew"],
-                               data["next_obs"], self.cfg.model, self.gen, graph=self.model_graph)
-        return self.trained(stats)
+    def train_model(self) -> PerSeed:
+        """Fit every seed's ensemble on all of its D_env (early stopping, per-member best weights, elites)."""
+        data = [buffer.all() for buffer in self.learner.env_buffers]
+        stats = train_ensemble(self.model, self.model_optim, data, self.cfg.model, self.gens, graph=self.model_graph)
+        return PerSeed(self.trained(s, st) for s, st in enumerate(stats))
 
-    def trained(self, stats: dict[str, float]) -> dict[str, Any]:
-        """After a model training with ``stats`` (here, or on a seed axis): counters, metrics and diagnostics."""
+    def trained(self, s: int, stats: dict[str, float]) -> dict[str, Any]:
+        """Seed ``s``'s metrics after a model training with ``stats``: counters, metrics and diagnostics."""
         stats = {k: v for k, v in stats.items() if k != "seconds"}  # a clock: metrics.csv keeps one (wall_s)
-        self.counters.stale = False
-        self.counters.trainings += 1
-        return {**{f"model_{k}": float(v) for k, v in stats.items()}, "model_trainings": self.counters.trainings,
-                **self.diagnostics()}
+        counters = self.counters[s]
+        counters.stale = False
+        counters.trainings += 1
+        return {**{f"model_{k}": float(v) for k, v in stats.items()}, "model_trainings": counters.trainings,
+                **self.diagnostics(s)}
 
-    def diagnostics(self) -> dict[str, float]:
-        """MMSE and VME (Appendix A) on the newest and on uniformly drawn D_env transitions (and on
-        the reserved buffer, Sec. 4.2), and plasticity of model, critic and actor on the uniform
-        batch; sent to TensorBoard at once."""
-        diag, n, env_buffer = self.cfg.diag, self.cfg.diag.batch, self.learner.env_buffer
+    def diagnostics(self, s: int) -> dict[str, float]:
+        """Seed ``s``'s MMSE and VME (Appendix A) on the newest and on uniformly drawn D_env transitions (and
+        on the reserved buffer, Sec. 4.2), and plasticity of model, critic and actor on the uniform batch;
+        sent to TensorBoard at once."""
+        diag, n, env_buffer, gen = self.cfg.diag, self.cfg.diag.batch, self.learner.env_buffers[s], self.diag_gens[s]
         if not (diag.model_error or diag.plasticity):
             return {}
         out: dict[str, float] = {}
-        uniform = env_buffer.sample(n, self.diag_gen)
+        uniform = env_buffer.sample(n, gen)
         if diag.model_error:
             batches = {"recent": env_buffer.recent(n), "uniform": uniform}
-            if self.reserved is not None:
-                batches["reserved"] = self.reserved
+            if self.reserved[s] is not None:
+                batches["reserved"] = self.reserved[s]
             for name, batch in batches.items():
-                for k, v in model_errors(self.model, self.learner.agent, batch, self.diag_gen).items():
+                for k, v in model_errors(self.model, self.learner.agent, batch, gen, seed=s).items():
                     out[f"model_{k}_{name}"] = v
         if diag.plasticity:
-            x = self.model.standardise(uniform["obs"], uniform["act"])
-            out.update({f"model_{k}": v for k, v in plasticity(self.model.net, x, diag.dormant_threshold).items()})
-            out.update(self.learner.plasticity(uniform))
-        self.shell.scalars(out)
+            x = self.model.standardise(uniform["obs"], uniform["act"], seed=s)
+            out.update({f"model_{k}": v for k, v in plasticity(self.model.net, x, diag.dormant_threshold,
+                                                                 self.model.rows(s)).items()})
+            out.update(self.learner.plasticity(s, uniform))
+        self.shells[s].scalars(out)
         return out
 
-    def rollout(self) -> dict[str, Any]:
-        """Branched rollouts of length k into D_model (retrains a stale model first); k follows the
-        schedule of epochs, or the schedule hook's setting."""
-        metrics = self.train_model() if self.counters.stale else {}
+    def rollout(self) -> PerSeed:
+        """Each seed's branched rollouts of length k into its D_model (retrains a stale model first); k
+        follows the schedule of epochs, or the schedule hook's setting."""
+        metrics = self.train_model() if self.counters[0].stale else PerSeed.empty(len(self.shells))
         if self.schedule is not None:
             k = self.schedule.knobs.rollout_length
         else:
-            k = rollout_length(self.shell.step - self.cfg.warmup_steps, self.cfg.rollout)  # epochs from warm-up end
-        self.model_buffer.set_capacity(model_buffer_capacity(k, self.cfg.rollout, self.cadence.rollout.every))
-        out = branched_rollout(self.model, self.learner.agent.act, self.learner.env_buffer, self.model_buffer,
-                               rollout_batch(self.cfg.rollout, self.cadence.rollout.every), k, self.term_fn, self.gen)
-        return {**metrics, "rollout_length": k, "rollout_mean_length": out["mean_length"],
-                "rollout_buffer_size": len(self.model_buffer)}
+            k = rollout_length(self.step - self.cfg.warmup_steps, self.cfg.rollout)  # epochs from warm-up end
+        every, agent = self.cadence.rollout.every, self.learner.agent
+        for s, (buffer, env_buffer) in enumerate(zip(self.model_buffers, self.learner.env_buffers, strict=True)):
+            buffer.set_capacity(model_buffer_capacity(k, self.cfg.rollout, every))
+            out = branched_rollout(self.model, lambda obs, s=s: agent.act(obs, seed=s), env_buffer, buffer,
+                                   rollout_batch(self.cfg.rollout, every), k, self.term_fn, self.gens[s], seed=s)
+            metrics[s] |= {"rollout_length": k, "rollout_mean_length": out["mean_length"],
+                           "rollout_buffer_size": len(buffer)}
+        return metrics
 
     # ------------------------------------------------------------------ agent
     @property
@@ -205,25 +231,29 @@ class MBPO:
         """SAC updates per env step: ``agent.utd``, or the schedule hook's setting."""
         return self.cfg.agent.utd if self.schedule is None else self.schedule.knobs.agent_utd
 
-    def update_agent(self, n: int) -> dict[str, Any]:
-        """``n`` SAC updates on batches of ``real_ratio`` D_env and the rest D_model data."""
+    def update_agent(self, n: int) -> PerSeed:
+        """``n`` SAC updates of every seed on batches of ``real_ratio`` D_env and the rest D_model data."""
         if self.schedule is not None:  # the hook's ratio (restored with it on resume)
-            self.mixer.real_ratio = self.schedule.knobs.real_ratio
-        return self.learner.update(n, self.mixer)
+            for mixer in self.mixers:
+                mixer.real_ratio = self.schedule.knobs.real_ratio
+        return self.learner.update(n, self.mixers)
 
     # ------------------------------------------------------------------ reset
-    def reset(self) -> dict[str, Any]:
-        """Reset the world model (the paper's method) or the agent, and log the event."""
+    def reset(self) -> PerSeed:
+        """Reset every seed's world model (the paper's method) or agent, and log the events."""
         if self.cfg.reset.target is ResetTarget.agent:
             return self.learner.reset_agent()
-        # the reset config is a ResetSpec (layers, members, alpha, optimizer)
-        report = reset_(self.model.net, self.cfg.reset, generator=self.gen, optimizer=self.model_optim)
-        self.counters.stale = True
-        return self.learner.record_reset("model", report.describe())
+        m, out = self.model.members_per_seed, PerSeed()
+        for s, counters in enumerate(self.counters):  # the reset config is a ResetSpec (layers, members, alpha, ...)
+            report = reset_(self.model.net, self.cfg.reset, generator=self.gens[s], optimizer=self.model_optim,
+                            block=(s * m, m))
+            counters.stale = True
+            out.append(self.learner.record_reset(s, "model", report.describe()))
+        return out
 
     # ------------------------------------------------------------------ evaluation
-    def evaluate(self) -> dict[str, Any]:
-        return {**self.learner.evaluate(), "model_trainings": self.counters.trainings}
+    def evaluate(self, s: int) -> dict[str, Any]:
+        return {**self.learner.evaluate(s), "model_trainings": self.counters[s].trainings}
 
     def summary(self, row: dict[str, Any]) -> str:
         return (f"return {row['eval_return']:9.1f} ± {row['eval_return_std']:7.1f} | "

@@ -85,11 +85,12 @@ def branched_rollout(
     length: int,
     termination_fn: Callable[[torch.Tensor, torch.Tensor, torch.Tensor], torch.Tensor],
     generator: torch.Generator | None = None,
+    seed: int = 0,
 ) -> dict[str, float]:
     """Roll the model out ``length`` steps from ``batch`` start states; add to ``model_buffer``.
 
     Args:
-        model: a :class:`~primacy.mbpo.dynamics.ProbabilisticEnsemble` (``step(obs, act, generator)``).
+        model: a :class:`~primacy.mbpo.dynamics.ProbabilisticEnsemble` (``step(obs, act, generator, seed)``).
         policy: maps ``obs [N, o]`` to stochastic actions ``[N, a]`` in [-1, 1].
         env_buffer: D_env, start states are drawn from it uniformly.
         model_buffer: D_model, receives every predicted transition.
@@ -97,6 +98,7 @@ def branched_rollout(
         length: rollout length k.
         termination_fn: ``(obs, act, next_obs) -> bool [N]``; ended branches are dropped.
         generator: drives start states and model sampling.
+        seed: whose ensemble rolls out (of a seed-axis model).
 
     Returns:
         ``{"transitions": added, "mean_length": mean branch length, "reward": mean reward}``.
@@ -105,7 +107,7 @@ def branched_rollout(
     added, reward_sum = 0, torch.zeros((), device=obs.device)
     for _ in range(length):
         act = policy(obs)
-        next_obs, rew = model.step(obs, act, generator=generator)
+        next_obs, rew = model.step(obs, act, generator=generator, seed=seed)
         done = termination_fn(obs, act, next_obs)
         model_buffer.add_batch({"obs": obs, "act": act, "rew": rew, "next_obs": next_obs, "done": done.float()})
         added += obs.shape[0]

@@ -22,10 +22,10 @@ __all__ = ["mmse", "model_errors", "sample_members", "vme"]
 
 @torch.no_grad()
 def sample_members(
-    model, obs: torch.Tensor, act: torch.Tensor, generator: torch.Generator | None = None
+    model, obs: torch.Tensor, act: torch.Tensor, generator: torch.Generator | None = None, seed: int = 0
 ) -> torch.Tensor:
-    """``ŝ'`` from every member: ``[M, N, obs_dim]`` (obs + sampled Δ)."""
-    mean, logvar = model(obs, act)
+    """``ŝ'`` from every member of seed ``seed``'s ensemble: ``[M, N, obs_dim]`` (obs + sampled Δ)."""
+    mean, logvar = model(obs, act, seed=seed)
     noise = torch.randn(mean.shape, generator=generator, device=generator.device if generator else mean.device)
     delta = mean + noise.to(mean.device) * (0.5 * logvar).exp()
     return obs.unsqueeze(0) + delta[..., 1:]
@@ -46,12 +46,12 @@ def vme(
 
 
 @torch.no_grad()
-def model_errors(model, agent, batch: dict[str, torch.Tensor], generator: torch.Generator | None = None
-                 ) -> dict[str, float]:
-    """``{"mmse", "vme"}`` of ``model`` on ``batch`` (obs, act, next_obs) with ``agent``'s critic."""
+def model_errors(model, agent, batch: dict[str, torch.Tensor], generator: torch.Generator | None = None,
+                 seed: int = 0) -> dict[str, float]:
+    """``{"mmse", "vme"}`` of seed ``seed``'s ensemble on ``batch`` (obs, act, next_obs) with its critic."""
 
     def value(obs: torch.Tensor) -> torch.Tensor:
-        return agent.min_q(obs, agent.act(obs, deterministic=True))
+        return agent.min_q(obs, agent.act(obs, deterministic=True, seed=seed), seed=seed)
 
-    pred = sample_members(model, batch["obs"], batch["act"], generator)
+    pred = sample_members(model, batch["obs"], batch["act"], generator, seed)
     return {"mmse": float(mmse(pred, batch["next_obs"])), "vme": float(vme(pred, batch["next_obs"], value))}

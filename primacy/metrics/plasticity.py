@@ -18,13 +18,14 @@ __all__ = ["dormant_fraction", "effective_rank", "hidden_activations", "paramete
 
 
 @torch.no_grad()
-def hidden_activations(net: EnsembleMLP, x: torch.Tensor) -> list[torch.Tensor]:
-    """Post-activation outputs of every hidden layer, each ``[M, B, width]``."""
+def hidden_activations(net: EnsembleMLP, x: torch.Tensor, members: torch.Tensor | None = None
+                       ) -> list[torch.Tensor]:
+    """Post-activation outputs of every hidden layer, each ``[M, B, width]`` (``[E, B, width]`` for ``members``)."""
     if x.dim() == 2:
-        x = x.unsqueeze(0).expand(net.members, *x.shape)
+        x = x.unsqueeze(0).expand(net.members if members is None else members.numel(), *x.shape)
     out = []
     for layer in net.hidden:
-        x = net.act(layer(x))
+        x = net.act(layer(x, members))
         out.append(x)
     return out
 
@@ -49,14 +50,16 @@ def effective_rank(features: torch.Tensor, delta: float = 0.01) -> float:
     return float(((cum < 1 - delta).sum(-1) + 1).float().mean())
 
 
-def parameter_norm(module: torch.nn.Module) -> float:
-    """``sqrt(Σ p²)`` over every parameter of ``module``."""
-    return float(torch.sqrt(sum(p.detach().float().square().sum() for p in module.parameters())))
+def parameter_norm(module: torch.nn.Module, members: torch.Tensor | None = None) -> float:
+    """``sqrt(Σ p²)`` over every parameter of ``module`` (of the rows ``members`` of each: a member axis)."""
+    params = [p.detach() if members is None else p.detach()[members] for p in module.parameters()]
+    return float(torch.sqrt(sum(p.float().square().sum() for p in params)))
 
 
 @torch.no_grad()
-def plasticity(net: EnsembleMLP, x: torch.Tensor, threshold: float = 0.0) -> dict[str, float]:
-    """``{"dormant", "param_norm", "srank"}`` of ``net`` on inputs ``x``."""
-    acts = hidden_activations(net, x)
-    return {"dormant": dormant_fraction(acts, threshold), "param_norm": parameter_norm(net),
+def plasticity(net: EnsembleMLP, x: torch.Tensor, threshold: float = 0.0, members: torch.Tensor | None = None
+               ) -> dict[str, float]:
+    """``{"dormant", "param_norm", "srank"}`` of ``net`` (of its ``members``: one seed's) on inputs ``x``."""
+    acts = hidden_activations(net, x, members)
+    return {"dormant": dormant_fraction(acts, threshold), "param_norm": parameter_norm(net, members),
             "srank": effective_rank(acts[-1])}

@@ -16,7 +16,8 @@ from primacy.modelfree.config import SACRunConfig
 from primacy.nn.ensemble import precision_note
 from primacy.run.rundir import RunDir
 from primacy.run.schedule import ResetSchedule
-from primacy.run.shell import RunShell
+from primacy.run.seeding import init_per_seed, same_but_seed
+from primacy.run.shell import end_steps, group_shells, start_shells
 
 __all__ = ["METRICS", "SACAlone", "train"]
 
@@ -29,39 +30,59 @@ def standard_entropy(env_id: str, act_dim: int) -> float:
 
 
 def train(run: SACAlone) -> None:
-    """SAC with periodic agent resets, from ``run.shell.step`` to ``cfg.total_steps``."""
-    cfg, shell = run.cfg, run.shell
-    while shell.step < cfg.total_steps:
+    """SAC with periodic agent resets for every seed of ``run``, from its env step to ``cfg.total_steps``."""
+    cfg = run.cfg
+    while run.step < cfg.total_steps:
         metrics = run.learner.env_step()
-        step = shell.step
+        step = run.step
         if step >= run.learning_starts:
             metrics |= run.learner.update(cfg.agent.utd)
         if run.reset_due(step):
             metrics |= run.learner.reset_agent()
-        shell.end_step(metrics, run.evaluate)
+        end_steps(run.shells, metrics, run.evaluate)
     run.learner.finish()
 
 
 class SACAlone:
-    """One model-free SAC run: the shell and the SAC learner, nothing else."""
+    """A model-free SAC run of ``S`` seeds (a single run: one): their shells and the SAC learner, nothing else.
 
-    def __init__(self, cfg: SACRunConfig, run_dir: RunDir, checkpoint: dict[str, Any] | None = None):
-        self.cfg = cfg
-        self.shell = RunShell(run_dir, cfg, METRICS, cfg.eval.every, checkpoint)
-        self.learner = OffPolicyLearner(cfg, self.shell, standard_entropy)
-        self.shell.notes.append(precision_note({"agent": cfg.agent.precision}, self.shell.device))
+    Args:
+        cfgs: the resolved config of each seed (equal but for ``seed`` and ``run.*``).
+        run_dirs: each seed's (locked) run directory.
+        checkpoints: each seed's loaded checkpoint when resuming (restored by :meth:`start`).
+    """
+
+    def __init__(self, cfgs: list[SACRunConfig], run_dirs: list[RunDir],
+                 checkpoints: list[dict[str, Any]] | None = None):
+        same_but_seed(cfgs)
+        self.cfgs, self.cfg = cfgs, cfgs[0]
+        cfg = cfgs[0]
+        self.shells = shells = group_shells(run_dirs, cfgs, METRICS, cfg.eval.every, checkpoints)
+        self.learner = OffPolicyLearner(cfgs, shells, standard_entropy)
+        init_per_seed([c.seed for c in cfgs], self.learner.agent.init_seed)
+        shells[0].notes.append(precision_note({"agent": cfg.agent.precision}, shells[0].device))
         self.learning_starts = max(cfg.warmup_steps, 1)  # the first step after the warm-up learns
         self.reset_due: ResetSchedule = cfg.reset.schedule(start=self.learning_starts)  # multiples of reset.interval
-        self.shell.summary = lambda row: (f"return {row['eval_return']:9.1f} ± {row['eval_return_std']:7.1f} | "
-                                          f"resets {row['reset_count']}")
+        for shell in shells:
+            shell.summary = lambda row: (f"return {row['eval_return']:9.1f} ± {row['eval_return_std']:7.1f} | "
+                                         f"resets {row['reset_count']}")
+
+    @property
+    def step(self) -> int:
+        """Env steps taken (by every seed)."""
+        return self.shells[0].step
+
+    def start(self) -> None:
+        """Start every seed's shell (on resume: restore each seed's parts)."""
+        start_shells(self.shells)
 
     def train(self) -> None:
         train(self)
 
-    def evaluate(self) -> dict[str, Any]:
-        """Evaluation, with the critic's and actor's plasticity on a uniform D_env batch."""
-        out = self.learner.evaluate()
-        if self.cfg.diag.plasticity and len(self.learner.env_buffer):
-            out.update(self.learner.plasticity(self.learner.env_buffer.sample(self.cfg.diag.batch,
-                                                                              self.learner.diag_gen)))
+    def evaluate(self, s: int) -> dict[str, Any]:
+        """Seed ``s``'s evaluation, with its critics' and actor's plasticity on a uniform D_env batch."""
+        out = self.learner.evaluate(s)
+        buffer = self.learner.env_buffers[s]
+        if self.cfg.diag.plasticity and len(buffer):
+            out.update(self.learner.plasticity(s, buffer.sample(self.cfg.diag.batch, self.learner.diag_gens[s])))
         return out

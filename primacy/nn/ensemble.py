@@ -17,7 +17,7 @@ import torch
 from torch import nn
 
 __all__ = ["PRECISION_HELP", "Activation", "EnsembleLinear", "EnsembleMLP", "Init", "Precision", "activation",
-           "AUTO_DEFAULT", "autocast", "fast_bf16", "precision_note", "resolve_precision", "uses_bf16"]
+           "AUTO_DEFAULT", "autocast", "fast_bf16", "init_block_", "precision_note", "resolve_precision", "uses_bf16"]
 
 
 class Activation(str, Enum):
@@ -128,15 +128,18 @@ class EnsembleLinear(nn.Module):
         self.bias = nn.Parameter(torch.empty(members, 1, out_features))
         self.reset_parameters()
 
-    def sample_init(self, generator: torch.Generator | None = None) -> dict[str, torch.Tensor]:
-        """Fresh parameters drawn from this layer's initialiser, for all members.
+    def sample_init(self, generator: torch.Generator | None = None, members: int | None = None
+                    ) -> dict[str, torch.Tensor]:
+        """Fresh parameters drawn from this layer's initialiser, for all members (or for ``members`` of them:
+        one seed's block of a seed-axis network, drawn as that seed's own network would draw them).
 
         Returns:
             ``{"weight": [M, in, out], "bias": [M, 1, out]}`` on the layer's device and dtype.
             The layer itself is not modified.
         """
         w = self.weight
-        shape_w, shape_b = w.shape, self.bias.shape
+        m = self.members if members is None else members
+        shape_w, shape_b = (m, *w.shape[1:]), (m, *self.bias.shape[1:])
         # Draw on the CPU when the generator lives there, so a seed gives the same values
         # whatever the device.
         dev = generator.device if generator is not None else w.device
@@ -231,3 +234,14 @@ class EnsembleMLP(nn.Module):
         with autocast(x.device, precision):
             h = self.features(x, members)
         return self.head(h.float(), members)
+
+
+@torch.no_grad()
+def init_block_(net: EnsembleMLP, s: int, rows: int, generator: torch.Generator | None = None) -> None:
+    """Re-draw block ``s`` (members ``s·rows … s·rows + rows − 1``) of ``net`` from its layers' initialiser,
+    in the order an ``EnsembleMLP`` of ``rows`` members draws at construction: what one seed's own
+    network would start from (``generator`` or the global RNG)."""
+    for layer in [*net.hidden, net.head]:
+        fresh = layer.sample_init(generator, rows)
+        layer.weight[s * rows: (s + 1) * rows] = fresh["weight"]
+        layer.bias[s * rows: (s + 1) * rows] = fresh["bias"]

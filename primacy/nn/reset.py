@@ -284,9 +284,10 @@ def _choose_layers(module: nn.Module, spec: ResetSpec, g: torch.Generator | None
     return [pool[i] for i in sorted(_randperm(len(pool), g)[:k].tolist())]
 
 
-def _choose_members(spec: ResetSpec, layers: list[tuple[str, nn.Module]], g: torch.Generator | None) -> tuple[int, ...]:
+def _choose_members(spec: ResetSpec, layers: list[tuple[str, nn.Module]], g: torch.Generator | None,
+                    block: tuple[int, int] | None = None) -> tuple[int, ...]:
     kind, k, idx = spec.parsed_members
-    sizes = {m.members for _, m in layers if isinstance(m, EnsembleLinear)}
+    sizes = {m.members if block is None else block[1] for _, m in layers if isinstance(m, EnsembleLinear)}
     if kind == "all":
         return tuple(range(next(iter(sizes)))) if len(sizes) == 1 else ()
     plain = [n for n, m in layers if not isinstance(m, EnsembleLinear)]
@@ -300,8 +301,11 @@ def _choose_members(spec: ResetSpec, layers: list[tuple[str, nn.Module]], g: tor
     return tuple(sorted(chosen))
 
 
-def _blend_(p: torch.Tensor, fresh: torch.Tensor, rows: torch.Tensor | None, alpha: float) -> int:
-    new = fresh if rows is None else fresh.index_select(0, rows)
+def _blend_(p: torch.Tensor, fresh: torch.Tensor, rows: torch.Tensor | None, alpha: float,
+            fresh_rows: torch.Tensor | None = None) -> int:
+    """Blend rows ``rows`` of ``p`` (all: ``None``) toward rows ``fresh_rows`` of ``fresh`` (default: the same)."""
+    pick = rows if fresh_rows is None else fresh_rows
+    new = fresh if pick is None else fresh.index_select(0, pick)
     if alpha < 1.0:  # alpha = 1 copies, so a hard reset also clears non-finite weights
         new = torch.lerp(p if rows is None else p.index_select(0, rows), new, alpha)
     if rows is None:
@@ -328,6 +332,7 @@ def reset_(
     spec: ResetSpec,
     generator: torch.Generator | None = None,
     optimizer: torch.optim.Optimizer | None = None,
+    block: tuple[int, int] | None = None,
 ) -> ResetReport:
     """Reset part of ``module`` in place: the paper's world model resetting, general form.
 
@@ -351,7 +356,13 @@ def reset_(
         generator: source of the random choices and fresh values (None: the global RNG).
         optimizer: whose moments (``exp_avg``, ``exp_avg_sq``, ``max_exp_avg_sq``) of exactly
             the reset entries are zeroed when ``spec.optimizer == "reset"``, or whose whole state
-            of the reset tensors is dropped when ``"fresh"``.
+            of the reset tensors is dropped when ``"fresh"`` (where only rows of a tensor are reset,
+            an optimizer with ``restart(param, rows)``, e.g. :class:`~primacy.nn.seed_adam.SeedAdam`,
+            restarts exactly those rows).
+        block: ``(first, count)``: reset one seed of a seed-axis network, whose members are rows
+            ``first … first + count − 1`` of every member axis. ``members`` counts within the block,
+            the fresh values are drawn for ``count`` members (as that seed's own network would draw
+            them) and the report names members within the block.
 
     Returns:
         A :class:`ResetReport`. With ``alpha = 0`` nothing is written (``numel == 0``).
@@ -360,23 +371,34 @@ def reset_(
         ValueError: if the spec asks for layers or members the module lacks; nothing is written.
     """
     layers = _choose_layers(module, spec, generator)
-    members = _choose_members(spec, layers, generator)
+    members = _choose_members(spec, layers, generator, block)
     names = tuple(n for n, _ in layers)
     if spec.alpha == 0.0:
         return ResetReport(names, members, 0.0, False, 0)
+    if block is not None and any(not isinstance(m, EnsembleLinear) for _, m in layers):
+        raise ValueError("a reset of one seed's block needs layers with a member axis")
     mode = spec.optimizer if optimizer is not None else OptimizerReset.keep
     numel = 0
     for name, layer in layers:
-        full = not isinstance(layer, EnsembleLinear) or len(members) == layer.members
-        rows = None if full else torch.tensor(members, device=layer.weight.device)
-        if mode is OptimizerReset.fresh and not full:
+        ensemble = isinstance(layer, EnsembleLinear)
+        first, count = block if block is not None and ensemble else (0, getattr(layer, "members", 0))
+        chosen = members or tuple(range(count))
+        full = not ensemble or (first == 0 and len(chosen) == layer.members)
+        device = layer.weight.device if ensemble else None
+        rows = None if full else torch.tensor([first + m for m in chosen], device=device)
+        fresh_rows = None if full or block is None else torch.tensor(chosen, device=device)
+        restart = getattr(optimizer, "restart", None)
+        if mode is OptimizerReset.fresh and not full and restart is None:
             raise ValueError(f"optimizer=fresh: {name} is only partly reset (members {members}); use optimizer=reset")
-        for pname, fresh in fresh_parameters(layer, generator).items():
+        fresh_values = fresh_parameters(layer, generator) if block is None else layer.sample_init(generator, count)
+        for pname, fresh in fresh_values.items():
             p = getattr(layer, pname)
-            numel += _blend_(p, fresh, rows, spec.alpha)
+            numel += _blend_(p, fresh, rows, spec.alpha, fresh_rows)
             if mode is OptimizerReset.reset:
                 _zero_moments_(optimizer.state.get(p, {}), rows)
-            elif mode is OptimizerReset.fresh:
+            elif mode is OptimizerReset.fresh and full:
                 optimizer.state.pop(p, None)
+            elif mode is OptimizerReset.fresh:
+                restart(p, rows)
     return ResetReport(names, members, spec.alpha, mode is not OptimizerReset.keep, numel,
                        fresh=mode is OptimizerReset.fresh)

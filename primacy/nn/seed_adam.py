@@ -35,7 +35,8 @@ class SeedAdam:
         seeds: the number of seeds ``S``.
     """
 
-    def __init__(self, template: torch.optim.Adam, rows: list[int], seeds: int):
+    def __init__(self, template: torch.optim.Adam, rows: list[int], seeds: int,
+                 shapes: list[torch.Size] | None = None):
         if template.defaults.get("amsgrad") or template.defaults.get("decoupled_weight_decay"):
             raise ValueError("SeedAdam implements Adam with coupled weight decay, without amsgrad")
         self.param_groups = template.param_groups
@@ -45,16 +46,40 @@ class SeedAdam:
         if len(rows) != len(self.params):
             raise ValueError(f"rows has {len(rows)} entries for {len(self.params)} parameters")
         self.rows, self.seeds = rows, seeds
+        self.shapes = shapes  # each parameter's shape in one seed's state (default: its rows' shape)
         self.active = [True] * seeds
         self.moments: dict[int, dict[str, torch.Tensor]] = {}  # parameter index -> exp_avg, exp_avg_sq
         self.steps: list[dict[int, torch.Tensor]] = [{} for _ in range(seeds)]
         self._fused = self.params[0].device.type in ("cpu", "cuda")
-        index = {id(p): i for i, p in enumerate(self.params)}
+        self._index = index = {id(p): i for i, p in enumerate(self.params)}
         self._indices = [[index[id(p)] for p in g["params"]] for g in self.param_groups]  # per group
+
+    def _one(self, i: int, t: torch.Tensor) -> torch.Tensor:
+        return t if self.shapes is None else t.reshape(self.shapes[i])
 
     def _rows(self, i: int, s: int) -> slice | int:
         r = self.rows[i]
         return s if r == 0 else slice(r * s, r * (s + 1))
+
+    @property
+    def state(self) -> _StateView:
+        """Each parameter's moments (the full tensors, every seed's rows), as ``torch.optim.Adam.state`` is
+        read by the reset operator: ``get(param)``, ``pop(param)`` (every seed's state of it), ``clear()``."""
+        return _StateView(self)
+
+    def restart(self, param: torch.Tensor, rows: torch.Tensor) -> None:
+        """Forget the state of ``rows`` of ``param`` (whole seeds' rows): zero moments and step count 0,
+        exactly a new optimizer for those seeds' rows (the reset operator's ``optimizer=fresh``)."""
+        i = self._index[id(param)]
+        r = self.rows[i] or 1
+        seeds = sorted({int(x) // r for x in rows.tolist()})
+        if sorted(rows.tolist()) != [x for s in seeds for x in range(r * s, r * (s + 1))]:
+            raise ValueError("SeedAdam restarts whole seeds' rows only")
+        if i in self.moments:
+            for k in _MOMENTS:
+                self.moments[i][k].index_fill_(0, rows.to(self.moments[i][k].device), 0)
+            for s in seeds:
+                self.steps[s][i].zero_()
 
     def zero_grad(self, set_to_none: bool = True) -> None:
         for p in self.params:
@@ -86,7 +111,8 @@ class SeedAdam:
     def seed_state(self, s: int) -> dict[str, Any]:
         """Seed ``s``'s state as the ``state_dict()`` of a ``torch.optim.Adam`` over the one-seed network."""
         state = {i: {"step": self.steps[s][i].clone(),
-                     **{k: self.moments[i][k][self._rows(i, s)].clone() for k in _MOMENTS}} for i in self.moments}
+                     **{k: self._one(i, self.moments[i][k][self._rows(i, s)]).clone() for k in _MOMENTS}}
+                 for i in self.moments}
         return {"state": state, "param_groups": copy.deepcopy(self._group_state)}
 
     def load_seed_states(self, states: list[dict[str, Any]]) -> None:
@@ -100,8 +126,37 @@ class SeedAdam:
             moments[i] = {}
             for k in _MOMENTS:
                 parts = [st["state"][i][k].to(p.device, p.dtype) for st in states]
+                if self.rows[i] == 0:  # one entry per seed, in the parameter's own per-seed shape
+                    parts = [t.reshape(p.shape[1:]) for t in parts]
                 moments[i][k] = torch.stack(parts) if self.rows[i] == 0 else torch.cat(parts)
         self.moments = moments
         self.steps = [{i: st["state"][i]["step"].detach().clone().to(torch.float32) for i in keys} for st in states]
         if self._fused:
             self.steps = [{i: t.to(self.params[i].device) for i, t in steps.items()} for steps in self.steps]
+
+
+class _StateView:
+    """:attr:`SeedAdam.state`: parameter → its moments, for code written against ``torch.optim.Adam``."""
+
+    def __init__(self, optim: SeedAdam):
+        self.optim = optim
+
+    def get(self, param: torch.Tensor, default: Any = None) -> Any:
+        i = self.optim._index.get(id(param))
+        return self.optim.moments.get(i, default) if i is not None else default
+
+    def pop(self, param: torch.Tensor, default: Any = None) -> Any:
+        i = self.optim._index.get(id(param))
+        if i is None or i not in self.optim.moments:
+            return default
+        for steps in self.optim.steps:
+            steps.pop(i, None)
+        return self.optim.moments.pop(i)
+
+    def clear(self) -> None:
+        self.optim.moments.clear()
+        for steps in self.optim.steps:
+            steps.clear()
+
+    def __bool__(self) -> bool:
+        return bool(self.optim.moments)

@@ -11,12 +11,13 @@ from __future__ import annotations
 
 import copy
 from collections.abc import Callable
-from typing import Any
+from typing import Any, Protocol
 
 import torch
 from torch import Tensor
 
-__all__ = ["Rows", "cut_module", "cut_optimizer", "join_modules", "join_optimizers"]
+__all__ = ["Rows", "SeedStates", "SeedView", "cut_module", "cut_optimizer", "join_modules", "join_optimizers",
+           "seed_views"]
 
 _STEP = "step"
 
@@ -71,3 +72,37 @@ def cut_module(state: dict[str, Tensor], rows: Rows, s: int) -> dict[str, Tensor
 def join_modules(states: list[dict[str, Tensor]], rows: Rows) -> dict[str, Tensor]:
     """The seed axis's module state from each seed's (:func:`cut_module`'s inverse)."""
     return {k: _join([st[k] for st in states], _rows_of(rows, k)) for k in states[0]}
+
+
+class SeedStates(Protocol):
+    """Something holding S seeds on a leading axis whose seeds' states are one-seed states."""
+
+    def seed_state(self, s: int) -> dict[str, Any]: ...
+
+    def load_seed_states(self, states: list[dict[str, Any]]) -> None: ...
+
+
+class SeedView:
+    """Seed ``s``'s checkpoint part of a :class:`SeedStates` object (see :func:`seed_views`): its
+    ``state_dict`` is that seed's one-seed state; loading it waits until every seed's view has
+    been loaded, then loads them all at once (restoring a group loads every member)."""
+
+    def __init__(self, owner: SeedStates, s: int, pending: list[Any]):
+        self.owner, self.s, self.pending = owner, s, pending
+
+    def state_dict(self) -> dict[str, Any]:
+        return self.owner.seed_state(self.s)
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        self.pending[self.s] = state
+        if all(p is not None for p in self.pending):
+            states = list(self.pending)
+            self.pending[:] = [None] * len(states)
+            self.owner.load_seed_states(states)
+
+
+def seed_views(owner: SeedStates, seeds: int) -> list[SeedView]:
+    """One checkpoint part per seed of ``owner``: each seed's run directory checkpoints its own slice,
+    in the one-seed format of single runs."""
+    pending: list[Any] = [None] * seeds
+    return [SeedView(owner, s, pending) for s in range(seeds)]

@@ -42,9 +42,15 @@ class RunSettings:
 
     env: str = setting("InvertedPendulum-v5", "environment id")
     seed: int = setting(0, f"seed of everything (env, networks, buffers), in [0, {MAX_SEED})")
+    seeds: list[int] = setting([], "several seeds trained in one process, one run dir each (run.dir/s<seed>, or "
+                                   "run.dir holding {seed}); empty = the one seed `seed`")
     device: Device = setting(Device.auto, "cpu | cuda | auto (CUDA when available)")
     total_steps: int = setting(15_000, "env steps of the run")
 
     def __post_init__(self) -> None:
         need(0 <= self.seed < MAX_SEED, f"seed must be in [0, 2**32), got {self.seed}")
+        for seed in self.seeds:
+            need(0 <= seed < MAX_SEED, f"seeds must be in [0, 2**32), got {seed}")
+        need(len(set(self.seeds)) == len(self.seeds), f"seeds={list(self.seeds)} repeats a seed")
+        need(not self.seeds or self.seed == 0, "give seed= or seeds=, not both")
         positive("total_steps", self.total_steps)

@@ -10,8 +10,9 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import Any
 
-__all__ = ["Metric", "MetricSet", "UndeclaredMetric", "tag"]
+__all__ = ["Metric", "MetricSet", "PerSeed", "UndeclaredMetric", "tag"]
 
 
 class UndeclaredMetric(KeyError):
@@ -54,3 +55,18 @@ class MetricSet:
 
     def doc(self, name: str) -> str:
         return next(m.doc for m in self.metrics if m.name == name)
+
+
+class PerSeed(list):
+    """One metrics dict per seed of a run (a single run: one); ``a | b`` merges them seed by seed, so a
+    loop reads ``metrics |= run.train_model()`` whatever the number of seeds."""
+
+    @classmethod
+    def empty(cls, seeds: int) -> PerSeed:
+        return cls({} for _ in range(seeds))
+
+    def __or__(self, other: list[dict[str, Any]]) -> PerSeed:  # type: ignore[override]
+        return PerSeed(a | b for a, b in zip(self, other, strict=True))
+
+    def __ior__(self, other: list[dict[str, Any]]) -> PerSeed:  # type: ignore[override]
+        return self | other

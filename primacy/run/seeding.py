@@ -9,12 +9,15 @@ restores all of them, so a resumed run draws the same numbers as one never inter
 from __future__ import annotations
 
 import random
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 import torch
 
-__all__ = ["MAX_SEED", "Seeds"]
+from primacy.errors import ConfigError
+
+__all__ = ["MAX_SEED", "Seeds", "init_per_seed", "same_but_seed"]
 
 MAX_SEED = 2**32  # seeds are in [0, 2**32): NumPy's legacy seeding refuses anything else
 
@@ -59,3 +62,21 @@ class Seeds:
         np.random.set_state(tuple(state["numpy"]))
         py = state["python"]
         random.setstate((py[0], tuple(py[1]), py[2]))
+
+
+def init_per_seed(seeds: list[int], *inits: Callable[[int], None]) -> None:
+    """Draw each seed's initial weights as its single run does: the global torch RNG seeded with the seed
+    (as :class:`Seeds` seeds it), then each ``init(s)`` in the order the run builds those networks."""
+    for s, seed in enumerate(seeds):
+        torch.manual_seed(seed)
+        for init in inits:
+            init(s)
+
+
+def same_but_seed(cfgs: list[Any]) -> None:
+    """``ConfigError`` unless the configs of a run's seeds differ only in ``seed`` and ``run.*``."""
+    def key(c: Any) -> Any:
+        return {k: v for k, v in vars(c).items() if k not in ("seed", "run")}
+
+    if any(key(c) != key(cfgs[0]) for c in cfgs[1:]):
+        raise ConfigError("the seeds of a run must share one config (only seed and run.dir may differ)")

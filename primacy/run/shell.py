@@ -27,7 +27,7 @@ from primacy.run.rundir import RunDir
 from primacy.run.schedule import Periodic, aligned
 from primacy.run.seeding import Seeds
 
-__all__ = ["SHELL_METRICS", "RunShell", "Stateful", "end_steps", "resolve_device"]
+__all__ = ["SHELL_METRICS", "RunShell", "Stateful", "end_steps", "group_shells", "resolve_device", "start_shells"]
 
 SHELL_METRICS = (
     Metric("env_step", "env steps taken when the row was written (warm-up included)"),
@@ -92,8 +92,10 @@ class RunShell:
         self.notes: list[str] = []  # printed when the run starts (e.g. the buffers' planned sizes)
         self.clock = Stopwatch()
         self.log: RunLogger | None = None
-        self.progress = cfg.run.progress  # a seed axis shows one bar for all its shells
-        self.keep_previous = False  # a seed axis keeps the previous checkpoint too (see run/seed_group.py)
+        self.progress = cfg.run.progress  # a run of several seeds shows one bar for all its shells
+        self.keep_previous = False  # a run of several seeds keeps the previous checkpoint too (run/launch.py)
+        self.summary_prefix = ""  # e.g. "seed 3 | " in a run of several seeds
+        self.quiet = False  # no start-up notes (every seed's but the first's)
         self._checkpoint = checkpoint
 
     # ------------------------------------------------------------------ set-up
@@ -116,7 +118,7 @@ class RunShell:
         self.log = RunLogger(self.dir.file(RunDir.METRICS), self.dir.file(RunDir.EVENTS),
                              self.dir.file(RunDir.TENSORBOARD) if self.cfg.run.tensorboard else None,
                              self.metrics, self.total_steps, self.step, progress=self.progress)
-        for note in self.notes:
+        for note in [] if self.quiet else self.notes:
             self.log.print(note)
 
     def _restore(self, s: dict[str, Any]) -> None:
@@ -168,9 +170,9 @@ class RunShell:
 
     # ------------------------------------------------------------------ the loop tail
     def end_step(self, metrics: Metrics | None, evaluate: Callable[[], Metrics]) -> None:
-        """After env step ``self.step``: record ``metrics``; when due, evaluate and write a row, then
-        checkpoint; move the progress bar."""
-        end_steps([self], [metrics], [evaluate])
+        """After env step ``self.step`` of a run of one shell: record ``metrics``; when due, evaluate and
+        write a row, then checkpoint; move the progress bar."""
+        end_steps([self], [metrics], lambda s: evaluate())
 
     def write_row(self) -> None:
         self.check_finite()
@@ -179,7 +181,7 @@ class RunShell:
         self.pending_events = []
         self.log.row(row)
         sps = self.step / max(self.clock(), 1e-9)
-        self.log.print(f"step {self.step:>8d} | {self.summary(row)} | {sps:.1f} steps/s")
+        self.log.print(f"step {self.step:>8d} | {self.summary_prefix}{self.summary(row)} | {sps:.1f} steps/s")
 
     def state_dict(self) -> dict[str, Any]:
         return {
@@ -207,25 +209,21 @@ class RunShell:
             self.log.close()
 
 
-def end_steps(shells: list[RunShell], metrics: list[Metrics | None], evaluate: list[Callable[[], Metrics]],
-              before_io: Callable[[], None] = lambda: None) -> None:
-    """The loop tail of shells that step together (one run, or the seeds of a seed axis).
+def end_steps(shells: list[RunShell], metrics: list[Metrics | None], evaluate: Callable[[int], Metrics]) -> None:
+    """The loop tail of a run's shells, one per seed, which step together.
 
-    Each shell records its metrics; when a row is due every shell evaluates and writes it;
-    when a checkpoint is due (or the run ends) every shell is checked for NaN/inf before any
-    of them saves; then the progress bars move. ``before_io`` runs first whenever a row or a
-    checkpoint is due (a seed axis copies each seed's agent out to its shell's part there).
+    Each shell records its seed's metrics; when a row is due every seed evaluates
+    (``evaluate(s)``) and writes it; when a checkpoint is due (or the run ends) every shell is
+    checked for NaN/inf before any of them saves; then the progress bars move.
     """
     first = shells[0]
     row = first.eval_due(first.step)
     save = first.checkpoint_due(first.step) or first.step == first.total_steps
     for shell, m in zip(shells, metrics, strict=True):
         shell.record(m)
-    if row or save:
-        before_io()
     if row:
-        for shell, ev in zip(shells, evaluate, strict=True):
-            shell.record(ev())
+        for s, shell in enumerate(shells):
+            shell.record(evaluate(s))
             shell.write_row()
     if save:
         for shell in shells:  # every member checked before any saves
@@ -234,3 +232,30 @@ def end_steps(shells: list[RunShell], metrics: list[Metrics | None], evaluate: l
             shell.write_checkpoint()
     for shell in shells:
         shell.log.advance(1)
+
+
+def group_shells(run_dirs: list[RunDir], cfgs: list[Any], metrics: Iterable[Metric], eval_every: int,
+                 checkpoints: list[dict[str, Any]] | None = None) -> list[RunShell]:
+    """One shell per seed of a run (a single run: one), each on its own run directory and checkpoint.
+
+    With several seeds each keeps its previous checkpoint too (``run/launch.py``: a group resumes from
+    the latest env step all its members have), its rows name its seed, and only the first shows a
+    progress bar and the run's notes."""
+    metrics = list(metrics)
+    shells = [RunShell(d, c, metrics, eval_every, k)
+              for d, c, k in zip(run_dirs, cfgs, checkpoints or [None] * len(cfgs), strict=True)]
+    if len(shells) > 1:
+        for i, (shell, cfg) in enumerate(zip(shells, cfgs, strict=True)):
+            shell.keep_previous = True
+            shell.summary_prefix = f"seed {cfg.seed} | "
+            if i:
+                shell.progress, shell.quiet = False, True
+        shells[0].notes.append(f"seed axis: seeds {[c.seed for c in cfgs]} in one process")
+    return shells
+
+
+def start_shells(shells: list[RunShell]) -> None:
+    """Start (on resume: restore) every seed's shell; they share the first one's wall clock."""
+    for shell in shells:
+        shell.start()
+        shell.clock = shells[0].clock

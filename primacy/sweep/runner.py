@@ -63,9 +63,9 @@ def _without_seed(settings: list[str]) -> list[str]:
 def seed_jobs(sweep_dir: Path, runs: list[tuple[RunSpec, str]], group_new: bool = True) -> list[list[RunSpec]]:
     """Runs to start (``new``) or continue (``resume``), as jobs (one process each). With ``group_new``,
     new runs that differ only in their seed, of an algorithm with a seed axis, share one job
-    (``run/seed_group.py``); a run started as part of a seed group always continues with its group."""
+    (``run/launch.py``); a run started as part of a seed group always continues with its group."""
     from primacy.algos import algorithm
-    from primacy.run.seed_group import group_members
+    from primacy.run.launch import group_members
 
     jobs: dict[Any, list[RunSpec]] = {}
     for r, state in runs:
@@ -77,7 +77,7 @@ def seed_jobs(sweep_dir: Path, runs: list[tuple[RunSpec, str]], group_new: bool 
                 members = group_members(RunDir(run_dir(sweep_dir, r)))
             except ConfigError:
                 members = None
-            if members:
+            if members and len(members) > 1:
                 key = ("resume", tuple(sorted(str(m.path.resolve()) for m in members)))
         jobs.setdefault(key, []).append(r)
     return list(jobs.values())

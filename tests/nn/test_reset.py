@@ -383,6 +383,14 @@ def test_the_sac_agent_reset_goes_through_the_operator(monkeypatch):
     calls = []
     real = sac.reset_
     monkeypatch.setattr(sac, "reset_", lambda *a, **kw: calls.append(a[1]) or real(*a, **kw))
-    agent = sac.SAC(4, 2, sac.SACConfig(hidden=[8]), target_entropy=-2.0)
-    agent.reset_agent(torch.Generator().manual_seed(0))
-    assert [s.layers for s in calls] == ["all", "all"] and all(s.optimizer == "fresh" for s in calls)
+    agent = sac.SAC(4, 2, sac.SACConfig(hidden=[8]), target_entropy=-2.0, seeds=2)
+    batch = {"obs": torch.randn(2, 8, 4), "act": torch.rand(2, 8, 2) * 2 - 1, "rew": torch.randn(2, 8),
+             "next_obs": torch.randn(2, 8, 4), "done": torch.zeros(2, 8)}
+    agent.update(batch)
+    agent.reset_agent([torch.Generator().manual_seed(0), torch.Generator().manual_seed(1)])
+    assert [s.layers for s in calls] == ["all"] * 4  # each seed's actor and critics
+    assert not (agent.actor_optim.state or agent.critic_optim.state or agent.alpha_optim.state)  # as if rebuilt
+    one = sac.SAC(4, 2, sac.SACConfig(hidden=[8]), target_entropy=-2.0)
+    one.reset_agent([torch.Generator().manual_seed(1)])  # seed 1's draws are its own agent's
+    assert torch.equal(agent.actor.head.weight[1], one.actor.head.weight[0])
+    assert torch.equal(agent.critic.hidden[0].weight[2:], one.critic.hidden[0].weight)
