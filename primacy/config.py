@@ -21,6 +21,7 @@ from omegaconf.errors import OmegaConfBaseException
 
 from primacy.algos import Algorithm, algorithm
 from primacy.errors import ConfigError
+from primacy.run.config import parse_seeds
 
 __all__ = ["ENV_SECTION", "ConfigError", "build_config", "describe", "load_preset", "overlay_names", "pin_precision",
            "to_yaml"]
@@ -59,8 +60,8 @@ def _split(overrides: list[str]) -> tuple[list[str], list[str]]:
         key, value = item.split("=", 1)
         if key == "overlay":
             overlays += [v for v in value.split(",") if v]
-        elif key == "seeds" and not value.strip().startswith("["):  # seeds=0,1,2 as the command line writes it
-            rest.append(f"seeds=[{value}]")
+        elif key == "seeds":  # seeds=0,1,2 (or [0,1,2]) as the command line writes it
+            rest.append(f"seeds=[{','.join(str(s) for s in parse_seeds(value))}]")
         else:
             rest.append(item)
     return overlays, rest

@@ -47,10 +47,17 @@ def test_config_prints_every_key_with_help(capsys):
     assert all("#" in line for line in out.splitlines())
 
 
+def test_seeds_is_a_config_value(capsys):
+    main(["config", "sac", "seeds=3,4"])
+    out = capsys.readouterr().out
+    assert "seeds=[3, 4]" in out and "seed=0" in out
+
+
 def test_console_script_runs():
-    exe = [sys.executable, "-m", "primacy.cli", "config", "mbpo", "--yaml"]
-    out = subprocess.run(exe, capture_output=True, text=True, check=True).stdout
-    assert "total_steps:" in out
+    for module in ("primacy.cli", "primacy"):
+        exe = [sys.executable, "-m", module, "config", "mbpo", "--yaml"]
+        out = subprocess.run(exe, capture_output=True, text=True, check=True).stdout
+        assert "total_steps:" in out
 
 
 def test_interrupt_says_how_to_resume(tmp_path, capsys, monkeypatch):

@@ -79,6 +79,7 @@ class SavedPolicy:
         single = obs.dim() == 1
         action, _ = squashed_gaussian(self.actor, obs.unsqueeze(0) if single else obs, deterministic,
                                       self.meta.get("precision", "fp32"))
+        action = action.squeeze(0)  # the actor's one member
         return action.squeeze(0) if single else action
 
 

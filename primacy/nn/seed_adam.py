@@ -136,27 +136,62 @@ class SeedAdam:
 
 
 class _StateView:
-    """:attr:`SeedAdam.state`: parameter → its moments, for code written against ``torch.optim.Adam``."""
+    """:attr:`SeedAdam.state`: parameter → its state, for code written against ``torch.optim.Adam``
+    (the reset operator, :class:`~primacy.nn.step_graph.StepGraph` and its ``prime_adam``).
+
+    A parameter's entry is a new dict of the optimizer's own tensors (writes to them are writes to
+    the optimizer): ``exp_avg``, ``exp_avg_sq`` (every seed's rows) and ``step.<s>``, seed ``s``'s step count.
+    """
 
     def __init__(self, optim: SeedAdam):
         self.optim = optim
 
-    def get(self, param: torch.Tensor, default: Any = None) -> Any:
+    def _entry(self, i: int) -> dict[str, torch.Tensor]:
+        return {**self.optim.moments[i], **{f"step.{s}": steps[i] for s, steps in enumerate(self.optim.steps)}}
+
+    def _key(self, param: torch.Tensor) -> int | None:
         i = self.optim._index.get(id(param))
-        return self.optim.moments.get(i, default) if i is not None else default
+        return i if i is not None and i in self.optim.moments else None
+
+    def get(self, param: torch.Tensor, default: Any = None) -> Any:
+        i = self._key(param)
+        return default if i is None else self._entry(i)
+
+    def __getitem__(self, param: torch.Tensor) -> dict[str, torch.Tensor]:
+        i = self._key(param)
+        if i is None:
+            raise KeyError("the parameter has no optimizer state")
+        return self._entry(i)
+
+    def __contains__(self, param: object) -> bool:
+        return isinstance(param, torch.Tensor) and self._key(param) is not None
+
+    def keys(self) -> list[torch.Tensor]:
+        return [self.optim.params[i] for i in sorted(self.optim.moments)]
+
+    def values(self) -> list[dict[str, torch.Tensor]]:
+        return [self._entry(i) for i in sorted(self.optim.moments)]
+
+    def items(self) -> list[tuple[torch.Tensor, dict[str, torch.Tensor]]]:
+        return [(self.optim.params[i], self._entry(i)) for i in sorted(self.optim.moments)]
 
     def pop(self, param: torch.Tensor, default: Any = None) -> Any:
-        i = self.optim._index.get(id(param))
-        if i is None or i not in self.optim.moments:
+        i = self._key(param)
+        if i is None:
             return default
+        entry = self._entry(i)
         for steps in self.optim.steps:
             steps.pop(i, None)
-        return self.optim.moments.pop(i)
+        del self.optim.moments[i]
+        return entry
 
     def clear(self) -> None:
         self.optim.moments.clear()
         for steps in self.optim.steps:
             steps.clear()
+
+    def __len__(self) -> int:
+        return len(self.optim.moments)
 
     def __bool__(self) -> bool:
         return bool(self.optim.moments)

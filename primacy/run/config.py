@@ -6,10 +6,11 @@ import os
 from dataclasses import dataclass
 from enum import Enum
 
+from primacy.errors import ConfigError
 from primacy.fields import at_least, need, positive, setting
 from primacy.run.seeding import MAX_SEED
 
-__all__ = ["Device", "RunConfig", "RunSettings"]
+__all__ = ["Device", "RunConfig", "RunSettings", "parse_seeds"]
 
 
 class Device(str, Enum):
@@ -54,3 +55,17 @@ class RunSettings:
         need(len(set(self.seeds)) == len(self.seeds), f"seeds={list(self.seeds)} repeats a seed")
         need(not self.seeds or self.seed == 0, "give seed= or seeds=, not both")
         positive("total_steps", self.total_steps)
+
+
+def parse_seeds(text: str) -> list[int]:
+    """``0,1,2`` or ``[0,1,2]`` → ``[0, 1, 2]`` (``ConfigError`` for anything else or a repeated seed)."""
+    items = [t.strip() for t in text.strip().removeprefix("[").removesuffix("]").split(",") if t.strip()]
+    try:
+        seeds = [int(t) for t in items]
+    except ValueError:
+        raise ConfigError(f"seeds={text}: seeds are comma-separated integers, e.g. seeds=0,1,2") from None
+    if not seeds:
+        raise ConfigError("seeds= needs at least one seed, e.g. seeds=0,1,2")
+    if len(set(seeds)) != len(seeds):
+        raise ConfigError(f"seeds={text} repeats a seed")
+    return seeds

@@ -28,8 +28,7 @@ from primacy.errors import ConfigError
 from primacy.run.rundir import RunDir
 from primacy.run.shell import RunShell
 
-__all__ = ["SEED_GROUP", "Interrupted", "Run", "group_checkpoints", "group_members", "parse_seeds", "resume",
-           "seed_run_dir", "start"]
+__all__ = ["SEED_GROUP", "Interrupted", "Run", "group_checkpoints", "group_members", "resume", "seed_run_dir", "start"]
 
 SEED_GROUP = "seed_group"  # meta.json: the members' paths, relative to the member holding it
 
@@ -53,20 +52,6 @@ class Run(Protocol):
 
 
 Build = Callable[[list[Any], list[RunDir], "list[dict[str, Any]] | None"], Run]
-
-
-def parse_seeds(text: str) -> list[int]:
-    """``0,1,2`` or ``[0,1,2]`` → ``[0, 1, 2]`` (``ConfigError`` for anything else or a repeated seed)."""
-    items = [t.strip() for t in text.strip().removeprefix("[").removesuffix("]").split(",") if t.strip()]
-    try:
-        seeds = [int(t) for t in items]
-    except ValueError:
-        raise ConfigError(f"seeds={text}: seeds are comma-separated integers, e.g. seeds=0,1,2") from None
-    if not seeds:
-        raise ConfigError("seeds= needs at least one seed, e.g. seeds=0,1,2")
-    if len(set(seeds)) != len(seeds):
-        raise ConfigError(f"seeds={text} repeats a seed")
-    return seeds
 
 
 def seed_run_dir(pattern: str, seed: int) -> str:

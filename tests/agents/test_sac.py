@@ -18,13 +18,14 @@ def make_agent(seed: int = 0, **cfg) -> SAC:
 
 
 def make_batch(seed: int = 0, n: int = B) -> dict[str, torch.Tensor]:
+    """A batch of the one-seed agent: ``[1, n, ...]`` (the seed axis of a single run)."""
     g = torch.Generator().manual_seed(seed)
     return {
-        "obs": torch.randn(n, OBS, generator=g),
-        "act": torch.rand(n, ACT, generator=g) * 2 - 1,
-        "rew": torch.randn(n, generator=g),
-        "next_obs": torch.randn(n, OBS, generator=g),
-        "done": torch.rand(n, generator=g) < 0.3,
+        "obs": torch.randn(1, n, OBS, generator=g),
+        "act": torch.rand(1, n, ACT, generator=g) * 2 - 1,
+        "rew": torch.randn(1, n, generator=g),
+        "next_obs": torch.randn(1, n, OBS, generator=g),
+        "done": torch.rand(1, n, generator=g) < 0.3,
     }
 
 
@@ -36,8 +37,11 @@ def params(agent: SAC) -> list[torch.Tensor]:
 def test_fused_critics_equal_two_separate_mlps():
     agent = make_agent()
     obs, act = torch.randn(7, OBS), torch.rand(7, ACT) * 2 - 1
-    fused = agent.q_value(obs, act)
+    batched = agent.q_value(obs[None], act[None])  # [S=1, 2, B]
+    assert batched.shape == (1, 2, 7)
+    fused = agent.q_value(obs, act, seed=0)  # one seed's twins, [2, B]
     assert fused.shape == (2, 7)
+    torch.testing.assert_close(batched[0], fused)
     layers = [*agent.critic.hidden, agent.critic.head]
     for m in range(2):
         mods: list[nn.Module] = []
@@ -50,7 +54,8 @@ def test_fused_critics_equal_two_separate_mlps():
         separate = nn.Sequential(*mods)(torch.cat([obs, act], -1)).squeeze(-1)
         torch.testing.assert_close(fused[m], separate.detach())
     assert not torch.allclose(fused[0], fused[1])
-    torch.testing.assert_close(agent.min_q(obs, act), fused.amin(0))
+    torch.testing.assert_close(agent.min_q(obs, act, seed=0), fused.amin(0))
+    torch.testing.assert_close(agent.min_q(obs[None], act[None]), fused.amin(0)[None])
 
 
 def test_tanh_gaussian_log_prob_matches_torch_distributions():
@@ -73,7 +78,9 @@ def test_policy_sample_log_prob_is_its_density():
     agent = make_agent()
     obs = torch.randn(6, OBS)
     torch.manual_seed(3)
-    action, logp = agent._policy(obs)
+    action, logp = agent._policy(obs[None])
+    assert action.shape == (1, 6, ACT) and logp.shape == (1, 6)
+    action, logp = action[0], logp[0]
     torch.manual_seed(3)
     mean, log_std = agent.actor(obs).squeeze(0).detach().chunk(2, -1)
     eps = torch.randn_like(mean)
@@ -84,8 +91,11 @@ def test_policy_sample_log_prob_is_its_density():
     torch.testing.assert_close(action.detach().double(), y)
     torch.testing.assert_close(logp.detach().double(), dist.log_prob(y).sum(-1), rtol=1e-4, atol=1e-4)
     assert action.abs().max() <= 1
-    torch.testing.assert_close(agent.act(obs, deterministic=True), torch.tanh(mean))
-    assert agent.act(obs[0]).shape == (ACT,)
+    torch.testing.assert_close(agent.act(obs[None], deterministic=True), torch.tanh(mean)[None])  # [S, B, a]
+    torch.testing.assert_close(agent.act(obs, deterministic=True, seed=0), torch.tanh(mean))  # one seed's [B, a]
+    torch.testing.assert_close(agent.act(obs[:1], deterministic=True), torch.tanh(mean[:1]))  # [S, o] -> [S, a]
+    assert agent.act(obs[0], seed=0).shape == (ACT,)
+    assert agent.act(obs[:1]).shape == (1, ACT)
 
 
 def test_log_std_is_clamped():
@@ -94,12 +104,12 @@ def test_log_std_is_clamped():
         agent.actor.head.bias[0, 0, ACT:] = torch.tensor([50.0, -50.0])  # log-std far out of range
         agent.actor.head.weight[0, :, ACT:] = 0.0
     torch.manual_seed(0)
-    _, logp = agent._policy(torch.zeros(1, OBS))
+    _, logp = agent._policy(torch.zeros(1, 1, OBS))
     torch.manual_seed(0)
     eps = torch.randn(1, ACT)
     mean = agent.actor(torch.zeros(1, OBS))[0, :, :ACT].detach()
     log_std = torch.tensor([[2.0, -20.0]])
-    torch.testing.assert_close(logp.detach(), tanh_gaussian_log_prob(eps, log_std, mean + log_std.exp() * eps))
+    torch.testing.assert_close(logp[0].detach(), tanh_gaussian_log_prob(eps, log_std, mean + log_std.exp() * eps))
 
 
 def test_critic_loss_uses_clipped_double_q_soft_target_masked_by_done():
@@ -107,17 +117,18 @@ def test_critic_loss_uses_clipped_double_q_soft_target_masked_by_done():
     agent.update(make_batch(1))  # targets and critics differ, alpha != 1
     batch = make_batch(2)
     done = batch["done"].float()
-    q = agent.q_value(batch["obs"], batch["act"])
+    q = agent.q_value(batch["obs"], batch["act"])[0]  # the one seed's twins, [2, B]
     torch.manual_seed(4)
     next_act, next_logp = agent._policy(batch["next_obs"])
-    q_next = agent.critic_target(torch.cat([batch["next_obs"], next_act], -1)).squeeze(-1)
-    soft_v = torch.minimum(q_next[0], q_next[1]) - agent.alpha * next_logp
-    target = (batch["rew"] + agent.cfg.gamma * (1 - done) * soft_v).detach()
+    q_next = agent.critic_target(torch.cat([batch["next_obs"][0], next_act[0]], -1)).squeeze(-1)
+    soft_v = torch.minimum(q_next[0], q_next[1]) - agent.alpha * next_logp[0]
+    target = (batch["rew"][0] + agent.cfg.gamma * (1 - done[0]) * soft_v).detach()
     expected = 0.5 * ((q[0] - target) ** 2).mean() + 0.5 * ((q[1] - target) ** 2).mean()
     torch.manual_seed(4)
     out = agent.update(batch)
-    torch.testing.assert_close(out["critic_loss"], expected)
-    torch.testing.assert_close(out["q_mean"], q.mean())
+    assert all(v.shape == (1,) for v in out.values())  # one value per seed
+    torch.testing.assert_close(out["critic_loss"], expected.reshape(1))
+    torch.testing.assert_close(out["q_mean"], q.mean().reshape(1))
 
 
 def test_polyak_update_and_targets_get_no_gradient():
@@ -152,12 +163,13 @@ def test_alpha_moves_towards_target_entropy(target_entropy: float, sign: int):
 def test_learns_one_step_bandit():
     torch.manual_seed(0)
     agent = SAC(1, 1, SACConfig(hidden=[64, 64], lr=3e-3, init_alpha=0.1), target_entropy=-1.0)
-    obs = torch.zeros(128, 1)
+    obs = torch.zeros(1, 128, 1)
     for _ in range(300):
-        act = torch.rand(128, 1) * 2 - 1
-        batch = {"obs": obs, "act": act, "rew": -((act[:, 0] - 0.5) ** 2), "next_obs": obs, "done": torch.ones(128)}
+        act = torch.rand(1, 128, 1) * 2 - 1
+        batch = {"obs": obs, "act": act, "rew": -((act[..., 0] - 0.5) ** 2), "next_obs": obs,
+                 "done": torch.ones(1, 128)}
         out = agent.update(batch)
-    assert agent.act(obs[:1], deterministic=True).item() == pytest.approx(0.5, abs=0.05)
+    assert agent.act(obs[:, 0], deterministic=True).item() == pytest.approx(0.5, abs=0.05)
     assert out["critic_loss"].item() < 0.01
 
 
@@ -166,7 +178,7 @@ def test_reset_agent_is_full_and_reproducible():
     for i in range(3):
         agent.update(make_batch(i))
     before = params(agent)
-    agent.reset_agent(torch.Generator().manual_seed(1))
+    agent.reset_agent([torch.Generator().manual_seed(1)])
     after = params(agent)
     for old, new in zip(before, after, strict=True):
         assert not torch.equal(old, new)
@@ -177,7 +189,7 @@ def test_reset_agent_is_full_and_reproducible():
         assert len(opt.state) == 0
     other = make_agent(seed=7)
     other.update(make_batch(9))
-    other.reset_agent(torch.Generator().manual_seed(1))
+    other.reset_agent([torch.Generator().manual_seed(1)])
     for a, b in zip(after, params(other), strict=True):
         assert torch.equal(a, b)
     agent.update(make_batch())  # the fresh optimizers drive the fresh parameters
@@ -215,7 +227,7 @@ def test_runs_on_cuda():
     out = agent.update(batch)
     assert all(v.device.type == "cuda" for v in out.values())
     assert agent.act(batch["obs"]).device.type == "cuda"
-    agent.reset_agent(torch.Generator().manual_seed(0))
+    agent.reset_agent([torch.Generator().manual_seed(0)])
     clone = SAC(OBS, ACT, SACConfig(hidden=[32, 32]), target_entropy=-float(ACT), device="cuda")
     clone.load_state_dict(agent.state_dict())
     torch.manual_seed(1)

@@ -103,7 +103,8 @@ def test_q_loss_is_the_critic_loss_sac_would_step_on():
     measured = q_loss(agent, batch)
     assert all(torch.equal(v, agent.critic.state_dict()[k]) for k, v in before.items())  # no step taken
     torch.manual_seed(5)  # the same next-action noise
-    assert agent.update(batch)["critic_loss"].item() == pytest.approx(measured, rel=1e-6)
+    stepped = agent.update({k: v[None] for k, v in batch.items()})["critic_loss"]  # the agent's seed axis of one
+    assert stepped.shape == (1,) and stepped.item() == pytest.approx(measured, rel=1e-6)
 
 
 def test_policy_shift_is_the_mean_density_difference_of_the_stored_actions():

@@ -40,7 +40,8 @@ def _train(run_dir: Path, *extra: str) -> MBPO:
     try:
         run.train()
     finally:
-        run.shell.close()
+        for shell in run.shells:
+            shell.close()
     return run
 
 
@@ -100,14 +101,15 @@ def test_the_controlled_settings_are_the_ones_the_run_uses(driven, tmp_path, mon
 
     def spy_update(self, n):
         out = update(self, n)  # the ratio the mixer drew this step's batches with
-        seen.append((self.shell.step, n, self.mixer.real_ratio, self.schedule.knobs.rollout_length))
+        assert len(self.mixers) == 1  # a controller drives a run of one seed
+        seen.append((self.step, n, self.mixers[0].real_ratio, self.schedule.knobs.rollout_length))
         return out
 
     lengths: list[tuple[int, int]] = []
 
     def spy_rollout(self):
-        out = rollout(self)
-        lengths.append((self.shell.step, out["rollout_length"]))
+        out = rollout(self)  # one metrics dict per seed
+        lengths.append((self.step, out[0]["rollout_length"]))
         return out
 
     monkeypatch.setattr(MBPO, "update_agent", spy_update)
@@ -136,7 +138,7 @@ def test_a_controller_that_always_says_raise_drives_the_real_ratio_to_its_cap(tm
     after = [Knobs(**d["before"]).real_ratio for d in decisions[1:]] + [run.schedule.knobs.real_ratio]
     assert after == pytest.approx([min(1.0, 0.05 * 1.2 ** (i + 1)) for i in range(21)], rel=1e-12)
     assert after[16:] == [1.0] * 5  # capped at the 17th decision, and no further
-    assert run.mixer.real_ratio == 1.0
+    assert run.mixers[0].real_ratio == 1.0
     assert float(read_metrics(tmp_path / "run" / "metrics.csv")[-1]["autombpo_real_ratio"]) == 1.0
 
 
@@ -150,7 +152,7 @@ def test_resume_inside_a_controller_driven_run_is_bit_identical(driven, tmp_path
     original = MBPO.update_agent
 
     def crash(self, n):
-        if self.shell.step == 450:
+        if self.step == 450:
             raise KeyboardInterrupt("simulated crash")
         return original(self, n)
 
@@ -161,11 +163,11 @@ def test_resume_inside_a_controller_driven_run_is_bit_identical(driven, tmp_path
     monkeypatch.setattr(MBPO, "update_agent", original)
     run = open_run("mbpo", [*TINY, f"run.dir={tmp_path / 'run'}", f"autombpo.controller={ctl}",
                             "autombpo.interval=25"], resume=True)
-    assert run.shell.step == 400
+    assert run.step == run.shells[0].step == 400
     try:
         run.train()
     finally:
-        run.shell.close()
+        run.shells[0].close()
     assert _rows(tmp_path / "run") == _rows(ref)
     assert _decisions(tmp_path / "run") == _decisions(ref)
 

@@ -39,7 +39,7 @@ def test_reset_model_is_retrained_before_any_rollout(tmp_path, monkeypatch, coup
     run = _run(tmp_path, "reset.target=model", "reset.interval=130", f"rollout.coupled={coupled}",
                "rollout.every=50")
     run.train()
-    run.shell.close()
+    run.shells[0].close()
     assert log.count("reset") == 3  # steps 260, 390, 520 (the warm-up ends at 200)
     assert log.count("rollout") == (5 if coupled == "true" else 9)
     for i, name in enumerate(log):
@@ -58,8 +58,8 @@ def test_model_reset_changes_only_the_last_two_hidden_layers(tmp_path):
     changed = {k for k in before if not torch.equal(before[k], after[k])}
     # the tiny model has 2 hidden layers, so last:2 is both; head, bounds and scaler stay
     assert changed == {"net.hidden.0.weight", "net.hidden.0.bias", "net.hidden.1.weight", "net.hidden.1.bias"}
-    assert run.counters.stale and run.learner.counters.resets == 1
-    run.shell.close()
+    assert run.counters[0].stale and run.learner.counters[0].resets == 1
+    run.shells[0].close()
 
 
 def test_agent_reset_reinitialises_the_agent_not_the_model(tmp_path):
@@ -71,24 +71,24 @@ def test_agent_reset_reinitialises_the_agent_not_the_model(tmp_path):
     run.reset()
     assert all(torch.equal(v, run.model.state_dict()[k]) for k, v in model_before.items())
     assert any(not torch.equal(v, agent.actor.state_dict()[k]) for k, v in actor_before.items())
-    assert not run.counters.stale
-    run.shell.close()
+    assert not run.counters[0].stale
+    run.shells[0].close()
 
 
 def test_sac_batches_mix_real_and_model_data(tmp_path, monkeypatch):
     run = _run(tmp_path, "total_steps=250", "real_ratio=0.25", "agent.batch_size=64")
     run.train()
     # mark model-buffer transitions so they can be told apart from real ones
-    for chunk in run.model_buffer.chunks:
+    for chunk in run.model_buffers[0].chunks:
         chunk["rew"].fill_(1234.0)
     seen = []
     monkeypatch.setattr(run.learner.agent, "update", lambda batch: seen.append(batch["rew"].clone()) or {})
     run.update_agent(3)
     assert len(seen) == 3
     for rew in seen:
-        assert rew.shape == (64,)
+        assert rew.shape == (1, 64)  # one seed
         assert int((rew == 1234.0).sum()) == 48  # 75% model data
-    run.shell.close()
+    run.shells[0].close()
 
 
 def test_rollout_length_counts_epochs_from_the_end_of_the_warm_up(tmp_path):
@@ -97,7 +97,7 @@ def test_rollout_length_counts_epochs_from_the_end_of_the_warm_up(tmp_path):
     # tiny: warm-up 200, epochs of 100 steps, k grows 1 -> 3 over epochs 2-4 after the warm-up
     run = _run(tmp_path, "total_steps=900", "eval.every=100")
     run.train()
-    run.shell.close()
+    run.shells[0].close()
     from primacy.run.logger import read_metrics
 
     ks = {int(r["env_step"]): int(r["rollout_length"]) for r in read_metrics(tmp_path / "metrics.csv")
@@ -119,5 +119,5 @@ def test_the_utd_loop_never_waits_for_the_host(tmp_path, monkeypatch):
         monkeypatch.setattr(torch.Tensor, name, refuse)
     out = run.update_agent(5)  # would raise on any host read
     monkeypatch.undo()
-    assert out["sac_updates"] == run.learner.counters.updates and float(out["sac_critic_loss"]) >= 0
-    run.shell.close()
+    assert out[0]["sac_updates"] == run.learner.counters[0].updates and float(out[0]["sac_critic_loss"]) >= 0
+    run.shells[0].close()

@@ -1,11 +1,11 @@
-"""MBPO on a seed axis (issue 12): several seeds of one config in one process, each in its own run directory."""
+"""MBPO with several seeds (seeds=0,1): one config in one process, each seed in its own run directory."""
 
 import json
 
 import pytest
 
 from primacy import api
-from primacy.agents.seed_axis import AgentSeedAxis
+from primacy.agents.offpolicy import OffPolicyLearner
 from primacy.run.launch import Interrupted
 from primacy.run.logger import read_metrics
 from primacy.run.rundir import RunDir
@@ -24,20 +24,20 @@ def _parts(run_dir):
 
 @pytest.fixture(scope="module")
 def reference(tmp_path_factory):
-    return api.train_seeds("mbpo", [0, 1], [*SETTINGS, f"run.dir={tmp_path_factory.mktemp('ref')}"])
+    return api.train("mbpo", [*SETTINGS, "seeds=0,1", f"run.dir={tmp_path_factory.mktemp('ref')}"])
 
 
 def test_mbpo_seed_axis_resumes_bit_identically_after_a_crash(reference, tmp_path, monkeypatch, assert_same_state):
-    original = AgentSeedAxis.update
+    original = OffPolicyLearner.update
 
     def crash(self, n, batches=None):
-        if self.learners[0].shell.step >= 450:
+        if self.shells[0].step >= 450:
             raise KeyboardInterrupt
         return original(self, n, batches)
 
-    monkeypatch.setattr(AgentSeedAxis, "update", crash)
+    monkeypatch.setattr(OffPolicyLearner, "update", crash)
     with pytest.raises(Interrupted):
-        api.train_seeds("mbpo", [0, 1], [*SETTINGS, f"run.dir={tmp_path}"])
+        api.train("mbpo", [*SETTINGS, "seeds=0,1", f"run.dir={tmp_path}"])
     monkeypatch.undo()
     assert RunDir(tmp_path / "s0").load_checkpoint()["step"] == 400
     api.resume(tmp_path / "s0")
@@ -57,7 +57,7 @@ def test_the_first_model_training_of_a_seed_is_its_single_run_s(tmp_path):
     """Up to its first model training a seed has its single run's D_env and generator: the training (split,
     bootstrap, epochs, early stopping, elites) and its diagnostics give the single run's numbers."""
     settings = [*SETTINGS, "total_steps=200"]
-    group = api.train_seeds("mbpo", [0, 1], [*settings, f"run.dir={tmp_path}/group"])
+    group = api.train("mbpo", [*settings, "seeds=0,1", f"run.dir={tmp_path}/group"])
     single = api.train("mbpo", [*settings, "seed=1", f"run.dir={tmp_path}/single"])
     mine, theirs = _rows(group[1])[-1], _rows(single)[-1]
     assert mine["env_step"] == theirs["env_step"] == "200"

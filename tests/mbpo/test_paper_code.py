@@ -4,17 +4,9 @@ import pytest
 import torch
 
 from primacy.config import build_config
-from primacy.mbpo import dynamics
-from primacy.mbpo.dynamics import (
-    DynamicsConfig,
-    ProbabilisticEnsemble,
-    _shuffle_rows,
-    _split_and_standardise,
-    bootstrap_indices,
-    make_optimizer,
-    train_ensemble,
-    weight_decay_loss,
-)
+from primacy.mbpo import trainer
+from primacy.mbpo.dynamics import DynamicsConfig, ProbabilisticEnsemble, weight_decay_loss
+from primacy.mbpo.trainer import bootstrap_indices, make_optimizer, shuffle_rows, train_ensemble
 
 OBS, ACT = 3, 2
 
@@ -23,7 +15,7 @@ def _data(n: int, seed: int = 0):
     g = torch.Generator().manual_seed(seed)
     obs, act = torch.randn(n, OBS, generator=g), torch.rand(n, ACT, generator=g) * 2 - 1
     next_obs = obs + 0.1 * torch.cat([act, act[:, :1]], 1) + 0.01 * torch.randn(n, OBS, generator=g)
-    return obs, act, -(obs**2).sum(1), next_obs
+    return {"obs": obs, "act": act, "rew": -(obs**2).sum(1), "next_obs": next_obs}
 
 
 def _cfg(**kw) -> DynamicsConfig:
@@ -49,19 +41,19 @@ def test_a_training_whose_holdout_never_improves_keeps_the_weights_only_when_sco
     cfg = _cfg(score_before=score_before)
     model = ProbabilisticEnsemble(OBS, ACT, cfg)
     before = {k: v.clone() for k, v in model.net.state_dict().items()}
-    real, scores = dynamics._holdout_mse, []
+    real, scores = model.predict, []
 
-    def scored(m, x, y):  # the first score is real; every later one is 2x it: training never improves
-        mse = real(m, x, y)
-        if not scores:
-            scores.append(mse.clone())
-            return mse
-        return 2 * scores[0]
+    def scored(x, seed=None, members=None):  # the holdout scores (no grad): the first is real, every later one
+        mean, logvar = real(x, seed, members)  # far worse, so training never improves
+        if torch.is_grad_enabled():  # a training step
+            return mean, logvar
+        scores.append(len(scores))
+        return (mean, logvar) if len(scores) == 1 else (mean + 1e3, logvar)
 
-    monkeypatch.setattr(dynamics, "_holdout_mse", scored)
-    stats = train_ensemble(model, make_optimizer(model, cfg), *_data(400), cfg, torch.Generator().manual_seed(0))
+    monkeypatch.setattr(model, "predict", scored)
+    stats = train_ensemble(model, make_optimizer(model, cfg), [_data(400)], cfg, [torch.Generator().manual_seed(0)])[0]
     same = all(torch.equal(v, model.net.state_dict()[k]) for k, v in before.items())
-    assert stats["updates"] > 0
+    assert stats["updates"] > 0 and len(scores) > 2
     assert same is score_before  # the paper's code keeps the pre-training weights; the default keeps epoch 1's
 
 
@@ -69,28 +61,35 @@ def test_shared_batches_give_every_member_the_same_minibatches(monkeypatch):
     g = torch.Generator().manual_seed(0)
     idx = bootstrap_indices(50, 4, False, g, shared=True)
     assert (idx == idx[0]).all() and sorted(idx[0].tolist()) == list(range(50))
-    assert not (_shuffle_rows(idx, g) == _shuffle_rows(idx, g, shared=True)[0]).all()
+    assert not (shuffle_rows(idx, g) == shuffle_rows(idx, g, shared=True)[0]).all()
     seen = []
-    real = dynamics.train_epoch
-    monkeypatch.setattr(dynamics, "train_epoch", lambda m, o, x, y, order, *a, **kw: seen.append(order) or
+    real = trainer.train_epoch
+    monkeypatch.setattr(trainer, "train_epoch", lambda m, o, x, y, order, *a, **kw: seen.append(order) or
                         real(m, o, x, y, order, *a, **kw))
-    for shared in (True, False):
-        cfg = _cfg(bootstrap=False, shared_batches=shared, max_epochs=1)
-        model = ProbabilisticEnsemble(OBS, ACT, cfg)
-        train_ensemble(model, make_optimizer(model, cfg), *_data(300), cfg, torch.Generator().manual_seed(1))
-        order = seen[-1]
-        assert bool((order == order[0]).all()) is shared
+    for seeds in (1, 2):
+        for shared in (True, False):
+            cfg = _cfg(bootstrap=False, shared_batches=shared, max_epochs=1)
+            model = ProbabilisticEnsemble(OBS, ACT, cfg, seeds=seeds)
+            gens = [torch.Generator().manual_seed(1 + s) for s in range(seeds)]
+            train_ensemble(model, make_optimizer(model, cfg), [_data(300, s) for s in range(seeds)], cfg, gens)
+            order = seen[-1].view(seeds, cfg.members, -1)  # each seed's members' orders
+            assert bool((order == order[:, :1]).all()) is shared  # shared within a seed's members
+            if seeds == 2:  # but the seeds draw their own orders (into their own rows)
+                n = order.shape[-1]
+                assert not torch.equal(order[0], order[1] - n)
     with pytest.raises(ValueError, match="needs model.bootstrap=false"):
         DynamicsConfig(shared_batches=True)
 
 
 def test_holdout_ten_percent_without_cap():
-    obs, act, rew, next_obs = _data(60_000)
-    g = torch.Generator().manual_seed(0)
-    for cfg, expected in ((_cfg(), 5000), (_cfg(holdout_ratio=0.1, holdout_cap=0), 6000)):
+    data = _data(60_000)
+    for cfg, expected in ((_cfg(max_updates=1), 5000), (_cfg(holdout_ratio=0.1, holdout_cap=0, max_updates=1), 6000)):
         model = ProbabilisticEnsemble(OBS, ACT, cfg)
-        x_train, _, x_hold, _ = _split_and_standardise(model, obs, act, rew, next_obs, cfg, g)
-        assert x_hold.shape[0] == expected and x_train.shape[0] == 60_000 - expected
+        stats = train_ensemble(model, make_optimizer(model, cfg), [data], cfg, [torch.Generator().manual_seed(0)])[0]
+        assert stats["holdout_size"] == expected and stats["train_size"] == 60_000 - expected
+        assert stats["updates"] == 1
+        _, _, x_hold, _, held = trainer._seed_data(model, [data], cfg, [torch.Generator().manual_seed(0)])
+        assert held == [expected] and x_hold.shape[:2] == (cfg.members, expected)  # the holdout, once per member
 
 
 def test_full_decay_form_drops_the_half():

@@ -1,3 +1,4 @@
+import pytest
 import torch
 
 from primacy.data.replay import ReplayBuffer
@@ -25,13 +26,14 @@ def test_model_buffer_capacity_official_formula():
 
 
 class _ShiftModel:
-    """next_obs = obs + 1, reward = obs[:, 0]."""
+    """Seed s's ensemble: next_obs = obs + 1 + s, reward = obs[:, 0]."""
 
-    def step(self, obs, act, generator=None):
-        return obs + 1, obs[:, 0].clone()
+    def step(self, obs, act, generator=None, seed=0):
+        return obs + 1 + seed, obs[:, 0].clone()
 
 
-def test_branched_rollout_drops_terminated_branches():
+@pytest.mark.parametrize("seed", [0, 1])
+def test_branched_rollout_drops_terminated_branches(seed):
     env_buf = ReplayBuffer(2, 1, 100)
     start = torch.arange(10, dtype=torch.float32)[:, None].repeat(1, 2)
     env_buf.add_batch({"obs": start, "act": torch.zeros(10, 1), "rew": torch.zeros(10), "next_obs": start,
@@ -42,10 +44,10 @@ def test_branched_rollout_drops_terminated_branches():
         return next_obs[:, 0] > 12
 
     out = branched_rollout(_ShiftModel(), lambda o: torch.zeros(o.shape[0], 1), env_buf, model_buf, batch=200,
-                           length=5, termination_fn=term, generator=torch.Generator().manual_seed(0))
+                           length=5, termination_fn=term, generator=torch.Generator().manual_seed(0), seed=seed)
     data = model_buf.all()
-    # every stored transition is one model step, and no step continues from a terminal state
-    assert torch.equal(data["next_obs"], data["obs"] + 1)
+    # every stored transition is one step of the seed's model, and no step continues from a terminal state
+    assert torch.equal(data["next_obs"], data["obs"] + 1 + seed)
     assert torch.equal(data["done"], (data["next_obs"][:, 0] > 12).float())
     assert (data["obs"][:, 0] <= 12).all()
     assert out["transitions"] == len(model_buf)

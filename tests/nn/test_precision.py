@@ -38,8 +38,8 @@ def test_auto_sac_updates_like_bf16_where_bf16_is_fast(cpu_bf16):
     def losses(precision: str) -> list[float]:
         torch.manual_seed(0)
         agent = SAC(3, 2, SACConfig(hidden=[16, 16], precision=precision), target_entropy=-2.0)
-        batch = {"obs": torch.randn(32, 3), "act": torch.rand(32, 2) * 2 - 1, "rew": torch.randn(32),
-                 "next_obs": torch.randn(32, 3), "done": torch.zeros(32)}
+        batch = {"obs": torch.randn(1, 32, 3), "act": torch.rand(1, 32, 2) * 2 - 1, "rew": torch.randn(1, 32),
+                 "next_obs": torch.randn(1, 32, 3), "done": torch.zeros(1, 32)}  # one seed: [S=1, B, ...]
         return [float(agent.update(batch)["critic_loss"]) for _ in range(3)]
 
     cpu_bf16(True)
@@ -80,12 +80,14 @@ def test_bf16_sac_keeps_the_output_layers_of_actor_and_critics_in_fp32():
         q_all_bf16 = agent.critic.head(h).float().squeeze(-1)
         a_all_bf16 = torch.tanh(agent.actor(obs).float().squeeze(0)[..., :2])
     assert h.dtype == torch.bfloat16
-    q = agent.q_value(obs, act)
+    q = agent.q_value(obs, act, seed=0)  # [2, B]: the seed's twins
     assert q.dtype == torch.float32 and torch.equal(q, agent.critic.head(h.float()).squeeze(-1))
     assert not torch.equal(q, q_all_bf16)
+    assert torch.equal(agent.q_value(obs.unsqueeze(0), act.unsqueeze(0)), q.unsqueeze(0))  # [S, 2, B], the same
     action, _ = squashed_gaussian(agent.actor, obs, deterministic=True, precision="bf16")
-    assert torch.equal(action, torch.tanh(agent.actor.mixed(obs, "bf16").squeeze(0)[..., :2]))
-    assert not torch.equal(action, a_all_bf16)
+    assert action.shape == (1, 8, 2)  # the member axis
+    assert torch.equal(action, torch.tanh(agent.actor.mixed(obs, "bf16")[..., :2]))
+    assert not torch.equal(action.squeeze(0), a_all_bf16)
     x = torch.randn(8, 7)
     assert torch.equal(agent.critic.mixed(x, "fp32"), agent.critic(x))
 

@@ -1,5 +1,6 @@
 """SeedAdam: each seed of a seed-axis network stepped as a one-seed Adam would step it, or not at all."""
 
+import pytest
 import torch
 
 from primacy.nn.ensemble import EnsembleLinear
@@ -42,3 +43,90 @@ def test_active_seeds_step_as_their_own_adam_and_inactive_ones_do_not_move():
         for k in ("exp_avg", "exp_avg_sq"):
             assert torch.equal(again.moments[i][k], opt.moments[i][k])
         assert [float(again.steps[s][i]) for s in (0, 1)] == [float(opt.steps[s][i]) for s in (0, 1)]
+
+
+def _trained(steps: int = 3):
+    torch.manual_seed(0)
+    stacked = EnsembleLinear(4, 3, 2)  # 2 seeds of 2 members
+    opt = SeedAdam(_adam(list(stacked.parameters())), rows=[2, 2], seeds=2)
+    x = torch.randn(4, 5, 3)
+    for _ in range(steps):
+        opt.zero_grad()
+        stacked(x).square().sum().backward()
+        opt.step()
+    return stacked, opt, x
+
+
+def test_restart_forgets_whole_seeds_rows_only():
+    """``restart`` (the reset operator's optimizer=fresh) gives a seed's rows a new Adam: zero moments,
+    step 0, so the next step is a first step; the other seed's state does not move."""
+    stacked, opt, x = _trained()
+    w = stacked.weight
+    before = {k: v.clone() for k, v in opt.state.get(w).items()}
+    opt.restart(w, torch.tensor([2, 3]))  # seed 1's rows
+    state = opt.state.get(w)
+    assert not state["exp_avg"][2:].any() and not state["exp_avg_sq"][2:].any()
+    assert torch.equal(state["exp_avg"][:2], before["exp_avg"][:2])
+    assert [float(opt.steps[s][0]) for s in (0, 1)] == [3.0, 0.0] and float(opt.steps[1][1]) == 3
+    with pytest.raises(ValueError, match="whole seeds"):
+        opt.restart(w, torch.tensor([2]))
+    # the next step of seed 1's weight rows is a fresh Adam's first step on them
+    single = EnsembleLinear(2, 3, 2)
+    with torch.no_grad():
+        single.weight.copy_(w[2:])
+        single.bias.copy_(stacked.bias[2:])
+    ref = torch.optim.Adam([{"params": [single.weight], "weight_decay": 1e-3}], lr=1e-2, fused=True)
+    opt.zero_grad()
+    stacked(x).square().sum().backward()
+    opt.step()
+    ref.zero_grad()
+    single(x[2:]).square().sum().backward()
+    ref.step()
+    torch.testing.assert_close(w[2:], single.weight, rtol=1e-6, atol=1e-7)
+
+
+def test_the_state_view_reads_pops_and_clears_as_adams_state():
+    stacked, opt, _ = _trained()
+    w, b = stacked.weight, stacked.bias
+    assert w in opt.state and len(opt.state) == 2 and opt.state
+    entry = opt.state[w]
+    assert set(entry) == {"exp_avg", "exp_avg_sq", "step.0", "step.1"}
+    assert entry["exp_avg"] is opt.moments[0]["exp_avg"] and entry["step.1"] is opt.steps[1][0]  # no copies
+    assert opt.state.get(torch.zeros(1)) is None and opt.state.get(torch.zeros(1), {}) == {}
+    assert opt.state.pop(w) is not None and w not in opt.state and opt.state.get(w) is None
+    assert 0 not in opt.steps[0] and 0 not in opt.steps[1] and b in opt.state
+    with pytest.raises(KeyError):
+        opt.state[w]
+    opt.state.clear()
+    assert not opt.state and opt.steps == [{}, {}]
+
+
+def test_seed_states_are_one_seed_adams_in_the_one_seed_shapes(assert_same_state):
+    """A dynamics ensemble's optimizer: each seed's state in the single-run shapes (the log-variance
+    bounds' moments ``[1+obs]``), and loading every seed's state gives the same optimizer back."""
+    from primacy.mbpo.dynamics import DynamicsConfig, ProbabilisticEnsemble
+    from primacy.mbpo.trainer import make_optimizer
+
+    cfg = DynamicsConfig(members=2, elites=1, hidden=[4], precision="fp32")
+    model = ProbabilisticEnsemble(3, 2, cfg, seeds=2)
+    opt = make_optimizer(model, cfg)
+    for active in ([True, True], [True, False]):  # seed 1 stops after one step
+        opt.active = active
+        opt.zero_grad()
+        mean, logvar = model.predict(torch.randn(4, 6, 5))
+        (mean.square().sum() + logvar.sum()).backward()
+        opt.step()
+    names = {id(p): k for k, p in model.named_parameters()}
+    keys = [names[id(p)] for g in opt.param_groups for p in g["params"]]
+    for s in range(2):
+        one = opt.seed_state(s)
+        shapes = model.seed_state(s)
+        for i, entry in one["state"].items():
+            assert entry["exp_avg"].shape == shapes[keys[i]].shape, keys[i]
+            assert float(entry["step"]) == (2 if s == 0 else 1)
+    assert one["state"][keys.index("max_logvar")]["exp_avg"].shape == (4,)
+    again = make_optimizer(model, cfg)
+    again.load_seed_states([opt.seed_state(0), opt.seed_state(1)])
+    for s in range(2):
+        assert_same_state(again.seed_state(s), opt.seed_state(s))
+    assert_same_state(again.moments, opt.moments)

@@ -6,7 +6,8 @@ import pytest
 import torch
 
 from primacy.agents.sac import SAC, SACConfig
-from primacy.mbpo.dynamics import DynamicsConfig, ProbabilisticEnsemble, make_optimizer, minibatch_step
+from primacy.mbpo.dynamics import DynamicsConfig, ProbabilisticEnsemble
+from primacy.mbpo.trainer import make_optimizer, minibatch_step
 from primacy.nn.step_graph import StepGraph, prime_adam
 
 
@@ -71,8 +72,8 @@ def test_on_cpu_the_step_runs_as_is_and_nothing_is_captured():
 
 def test_fingerprint_sees_replaced_state_and_changed_settings_not_in_place_writes():
     agent = SAC(5, 2, SACConfig(hidden=[8, 8]), target_entropy=-2.0)
-    batch = {"obs": torch.randn(2, 4, 5), "act": torch.rand(2, 4, 2), "rew": torch.randn(2, 4),
-             "next_obs": torch.randn(2, 4, 5), "done": torch.zeros(2, 4)}
+    batch = {"obs": torch.randn(2, 1, 4, 5), "act": torch.rand(2, 1, 4, 2), "rew": torch.randn(2, 1, 4),
+             "next_obs": torch.randn(2, 1, 4, 5), "done": torch.zeros(2, 1, 4)}  # [n, S, B, ...]
     agent.updates(batch)
     graph = agent._graph
     first = graph.fingerprint()
@@ -81,7 +82,7 @@ def test_fingerprint_sees_replaced_state_and_changed_settings_not_in_place_write
     agent.load_state_dict(agent.state_dict())  # new optimizer state tensors
     second = graph.fingerprint()
     assert second != first
-    agent.reset_agent(torch.Generator().manual_seed(0))  # drops the temperature's Adam state
+    agent.reset_agent([torch.Generator().manual_seed(0)])  # drops the temperature's Adam state
     assert graph.fingerprint() != second
     agent.updates(batch)
     third = graph.fingerprint()
@@ -89,13 +90,15 @@ def test_fingerprint_sees_replaced_state_and_changed_settings_not_in_place_write
     assert graph.fingerprint() != third
 
 
-def test_sac_updates_equal_the_loop_of_updates(assert_same_state):
+@pytest.mark.parametrize("seeds", [1, 2])
+def test_sac_updates_equal_the_loop_of_updates(assert_same_state, seeds):
     torch.manual_seed(0)
-    a = SAC(5, 2, SACConfig(hidden=[8, 8]), target_entropy=-2.0)
-    b = SAC(5, 2, SACConfig(hidden=[8, 8]), target_entropy=-2.0)
+    a = SAC(5, 2, SACConfig(hidden=[8, 8]), target_entropy=-2.0, seeds=seeds)
+    b = SAC(5, 2, SACConfig(hidden=[8, 8]), target_entropy=-2.0, seeds=seeds)
     b.load_state_dict(a.state_dict())
-    batch = {"obs": torch.randn(3, 4, 5), "act": torch.rand(3, 4, 2), "rew": torch.randn(3, 4),
-             "next_obs": torch.randn(3, 4, 5), "done": torch.zeros(3, 4)}
+    lead = (3, seeds)  # [n, S, B, ...]
+    batch = {"obs": torch.randn(*lead, 4, 5), "act": torch.rand(*lead, 4, 2), "rew": torch.randn(*lead, 4),
+             "next_obs": torch.randn(*lead, 4, 5), "done": torch.zeros(*lead, 4)}
     torch.manual_seed(1)
     out_a = a.updates(batch)
     torch.manual_seed(1)
@@ -105,7 +108,7 @@ def test_sac_updates_equal_the_loop_of_updates(assert_same_state):
     assert_same_state(out_a, out_b)
 
 
-def _sac_pair(seeds: int = 0):
+def _sac_pair(seeds: int = 1):
     torch.manual_seed(0)
     cfg = SACConfig(hidden=[32, 32])
     eager = SAC(7, 3, cfg, target_entropy=-3.0, device="cuda", seeds=seeds)
@@ -114,8 +117,8 @@ def _sac_pair(seeds: int = 0):
     return eager, graphed
 
 
-def _cuda_batch(n: int, seeds: int = 0):
-    lead = (n, seeds) if seeds else (n,)
+def _cuda_batch(n: int, seeds: int = 1):
+    lead = (n, seeds)  # [n, S, B, ...]
     g = torch.Generator(device="cuda").manual_seed(n)
     r = lambda *s: torch.randn(*lead, 64, *s, device="cuda", generator=g)  # noqa: E731
     return {"obs": r(7), "act": r(3).tanh(), "rew": r(), "next_obs": r(7), "done": (r() > 1.5).float()}
@@ -136,7 +139,7 @@ def _close(a, b):
 
 
 @cuda
-@pytest.mark.parametrize("seeds", [0, 2])
+@pytest.mark.parametrize("seeds", [1, 2])
 def test_graphed_sac_updates_follow_the_eager_ones_through_a_reset_and_a_load(seeds):
     eager, graphed = _sac_pair(seeds)
     rng = torch.cuda.get_rng_state()
@@ -154,8 +157,8 @@ def test_graphed_sac_updates_follow_the_eager_ones_through_a_reset_and_a_load(se
     assert graphed._graph.captures == 1
     both(2)  # another shape: its own graph
     assert graphed._graph.captures == 2
-    eager.reset_agent(torch.Generator(device="cuda").manual_seed(3))
-    graphed.reset_agent(torch.Generator(device="cuda").manual_seed(3))
+    eager.reset_agent([torch.Generator(device="cuda").manual_seed(3 + s) for s in range(seeds)])
+    graphed.reset_agent([torch.Generator(device="cuda").manual_seed(3 + s) for s in range(seeds)])
     both(4)
     both(4)
     assert graphed._graph.captures == 3
@@ -167,21 +170,59 @@ def test_graphed_sac_updates_follow_the_eager_ones_through_a_reset_and_a_load(se
 
 
 @cuda
-def test_graphed_model_step_follows_the_eager_one():
+@pytest.mark.parametrize("seeds", [1, 2])
+def test_graphed_model_step_follows_the_eager_one(seeds):
     cfg = DynamicsConfig(members=3, elites=2, hidden=[32, 32], batch_size=64)
     torch.manual_seed(0)
-    models = [ProbabilisticEnsemble(5, 2, cfg).cuda() for _ in range(2)]
+    models = [ProbabilisticEnsemble(5, 2, cfg, seeds=seeds).cuda() for _ in range(2)]
     models[1].load_state_dict(models[0].state_dict())
     optims = [make_optimizer(m, cfg) for m in models]
     eager = minibatch_step(models[0], optims[0], cfg)
     graph = StepGraph(minibatch_step(models[1], optims[1], cfg), [models[1]], [optims[1]])
     for i in range(5):
         g = torch.Generator(device="cuda").manual_seed(i)
-        x, y = torch.randn(3, 64, 7, device="cuda", generator=g), torch.randn(3, 64, 6, device="cuda", generator=g)
+        x = torch.randn(3 * seeds, 64, 7, device="cuda", generator=g)
+        y = torch.randn(3 * seeds, 64, 6, device="cuda", generator=g)
         _close(eager(x=x, y=y), graph(x=x, y=y))
         _close(models[0].state_dict(), models[1].state_dict())
-        _close(optims[0].state_dict(), optims[1].state_dict())
+        for s in range(seeds):  # moments and each seed's step count (the warm-up leaves no step behind)
+            _close(optims[0].seed_state(s), optims[1].seed_state(s))
     assert graph.captures == 1 and all(not g["capturable"] for g in optims[1].param_groups)
+
+
+@pytest.mark.parametrize("seeds", [1, 2])
+def test_a_seed_adam_shows_the_graph_its_whole_state(seeds):
+    """What a capture of the model step relies on, checked on CPU: StepGraph reads SeedAdam's state as a
+    torch Adam's (``p in state``, ``state[p]``, ``state.values()``), with every seed's step counts among
+    the tensors its warm-up restores, and prime_adam leaves the state of a first step that has not run."""
+    cfg = DynamicsConfig(members=3, elites=2, hidden=[8, 8], batch_size=4, precision="fp32")
+    torch.manual_seed(0)
+    models = [ProbabilisticEnsemble(5, 2, cfg, seeds=seeds) for _ in range(2)]
+    models[1].load_state_dict(models[0].state_dict())
+    optims = [make_optimizer(m, cfg) for m in models]
+    graph = StepGraph(minibatch_step(models[1], optims[1], cfg), [models[1]], [optims[1]])
+    params = len(list(models[1].parameters()))
+    assert len(graph.state_tensors()) == params + len(list(models[1].buffers()))  # no state yet
+    empty = graph.fingerprint()
+    assert prime_adam(optims[1]) == params and prime_adam(optims[1]) == 0
+    assert all(float(optims[1].steps[s][i]) == 0 for s in range(seeds) for i in range(params))
+    assert not any(m.any() for st in optims[1].moments.values() for m in st.values())
+    p = models[1].net.head.weight
+    assert p in optims[1].state and set(optims[1].state[p]) == {"exp_avg", "exp_avg_sq",
+                                                                 *(f"step.{s}" for s in range(seeds))}
+    steps = [optims[1].steps[s][optims[1]._index[id(p)]] for s in range(seeds)]
+    assert all(any(t is u for u in graph.state_tensors()) for t in steps)  # restored after the warm-up
+    assert graph.fingerprint() != empty
+    eager = [minibatch_step(m, o, cfg) for m, o in zip(models, optims, strict=True)]
+    for i in range(3):  # the primed optimizer steps as the lazily initialised one
+        g = torch.Generator().manual_seed(i)
+        x, y = torch.randn(3 * seeds, 4, 7, generator=g), torch.randn(3 * seeds, 4, 6, generator=g)
+        _close(eager[0](x=x, y=y), eager[1](x=x, y=y))
+    _close(models[0].state_dict(), models[1].state_dict())
+    for s in range(seeds):
+        _close(optims[0].seed_state(s), optims[1].seed_state(s))
+    optims[1].state.pop(p)  # as a reset with optimizer="fresh" forgets one tensor's state
+    assert p not in optims[1].state and prime_adam(optims[1]) == 1
 
 
 SYNC_OPS = {"aten::_local_scalar_dense", "aten::item", "aten::nonzero", "aten::masked_select", "aten::unique",
@@ -204,12 +245,12 @@ def _ops(fn) -> set[str]:
     return {e.name for e in prof.events() if not in_fused_adam(e)}
 
 
-@pytest.mark.parametrize("seeds", [0, 2])
+@pytest.mark.parametrize("seeds", [1, 2])
 def test_the_captured_steps_never_read_a_tensor_on_the_host(seeds):
     """What a capture forbids, checked on CPU: every read of a tensor's value by the host (``.item()``,
     ``bool(t)``, data-dependent shapes) dispatches one of these ops."""
     agent = SAC(5, 2, SACConfig(hidden=[8, 8]), target_entropy=-2.0, seeds=seeds)
-    lead = (3, seeds) if seeds else (3,)
+    lead = (3, seeds)  # [n, S, B, ...]
     batch = {"obs": torch.randn(*lead, 4, 5), "act": torch.rand(*lead, 4, 2), "rew": torch.randn(*lead, 4),
              "next_obs": torch.randn(*lead, 4, 5), "done": torch.zeros(*lead, 4)}
     agent.updates(batch)  # Adam's lazy state is made on the first step, outside any capture
@@ -219,9 +260,9 @@ def test_the_captured_steps_never_read_a_tensor_on_the_host(seeds):
     assert "aten::_local_scalar_dense" in _ops(lambda: agent.alpha.sum().item())  # and would see a read
 
     cfg = DynamicsConfig(members=3, elites=2, hidden=[8, 8], batch_size=4)
-    model = ProbabilisticEnsemble(5, 2, cfg)
+    model = ProbabilisticEnsemble(5, 2, cfg, seeds=seeds)
     step = minibatch_step(model, make_optimizer(model, cfg), cfg)
-    x, y = torch.randn(3, 4, 7), torch.randn(3, 4, 6)
+    x, y = torch.randn(3 * seeds, 4, 7), torch.randn(3 * seeds, 4, 6)
     step(x=x, y=y)
     ops = _ops(lambda: step(x=x, y=y))
     assert "aten::baddbmm" in ops and not ops & SYNC_OPS

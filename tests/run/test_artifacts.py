@@ -60,22 +60,27 @@ def test_missing_or_foreign_files_are_rejected(tmp_path):
         policy_meta(tmp_path)
 
 
+@pytest.mark.parametrize("seeds", [1, 3])
 @pytest.mark.parametrize("precision", ["fp32", "bf16"])
-def test_saved_policy_acts_like_the_agent(tmp_path, precision):
+def test_saved_policy_acts_like_the_agent(tmp_path, precision, seeds):
     torch.manual_seed(0)
     cfg = SACConfig(hidden=[16, 16], act="relu", precision=precision)
-    agent = SAC(5, 2, cfg, target_entropy=-2.0)
-    save_policy(tmp_path / "policy.pt", agent.actor, env="Hopper-v5", obs_dim=5, act_dim=2,
+    agent = SAC(5, 2, cfg, target_entropy=-2.0, seeds=seeds)
+    s = seeds - 1  # the last seed: with several, its slice of the seed axis (what its run dir's policy.pt holds)
+    actor = agent.actor if seeds == 1 else agent.actor_state(s)  # a one-member actor, or a seed's state dict
+    save_policy(tmp_path / "policy.pt", actor, env="Hopper-v5", obs_dim=5, act_dim=2,
                 hidden=cfg.hidden, act=cfg.act, env_step=123, precision=precision)
     policy = load_policy(tmp_path, env="Hopper-v5", dims=(5, 2))
     assert policy.meta["precision"] == precision
     assert policy.meta["env_step"] == 123
     obs = torch.randn(8, 5)
-    assert torch.equal(policy.act(obs, deterministic=True), agent.act(obs, deterministic=True))
+    assert torch.equal(policy.act(obs, deterministic=True), agent.act(obs, deterministic=True, seed=s))
+    if seeds > 1:  # not another seed's policy
+        assert not torch.equal(policy.act(obs, deterministic=True), agent.act(obs, deterministic=True, seed=0))
     assert policy.act(obs[0]).shape == (2,)
     torch.manual_seed(1)
     sampled = policy.act(obs)
     torch.manual_seed(1)
-    assert torch.equal(sampled, agent.act(obs))  # same tanh-Gaussian sampling
+    assert torch.equal(sampled, agent.act(obs, seed=s))  # same tanh-Gaussian sampling
     with pytest.raises(ArtifactError, match="is from Hopper-v5"):
         load_policy(tmp_path, env="Ant-v5")

@@ -27,7 +27,7 @@ def _train(run_dir: Path, *extra: str) -> MBPO:
     try:
         run.train()
     finally:
-        run.shell.close()
+        run.shells[0].close()
     return run
 
 
@@ -46,7 +46,7 @@ def _crash_at(monkeypatch, step: int) -> None:
     original = MBPO.update_agent
 
     def crash(self, n):
-        if self.shell.step == step:
+        if self.step == step:
             raise KeyboardInterrupt("simulated crash")
         return original(self, n)
 
@@ -84,9 +84,9 @@ def test_crash_between_checkpoints_then_resume(reference, tmp_path, monkeypatch,
         _train(tmp_path)
     monkeypatch.undo()
     run = _open(tmp_path, resume=True)
-    assert run.shell.step == resumed_at
+    assert run.step == resumed_at
     run.train()
-    run.shell.close()
+    run.shells[0].close()
     assert _metrics(tmp_path) == _metrics(ref_dir)
     for k, v in _params(run).items():
         assert torch.equal(v, ref_params[k]), k
@@ -102,9 +102,9 @@ def test_resume_from_a_checkpoint_taken_right_after_a_reset(reference, tmp_path,
         _train(tmp_path, "run.checkpoint_every=300")
     monkeypatch.undo()
     run = _open(tmp_path, "run.checkpoint_every=300", resume=True)
-    assert run.shell.step == 300 and run.counters.stale
+    assert run.step == 300 and run.counters[0].stale
     run.train()
-    run.shell.close()
+    run.shells[0].close()
     assert _metrics(tmp_path) == _metrics(ref_dir)
 
 
@@ -119,9 +119,9 @@ def test_buffers_in_many_small_chunks_train_and_resume_as_one(reference, tmp_pat
         _train(tmp_path)
     monkeypatch.setattr(MBPO, "update_agent", ORIGINAL_UPDATE_AGENT)  # no more crash; chunks stay small
     run = _open(tmp_path, resume=True)
-    assert len(run.model_buffer.chunks) >= 10 and len(run.learner.env_buffer.chunks) >= 10
+    assert len(run.model_buffers[0].chunks) >= 10 and len(run.learner.env_buffers[0].chunks) >= 10
     run.train()
-    run.shell.close()
+    run.shells[0].close()
     assert _metrics(tmp_path) == _metrics(ref_dir)
     for k, v in _params(run).items():
         assert torch.equal(v, ref_params[k]), k
@@ -190,7 +190,7 @@ def artifacts(tmp_path_factory):
     run = open_run("sac", ["overlay=tiny", "total_steps=300", "replay.save=true", f"run.dir={run_dir}",
                            "run.tensorboard=false"])
     run.train()
-    run.shell.close()
+    run.shells[0].close()
     return run_dir
 
 
@@ -205,9 +205,9 @@ def test_resume_with_sampled_init_policy_and_reserved_buffer(artifacts, tmp_path
         _train(run_dir, *extra)
     monkeypatch.undo()
     run = _open(run_dir, *extra, resume=True)
-    assert run.shell.step == 400
+    assert run.step == 400
     run.train()
-    run.shell.close()
+    run.shells[0].close()
     rows = _metrics(run_dir)
     assert rows == _metrics(ref) and rows[-1]["model_mmse_reserved"]
 
@@ -231,7 +231,7 @@ def test_sac_sigkill_at_random_points_then_cli_resume(tmp_path):
     ref_dir = tmp_path / "ref"
     run = open_run("sac", [*settings, f"run.dir={ref_dir}", "run.tensorboard=false"])
     run.train()
-    run.shell.close()
+    run.shells[0].close()
     rng = __import__("random").Random(int(time.time()) + 1)
     kills = [rng.uniform(3.0, 8.0), rng.uniform(1.0, 4.0)]
     _sigkill_at_random_points(ref_dir, tmp_path / "run", "sac", settings, kills)

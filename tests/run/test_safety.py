@@ -78,7 +78,7 @@ def test_a_nan_stops_the_run_with_status_3_and_keeps_the_last_good_checkpoint(al
         def update(self, batch):
             out = real(self, batch)
             if self.critic_optim.state and next(iter(self.critic_optim.state.values()))["step"] > 150:
-                out["critic_loss"] = torch.tensor(float("nan"))
+                out["critic_loss"] = torch.full_like(out["critic_loss"], float("nan"))  # [S]: every seed's
             return out
 
         monkeypatch.setattr(SAC, "update", update)
@@ -92,7 +92,7 @@ def test_a_nan_stops_the_run_with_status_3_and_keeps_the_last_good_checkpoint(al
         def train_ensemble(*a, **kw):
             stats = real(*a, **kw)
             calls.append(1)
-            return {**stats, "train_loss": float("nan")} if len(calls) == 3 else stats
+            return [{**st, "train_loss": float("nan")} for st in stats] if len(calls) == 3 else stats  # per seed
 
         monkeypatch.setattr(loop, "train_ensemble", train_ensemble)
         argv = ["train", "mbpo", "overlay=tiny"]  # trainings at 200, 300, 400: NaN at step 400
@@ -113,12 +113,13 @@ def test_a_nan_parameter_is_caught_before_it_is_checkpointed(tmp_path):
     run = open_run("mbpo", ["overlay=tiny", f"run.dir={tmp_path}", "run.tensorboard=false"])
     with torch.no_grad():
         run.model.net.head.weight[0, 0, 0] = float("inf")
+    shell = run.shells[0]
     with pytest.raises(DivergenceError, match="parameters of model"):
-        run.shell.save()
+        shell.save()
     assert not (tmp_path / "checkpoints" / "latest.pt").exists()
     with pytest.raises(UndeclaredMetric, match="not declared"):
-        run.shell.record({"model_made_up": 1.0})
-    run.shell.close()
+        shell.record({"model_made_up": 1.0})
+    shell.close()
 
 
 def test_a_full_disk_during_a_checkpoint_is_one_line_and_keeps_the_previous_one(tmp_path, capsys, monkeypatch):

@@ -1,4 +1,4 @@
-"""The seed axis (issue 12): several seeds of one SAC config in one process, each in its own run directory."""
+"""A run of several seeds (seeds=0,1): one SAC config in one process, each seed in its own run directory."""
 
 import json
 import os
@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from primacy import api
-from primacy.agents.seed_axis import AgentSeedAxis
+from primacy.agents.offpolicy import OffPolicyLearner
 from primacy.cli import main
 from primacy.report.load import load_runs
 from primacy.run.launch import Interrupted
@@ -36,18 +36,18 @@ def _agent(run_dir: Path) -> dict:
 @pytest.fixture(scope="module")
 def reference(tmp_path_factory) -> list[Path]:
     base = tmp_path_factory.mktemp("ref")
-    return api.train_seeds("sac", SEEDS, [*SETTINGS, f"run.dir={base}"])
+    return api.train("sac", [*SETTINGS, "seeds=0,1", f"run.dir={base}"])
 
 
 def _crash_at(monkeypatch, step: int) -> None:
-    original = AgentSeedAxis.update
+    original = OffPolicyLearner.update
 
     def crash(self, n, batches=None):
-        if self.learners[0].shell.step >= step:
+        if self.shells[0].step >= step:
             raise KeyboardInterrupt
         return original(self, n, batches)
 
-    monkeypatch.setattr(AgentSeedAxis, "update", crash)
+    monkeypatch.setattr(OffPolicyLearner, "update", crash)
 
 
 def _same_as_reference(dirs: list[Path], reference: list[Path], assert_same_state) -> None:
@@ -71,10 +71,10 @@ def test_each_seed_has_a_run_directory_of_its_own(reference):
 
 
 def test_a_seed_starts_as_its_single_run_and_checkpoints_in_its_format(tmp_path, assert_same_state):
-    """Seed 1 of a seed axis has the single run's env, initial weights and D_env draws: before the first
+    """Seed 1 of a run of two seeds has the single run's env, initial weights and D_env draws: before the first
     update every metric equals the single run's, and its checkpoint holds a one-agent SAC of the same shapes."""
     settings = [*SETTINGS, "total_steps=150", "eval.every=150"]
-    group = api.train_seeds("sac", SEEDS, [*settings, f"run.dir={tmp_path}/group-s{{seed}}"])
+    group = api.train("sac", [*settings, "seeds=0,1", f"run.dir={tmp_path}/group-s{{seed}}"])
     single = api.train("sac", [*settings, "seed=1", f"run.dir={tmp_path / 'single'}"])
     assert group[1].name == "group-s1"
     assert _metrics(group[1]) == _metrics(single) and _metrics(group[0]) != _metrics(single)
@@ -85,7 +85,7 @@ def test_a_seed_starts_as_its_single_run_and_checkpoints_in_its_format(tmp_path,
 def test_group_resume_after_a_crash_is_bit_identical(reference, tmp_path, monkeypatch, assert_same_state):
     _crash_at(monkeypatch, 650)
     with pytest.raises(Interrupted):
-        api.train_seeds("sac", SEEDS, [*SETTINGS, f"run.dir={tmp_path}"])
+        api.train("sac", [*SETTINGS, "seeds=0,1", f"run.dir={tmp_path}"])
     monkeypatch.undo()
     dirs = [tmp_path / "s0", tmp_path / "s1"]
     assert all(RunDir(d).load_checkpoint()["step"] == 600 for d in dirs)
@@ -97,7 +97,7 @@ def test_members_saved_apart_resume_from_the_step_they_share(reference, tmp_path
     """A kill between two members' saves leaves them at different steps: both resume from the earlier one."""
     _crash_at(monkeypatch, 650)
     with pytest.raises(Interrupted):
-        api.train_seeds("sac", SEEDS, [*SETTINGS, f"run.dir={tmp_path}"])
+        api.train("sac", [*SETTINGS, "seeds=0,1", f"run.dir={tmp_path}"])
     monkeypatch.undo()
     s0, s1 = tmp_path / "s0", tmp_path / "s1"
     shutil.copy(s1 / RunDir.PREVIOUS, s1 / RunDir.CHECKPOINT)  # s1 as if killed before its save at 600
@@ -109,7 +109,7 @@ def test_members_saved_apart_resume_from_the_step_they_share(reference, tmp_path
 def test_members_without_a_shared_step_are_refused(tmp_path, monkeypatch):
     _crash_at(monkeypatch, 650)
     with pytest.raises(Interrupted):
-        api.train_seeds("sac", SEEDS, [*SETTINGS, f"run.dir={tmp_path}"])
+        api.train("sac", [*SETTINGS, "seeds=0,1", f"run.dir={tmp_path}"])
     monkeypatch.undo()
     s0, s1 = tmp_path / "s0", tmp_path / "s1"
     shutil.copy(s1 / RunDir.PREVIOUS, s1 / RunDir.CHECKPOINT)
@@ -119,7 +119,9 @@ def test_members_without_a_shared_step_are_refused(tmp_path, monkeypatch):
 
 
 @pytest.mark.parametrize(("args", "message"), [
-    (["train", "dreamer", "seeds=0,1"], "not built for dreamer yet"),
+    (["train", "dreamer", "seeds=0,1"], "not built for dreamer"),
+    (["train", "mbpo", "seeds=0,1", "autombpo.controller=/x/controller.pt"], "seeds= with an AutoMBPO controller"),
+    (["train", "sac", "seeds=0,4294967296"], "seeds must be in [0, 2**32)"),
     (["train", "sac", "seeds=0,0"], "repeats a seed"),
     (["train", "sac", "seeds=0,1", "seed=3"], "not both"),
     (["train", "sac", "seeds=a,b"], "comma-separated integers"),

@@ -1,0 +1,5 @@
+"""``python -m primacy``: the ``primacy`` command."""
+
+from primacy.cli import main
+
+main()
