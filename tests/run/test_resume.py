@@ -1,6 +1,7 @@
 """A run killed at any moment and resumed gives the same metrics and weights, bit for bit."""
 
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -235,3 +236,18 @@ def test_sac_sigkill_at_random_points_then_cli_resume(tmp_path):
     rng = __import__("random").Random(int(time.time()) + 1)
     kills = [rng.uniform(3.0, 8.0), rng.uniform(1.0, 4.0)]
     _sigkill_at_random_points(ref_dir, tmp_path / "run", "sac", settings, kills)
+
+
+def test_a_checkpoint_written_before_every_network_had_a_seed_axis_resumes_exactly(tmp_path):
+    """``tests/fixtures/mbpo-2834f29``: a tiny MBPO run (model resets) that the code of commit 2834f29, before
+    the seed axis became a dimension of every run, checkpointed at step 400 and was then killed, and the
+    ``metrics.csv`` of that code's uninterrupted run. Today's code resumes it to the same rows, bit for bit."""
+    from primacy import api
+
+    fixture = Path(__file__).parent.parent / "fixtures" / "mbpo-2834f29"
+    run_dir = tmp_path / "run"
+    shutil.copytree(fixture / "interrupted", run_dir)
+    api.resume(run_dir, ["run.progress=false"])
+    assert _metrics(run_dir) == _metrics(fixture / "uninterrupted")
+    events = (fixture / "uninterrupted" / "reset_events.jsonl").read_text()
+    assert (run_dir / "reset_events.jsonl").read_text() == events
