@@ -132,7 +132,7 @@ class MBPO:
         per = transition_bytes(o, a)
         shells[0].notes.append(f"buffers: D_env {human(cfg.total_steps * per)} ({cfg.total_steps:,} transitions), "
                                f"D_model up to {human(capacity * per)} ({capacity:,} at k={cfg.rollout.max_length}), "
-                               "allocated as they fill" + (f", per seed ({seeds} seeds)" if seeds > 1 else ""))
+                               "allocated as they fill (each seed's)")
         shells[0].notes.append(precision_note({"agent": cfg.agent.precision, "model": cfg.model.precision}, dev))
         self.model = ProbabilisticEnsemble(o, a, cfg.model, seeds=seeds).to(dev)
         self.model_optim = make_optimizer(self.model, cfg.model)

@@ -7,7 +7,7 @@ import torch
 
 from primacy.agents.sac import SAC, SACConfig
 from primacy.mbpo.dynamics import DynamicsConfig, ProbabilisticEnsemble
-from primacy.mbpo.trainer import make_optimizer, minibatch_step
+from primacy.mbpo.trainer import make_optimizer, minibatch_step, train_ensemble
 from primacy.nn.step_graph import StepGraph, prime_adam
 
 
@@ -188,6 +188,35 @@ def test_graphed_model_step_follows_the_eager_one(seeds):
         for s in range(seeds):  # moments and each seed's step count (the warm-up leaves no step behind)
             _close(optims[0].seed_state(s), optims[1].seed_state(s))
     assert graph.captures == 1 and all(not g["capturable"] for g in optims[1].param_groups)
+
+
+@cuda
+def test_graphed_model_training_follows_the_eager_one():
+    """train_ensemble with its StepGraph trains two seeds (which stop at different epochs) as the eager one."""
+    cfg = DynamicsConfig(members=3, elites=2, hidden=[32, 32], batch_size=64, patience=2, precision="fp32")
+    torch.manual_seed(0)
+    models = [ProbabilisticEnsemble(5, 2, cfg, seeds=2).cuda() for _ in range(2)]
+    models[1].load_state_dict(models[0].state_dict())
+    optims = [make_optimizer(m, cfg) for m in models]
+    graph = StepGraph(minibatch_step(models[1], optims[1], cfg), [models[1]], [optims[1]])
+
+    def data(s: int, noise: float) -> dict[str, torch.Tensor]:
+        g = torch.Generator().manual_seed(s)
+        obs, act = torch.randn(640, 5, generator=g), torch.randn(640, 2, generator=g)
+        nxt = 0.9 * obs + 0.3 * act.sum(-1, keepdim=True) + noise * torch.randn(640, 5, generator=g)
+        return {k: v.cuda() for k, v in {"obs": obs, "act": act, "rew": obs.sum(-1), "next_obs": nxt}.items()}
+
+    for event in range(2):
+        batches = [data(2 * event, 0.05), data(2 * event + 1, 0.5)]
+        stats = [train_ensemble(m, o, batches, cfg, [torch.Generator().manual_seed(event + s) for s in range(2)],
+                                graph=gr) for m, o, gr in zip(models, optims, (None, graph), strict=True)]
+        for eager, graphed in zip(*stats, strict=True):
+            assert eager["epochs"] == graphed["epochs"] and eager["updates"] == graphed["updates"]
+            assert graphed["holdout_mse"] == pytest.approx(eager["holdout_mse"], rel=1e-4)
+        _close(models[0].state_dict(), models[1].state_dict())
+        for s in range(2):
+            _close(optims[0].seed_state(s), optims[1].seed_state(s))
+    assert graph.captures >= 1
 
 
 @pytest.mark.parametrize("seeds", [1, 2])
