@@ -8,11 +8,12 @@ A run directory made here is one ``primacy resume`` and ``primacy report`` read.
 
 from __future__ import annotations
 
+import importlib
 import time
 from pathlib import Path
 from typing import Any
 
-from primacy.algos import algorithm
+from primacy.algos import Algorithm, algorithm
 from primacy.config import build_config, to_yaml
 from primacy.errors import ConfigError
 from primacy.run import launch
@@ -22,6 +23,14 @@ from primacy.run.seed_group import group_members, parse_seeds, resume_group, see
 __all__ = ["RESUME_KEYS", "open_run", "resume", "split_seeds", "train", "train_seeds"]
 
 RESUME_KEYS = ("total_steps", "device", "run.threads", "run.progress", "run.checkpoint_every")
+
+
+def _declare_artifacts(entry: Algorithm) -> None:
+    """Import the modules that build ``entry``'s runs before a new run directory is checked: their
+    parts declare the names of their artifacts to :class:`RunDir` when imported."""
+    for where in (entry.runner, entry.seed_axis):
+        if where:
+            importlib.import_module(where.partition(":")[0])
 
 
 def default_run_dir(algo: str, cfg: Any) -> Path:
@@ -40,6 +49,7 @@ def train(algo: str, settings: list[str] | None = None) -> Path:
         raise ConfigError("seeds= trains several runs: use primacy.train_seeds (the command line does)")
     cfg = build_config(algo, settings)
     run_dir = RunDir(cfg.run.dir or default_run_dir(algo, cfg))
+    _declare_artifacts(entry)
     launch.start(algo, entry.build, cfg, to_yaml(cfg), run_dir)
     return run_dir.path
 
@@ -77,6 +87,7 @@ def train_seeds(algo: str, seeds: list[int], settings: list[str] | None = None) 
     dirs = [RunDir(c.run.dir) for c in cfgs]
     if len({d.path.resolve() for d in dirs}) < len(dirs):
         raise ConfigError(f"run.dir={base.run.dir} gives two seeds one directory")
+    _declare_artifacts(entry)
     start_group(algo, entry.build_group, cfgs, [to_yaml(c) for c in cfgs], dirs)
     return [d.path for d in dirs]
 

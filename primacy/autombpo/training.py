@@ -45,7 +45,10 @@ from primacy.run.shell import RunShell
 from primacy.sweep.runner import run_sweep
 from primacy.sweep.spec import RunSpec, SweepSpec
 
-__all__ = ["METRICS", "ControllerTraining", "check_autombpo", "episode_settings"]
+__all__ = ["METRICS", "STAGES", "ControllerTraining", "check_autombpo", "episode_settings"]
+
+STAGES = RunDir.declare("stages")
+"""The run dir's folder of stage sweeps, ``stages/stage-NN/`` (each a sweep directory)."""
 
 METRICS = [
     Metric("stage_score", "mean over the stage's runs of their summed rewards (return above the baseline / scale)"),
@@ -122,7 +125,7 @@ class ControllerTraining:
     # ------------------------------------------------------------------ one stage
     def stage(self, k: int) -> dict[str, Any]:
         cfg, eps = self.cfg, _epsilon(k, self.cfg)
-        folder = self.dir.path / "stages" / f"stage-{k:02d}"
+        folder = self.dir.path / STAGES / f"stage-{k:02d}"
         folder.mkdir(parents=True, exist_ok=True)
         frozen = folder / CONTROLLER_FILE
         write_controller(frozen, self.controller, self.steps, cfg.env, k)

@@ -1,4 +1,4 @@
-"""The run directory: every file name of a run, and its lifecycle.
+"""The run directory: the generic file names of a run, and its lifecycle.
 
 ::
 
@@ -11,14 +11,18 @@
       events/               TensorBoard
       checkpoints/latest.pt everything a resume needs (atomic; read with weights_only=True)
       checkpoints/previous.pt  the checkpoint before it (members of a seed axis only)
-      policy.pt             the current actor (written with every checkpoint)
-      replay.npz            D_env at the end (replay.save=true)
       learning_curve.png    written when the run ends
+      log.txt               the run's console output, where a driver (a sweep) captures it
       done.json             written last, only by a run that finished
 
+Beside these, each part of an algorithm writes its own artifacts (a saved actor, a replay
+buffer, ...). A part declares each name once, with :meth:`RunDir.declare` where its module
+defines it, and this module never spells them.
+
 A new run may only go into a missing or empty directory, or one holding only a primacy run
-that never checkpointed (its ``meta.json`` is ours); anything else is refused before a file
-is written, so a user's own ``metrics.csv`` or ``policy.pt`` is never overwritten.
+that never checkpointed (its ``meta.json`` is ours and every entry is a generic or declared
+name); anything else is refused before a file is written, so a user's own ``metrics.csv``
+(or a file named like an artifact) is never overwritten.
 """
 
 from __future__ import annotations
@@ -31,7 +35,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
-from typing import IO, Any
+from typing import IO, Any, ClassVar
 
 import yaml
 
@@ -56,23 +60,39 @@ class RunDir:
     METRICS = "metrics.csv"
     EVENTS = "reset_events.jsonl"
     TENSORBOARD = "events"
-    CHECKPOINT = "checkpoints/latest.pt"
-    PREVIOUS = "checkpoints/previous.pt"  # a seed axis's member keeps the one before latest too
-    POLICY = "policy.pt"
-    REPLAY = "replay.npz"
+    CHECKPOINTS = "checkpoints"
+    CHECKPOINT = f"{CHECKPOINTS}/latest.pt"
+    PREVIOUS = f"{CHECKPOINTS}/previous.pt"  # a seed axis's member keeps the one before latest too
     CURVE = "learning_curve.png"
     DONE = "done.json"
     LOCK = ".lock"
-    LOG = "log.txt"  # written by a sweep beside the run's own files
-    OWN = {CONFIG, META, METRICS, EVENTS, TENSORBOARD, "checkpoints", POLICY, REPLAY, CURVE, DONE, LOCK, LOG,
-           "autombpo_decisions.json", "controller.pt", "stages"}  # AutoMBPO runs and controller training
+    LOG = "log.txt"  # written by a driver (a sweep) beside the run's own files, before the run starts
+    GENERIC = frozenset({CONFIG, META, METRICS, EVENTS, TENSORBOARD, CHECKPOINTS, CURVE, DONE, LOCK, LOG})
+    _artifacts: ClassVar[set[str]] = set()  # declared by the parts (:meth:`declare`)
 
     def __init__(self, path: str | Path):
         self.path = Path(path)
         self._lock: IO | None = None
 
+    @classmethod
+    def declare(cls, name: str) -> str:
+        """Declare ``name``, a file or folder some part writes into every run directory it runs
+        in, as a run's own (``check_new`` accepts it in a run of ours); returns ``name``.
+
+        Call it where the name is defined: ``POLICY_FILE = RunDir.declare("...")``.
+        """
+        if not name or "/" in name or name.startswith(".") or name in cls.GENERIC:
+            raise ValueError(f"artifact name {name!r}: a plain file name, not a generic run file")
+        cls._artifacts.add(name)
+        return name
+
+    @classmethod
+    def own_names(cls) -> frozenset[str]:
+        """Every entry a run directory of ours may hold: the generic names and the declared artifacts."""
+        return cls.GENERIC | cls._artifacts
+
     def file(self, name: str) -> Path:
-        """The path of one of the names above."""
+        """The path of a generic or declared name."""
         return self.path / name
 
     @property
@@ -98,7 +118,7 @@ class RunDir:
             raise ConfigError(f"{p} already holds a run; continue it with `primacy resume {p}` or pick another run.dir")
         entries = sorted(x.name for x in p.iterdir()) if p.is_dir() else []
         if not set(entries) <= {self.LOG, self.LOCK}:  # not empty, nor a sweep's run before its start
-            foreign = [n for n in entries if n not in self.OWN] or ([] if self._ours() else entries)
+            foreign = [n for n in entries if n not in self.own_names()] or ([] if self._ours() else entries)
             if foreign:
                 raise ConfigError(f"run.dir {p} holds files that are not a primacy run's ({', '.join(foreign[:3])}"
                                   f"{', ...' if len(foreign) > 3 else ''}); pick an empty or new directory")

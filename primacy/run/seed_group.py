@@ -1,7 +1,7 @@
 """A seed axis: several seeds of one config trained in one process (issue 12).
 
 Each seed has a run directory of its own, in the single-run format: its ``config.yaml``
-(its seed), ``metrics.csv``, events, ``policy.pt`` and a checkpoint of its own parts, which
+(its seed), ``metrics.csv``, events, its artifacts and a checkpoint of its own parts, which
 ``primacy report`` reads as any run's. ``meta.json`` names the seed group (each member's
 path relative to this one), so ``primacy resume`` on any member continues the whole group.
 
@@ -53,7 +53,7 @@ def same_but_seed(cfgs: list[Any]) -> None:
 
 def build_members(build: Callable[[Any, RunDir, Any], Any], cfgs: list[Any], dirs: list[RunDir],
                   checkpoints: list[dict[str, Any]] | None) -> list[Any]:
-    """Each seed's ordinary run (``build(cfg, run_dir, checkpoint)``, e.g. ``MBPO``), its configs checked to
+    """Each seed's ordinary run (``build(cfg, run_dir, checkpoint)``, the registry's runner), its configs checked to
     differ only in seed and ``run.*`` and its shells joined (:func:`join_shells`)."""
     same_but_seed(cfgs)
     runs = [build(c, d, k) for c, d, k in zip(cfgs, dirs, checkpoints or [None] * len(cfgs), strict=True)]

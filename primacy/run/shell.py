@@ -75,7 +75,7 @@ class RunShell:
         self.device = resolve_device(cfg.device)
         if cfg.run.threads > 0:
             torch.set_num_threads(cfg.run.threads)
-        torch.set_flush_denormal(True)  # REFERENCE §5: denormals slow SAC ~12% once weights settle
+        torch.set_flush_denormal(True)  # REFERENCE §5: denormals slow the agent's updates ~12% once weights settle
         self.seeds = Seeds(cfg.seed, self.device)
         first, *rest = SHELL_METRICS
         self.metrics = MetricSet([first, *metrics, *rest])
@@ -88,7 +88,7 @@ class RunShell:
         self.parts: dict[str, Stateful] = {}
         self.watched: dict[str, Callable[[], Iterable[torch.Tensor]]] = {}
         self.summary: Callable[[Metrics], str] = lambda row: ""
-        self.after_save: list[Callable[[], None]] = []  # e.g. policy.pt beside each checkpoint
+        self.after_save: list[Callable[[], None]] = []  # e.g. an artifact rewritten beside each checkpoint
         self.notes: list[str] = []  # printed when the run starts (e.g. the buffers' planned sizes)
         self.clock = Stopwatch()
         self.log: RunLogger | None = None
