@@ -109,6 +109,7 @@ def cmd_sweep(args: argparse.Namespace) -> None:
     from primacy.run.rundir import check_writable_dir
     from primacy.sweep.runner import run_sweep, validate_runs
     from primacy.sweep.spec import expand, list_presets
+    from primacy.sweep.sweepdir import SweepDir
 
     if args.list:
         for name in list_presets():
@@ -138,12 +139,12 @@ def cmd_sweep(args: argparse.Namespace) -> None:
         _fail(str(exc))
     except KeyboardInterrupt:
         print(f"\nsweep interrupted; run the same command again to continue (finished runs are skipped, "
-              f"interrupted ones resume from their checkpoints): status in {sweep_dir / 'status.json'}",
+              f"interrupted ones resume from their checkpoints): status in {SweepDir(sweep_dir).status}",
               file=sys.stderr)
         raise SystemExit(130) from None
     failed = {k: v for k, v in status.items() if v["state"] == "failed"}
     print(f"sweep {spec.name}: {len(status) - len(failed)} done, {len(failed)} failed; "
-          f"status in {sweep_dir / 'status.json'}; report with `primacy report {sweep_dir}`")
+          f"status in {SweepDir(sweep_dir).status}; report with `primacy report {sweep_dir}`")
     for name, st in failed.items():
         print(f"  failed: {name}: {st.get('error', '')}", file=sys.stderr)
     if failed:

@@ -44,6 +44,7 @@ from primacy.run.rundir import RunDir
 from primacy.run.shell import RunShell
 from primacy.sweep.runner import run_sweep
 from primacy.sweep.spec import RunSpec, SweepSpec
+from primacy.sweep.sweepdir import SweepDir
 
 __all__ = ["METRICS", "STAGES", "ControllerTraining", "check_autombpo", "episode_settings"]
 
@@ -171,8 +172,8 @@ class ControllerTraining:
         else:
             name, s = next(iter(failed.items()))
             raise RunError(f"stage {k}: run {name} failed twice ({s.get('error', '?')}); see "
-                           f"{folder / 'runs' / name / 'log.txt'}, then `primacy resume {self.dir.path}`")
-        return [read_episode(folder / "runs" / r.name, self.baseline, self.warmup, cfg.ppo.reward_scale)
+                           f"{SweepDir(folder).log(name)}, then `primacy resume {self.dir.path}`")
+        return [read_episode(SweepDir(folder).run_dir(r.name), self.baseline, self.warmup, cfg.ppo.reward_scale)
                 for r in spec.runs]
 
     def _ppo(self, episodes: list[Episode]) -> dict[str, float]:

@@ -17,6 +17,7 @@ import yaml
 
 from primacy.run.logger import read_metrics
 from primacy.run.rundir import RunDir
+from primacy.sweep.sweepdir import SweepDir
 
 __all__ = ["RunData", "load_runs"]
 
@@ -67,12 +68,13 @@ def _flat(d: dict[str, Any], prefix: str = "") -> dict[str, Any]:
 
 
 def _from_sweep(sweep_dir: Path) -> list[RunData]:
-    manifest = json.loads((sweep_dir / "manifest.json").read_text())
+    sweep = SweepDir(sweep_dir)
+    manifest = sweep.read_manifest()
     overlays = [o.split("=", 1)[1] for o in manifest.get("overrides", []) if o.startswith("overlay=")]
     suffix = f" (overlay={','.join(overlays)})" if overlays else ""  # which overlay every cell used
     runs = []
     for r in manifest["runs"]:
-        d = sweep_dir / "runs" / r["name"]
+        d = sweep.run_dir(r["name"])
         cols = _columns(d)
         if not cols:
             continue
@@ -84,10 +86,10 @@ def _from_sweep(sweep_dir: Path) -> list[RunData]:
 
 
 def _from_run_dirs(dirs: list[Path]) -> list[RunData]:
-    configs = {d: _flat(yaml.safe_load((d / "config.yaml").read_text())) for d in dirs}
-    algos = {d: json.loads((d / "meta.json").read_text()).get("algo", "") if (d / "meta.json").exists() else ""
+    configs = {d: _flat(yaml.safe_load((d / RunDir.CONFIG).read_text())) for d in dirs}
+    algos = {d: json.loads((d / RunDir.META).read_text()).get("algo", "") if (d / RunDir.META).exists() else ""
              for d in dirs}
-    keys = sorted(set.intersection(*(set(c) for c in configs.values())) - IGNORED_KEYS)  # sac has no model.*
+    keys = sorted(set.intersection(*(set(c) for c in configs.values())) - IGNORED_KEYS)  # only keys all runs have
     differing = [k for k in keys if len({json.dumps(c.get(k)) for c in configs.values()}) > 1]
     runs = []
     for d, c in configs.items():
@@ -111,12 +113,13 @@ def load_runs(paths: list[str | Path], partial: bool = False) -> list[RunData]:
     runs: list[RunData] = []
     loose: list[Path] = []
     for p in map(Path, paths):
-        if (p / "manifest.json").exists():
+        if SweepDir.holds_sweep(p):
             runs += _from_sweep(p)
-        elif (p / "config.yaml").exists():
+        elif (p / RunDir.CONFIG).exists():
             loose.append(p)
         else:
-            raise FileNotFoundError(f"{p} is not a sweep directory (manifest.json) or a run directory (config.yaml)")
+            raise FileNotFoundError(f"{p} is not a sweep directory ({SweepDir.MANIFEST}) or a run directory "
+                                    f"({RunDir.CONFIG})")
     if loose:
         runs += _from_run_dirs(loose)
     return runs if partial else [r for r in runs if r.finished]

@@ -1,8 +1,8 @@
 """Running a sweep: each run in its own process, on a local pool or on a Ray cluster.
 
-The sweep directory holds ``manifest.json`` (the expanded runs), ``status.json`` (each
-run's state: ``done``, ``failed`` with its error, ``skipped``) and ``runs/<name>/``, one run
-directory per run, with the run's own output in ``log.txt``.
+The sweep directory (:class:`~primacy.sweep.sweepdir.SweepDir`) holds the expanded runs,
+each run's state (``done``, ``failed`` with its error, ``skipped``) and one run directory
+per run, with the run's own output beside its files.
 
 Restarting the same sweep skips runs that finished (their ``done.json``), resumes those
 that have a checkpoint (``primacy resume``) and starts the rest. A run that fails is
@@ -13,7 +13,6 @@ marked failed without starting.
 
 from __future__ import annotations
 
-import json
 import os
 import signal
 import subprocess
@@ -26,16 +25,15 @@ from pathlib import Path
 from typing import Any
 
 from primacy.config import ConfigError, build_config
-from primacy.run.checkpoint import atomic_write_text
-from primacy.run.lock import hold_lock
 from primacy.run.rundir import RunDir, result_key
 from primacy.sweep.spec import RunSpec, SweepSpec
+from primacy.sweep.sweepdir import SweepDir
 
 __all__ = ["command_for", "job_command", "plan", "run_sweep", "seed_jobs", "validate_runs"]
 
 
 def run_dir(sweep_dir: Path, run: RunSpec) -> Path:
-    return sweep_dir / "runs" / run.name
+    return SweepDir(sweep_dir).run_dir(run.name)
 
 
 def state_of(sweep_dir: Path, run: RunSpec) -> str:
@@ -124,10 +122,12 @@ def _key_of(run: RunSpec) -> str | None:
 
 def finished_runs(sweep_dir: Path) -> dict[str, Path]:
     """Result key → directory of every finished run in this sweep or a sibling sweep directory
-    (``sweep_dir/../*/runs/*``), e.g. Table 9's 10x reset run that Tables 11-14 share."""
+    (:meth:`SweepDir.sibling_run_dirs`), e.g. Table 9's 10x reset run that Tables 11-14 share."""
     index: dict[str, Path] = {}
-    for done in sorted(sweep_dir.parent.glob(f"*/runs/*/{RunDir.DONE}")):
-        d = done.parent.resolve()
+    for d in SweepDir(sweep_dir).sibling_run_dirs():
+        if not (d / RunDir.DONE).exists():
+            continue
+        d = d.resolve()
         key = RunDir(d).result_key()
         if key is not None:
             index.setdefault(key, d)
@@ -135,7 +135,7 @@ def finished_runs(sweep_dir: Path) -> dict[str, Path]:
 
 
 def _reuse(sweep_dir: Path, run: RunSpec, index: dict[str, Path]) -> Path | None:
-    """Link ``runs/<name>`` to a finished run with the same result key, if there is one and the
+    """Link the run's directory to a finished run with the same result key, if there is one and the
     run has no directory of its own yet; returns the run linked to."""
     link = run_dir(sweep_dir, run)
     if link.exists() and (link.is_symlink() or any(link.iterdir())):
@@ -227,33 +227,30 @@ def _stop_running() -> None:
 
 
 class _Status:
-    """``status.json``, rewritten atomically after every change (thread-safe)."""
+    """The sweep's status, rewritten atomically after every change (thread-safe)."""
 
-    def __init__(self, path: Path):
-        self.path, self.lock = path, threading.Lock()
-        self.data: dict[str, dict[str, Any]] = json.loads(path.read_text()) if path.exists() else {}
+    def __init__(self, sweep: SweepDir):
+        self.sweep, self.lock = sweep, threading.Lock()
+        self.data: dict[str, dict[str, Any]] = sweep.read_status()
 
     def set(self, name: str, **fields: Any) -> None:
         with self.lock:
             self.data[name] = {**fields, "time": time.strftime("%Y-%m-%dT%H:%M:%S")}
-            atomic_write_text(self.path, json.dumps(self.data, indent=1))
+            self.sweep.write_status(self.data)
 
 
 def _write_manifest(spec: SweepSpec, sweep_dir: Path, overrides: list[str]) -> None:
-    path = sweep_dir / "manifest.json"
+    sweep = SweepDir(sweep_dir)
     runs = [r.to_json() for r in spec.runs]
-    if path.exists():
-        old = json.loads(path.read_text())
+    if sweep.manifest.exists():
+        old = sweep.read_manifest()
         if [r["name"] for r in old["runs"]] != [r["name"] for r in runs] or old.get("overrides") != overrides:
             other = " ".join([old.get("preset", "?"), *old.get("overrides", [])])
             raise ConfigError(f"{sweep_dir} holds another sweep ({other}); pass --dir for a new one")
-    manifest = {"preset": spec.name, "description": spec.description, "overrides": overrides, "runs": runs,
-                "created": time.strftime("%Y-%m-%dT%H:%M:%S")}
-    sweep_dir.mkdir(parents=True, exist_ok=True)
-    atomic_write_text(path, json.dumps(manifest, indent=1))
+    sweep.write_manifest(spec.name, spec.description, overrides, runs)
 
 
-Job = list[RunSpec]  # one process: a run, or the seeds of a seed group (its output in the first one's log.txt)
+Job = list[RunSpec]  # one process: a run, or the seeds of a seed group (its output in the first one's log)
 Submit = Callable[[list[tuple[Job, list[str]]]], Iterable[tuple[Job, int, str]]]
 
 
@@ -264,7 +261,7 @@ def _names(job: Job) -> str:
 def _local_pool(jobs: int, threads: int, sweep_dir: Path, echo: Callable[[str], None]) -> Submit:
     def start(job: Job, cmd: list[str]) -> tuple[int, str]:
         echo(f"[sweep] {'resume' if cmd[0] == 'resume' else 'start '} {_names(job)}")
-        return _execute(cmd, threads, str(run_dir(sweep_dir, job[0]) / "log.txt"))
+        return _execute(cmd, threads, str(SweepDir(sweep_dir).log(job[0].name)))
 
     def submit(batch: list[tuple[Job, list[str]]]) -> Iterable[tuple[Job, int, str]]:
         pool = ThreadPoolExecutor(max_workers=jobs)
@@ -297,7 +294,8 @@ def _ray_pool(address: str | None, threads: int, sweep_dir: Path,
     def submit(batch: list[tuple[Job, list[str]]]) -> Iterable[tuple[Job, int, str]]:
         for job, cmd in batch:
             echo(f"[sweep] submit {_names(job)} ({'resume' if cmd[0] == 'resume' else 'new'})")
-        refs = {remote.remote(cmd, threads, str(run_dir(sweep_dir, job[0]) / "log.txt")): job for job, cmd in batch}
+        sweep = SweepDir(sweep_dir)
+        refs = {remote.remote(cmd, threads, str(sweep.log(job[0].name))): job for job, cmd in batch}
         pending = list(refs)
         try:
             while pending:
@@ -324,7 +322,7 @@ def run_sweep(
     reuse: bool = True,
     seed_axis: bool = False,
 ) -> dict[str, dict[str, Any]]:
-    """Run (or continue) every run of ``spec`` under ``sweep_dir``; returns ``status.json``'s content.
+    """Run (or continue) every run of ``spec`` under ``sweep_dir``; returns the sweep's status.
 
     A run that would start anew is instead linked to a finished run with an identical
     resolved config and seed (in this sweep or a sibling sweep directory) when ``reuse``.
@@ -343,14 +341,14 @@ def run_sweep(
         raise ConfigError(f"--jobs must be >= 1, got {jobs}")
     keep_threads = threads == 0
     threads = threads or (max(1, cores // jobs) if backend == "local" else 1)
-    lock = hold_lock(sweep_dir, "sweep")
+    lock = SweepDir(sweep_dir).lock()
     try:
         _write_manifest(spec, sweep_dir, list(overrides or []))
     except ConfigError:
         lock.close()
         raise
     previous = _raise_on_sigterm()
-    status = _Status(sweep_dir / "status.json")
+    status = _Status(SweepDir(sweep_dir))
     if backend == "ray":
         submit, close = _ray_pool(address, threads, sweep_dir, echo)
     elif backend == "local":
