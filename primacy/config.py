@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 from enum import Enum
+from functools import cache
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -19,11 +20,11 @@ import yaml
 from omegaconf import OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
-from primacy.algos import algorithm
+from primacy.algos import ALGORITHMS, algorithm
 from primacy.errors import ConfigError
 
 __all__ = ["ENV_SECTION", "ConfigError", "build_config", "describe", "load_preset", "overlay_names", "pin_precision",
-           "to_yaml"]
+           "run_path_keys", "to_yaml"]
 
 ENV_SECTION = "envs"
 """A preset's or overlay's ``envs: {ENV_ID: {...}}`` mapping: settings applied only when the run's env is ENV_ID."""
@@ -185,3 +186,21 @@ def describe(cfg: Any, prefix: str = "") -> list[tuple[str, Any, str]]:
         else:
             rows.append((key, _plain(value), f.metadata.get("help", "")))
     return rows
+
+
+@cache
+def run_path_keys() -> frozenset[str]:
+    """Dotted keys, in any registered algorithm's config, of fields marked ``setting(..., run_path=True)``:
+    paths to what another run writes."""
+
+    def marked(cfg: Any, prefix: str) -> set[str]:
+        keys: set[str] = set()
+        for f in dataclasses.fields(cfg):
+            value = getattr(cfg, f.name)
+            if dataclasses.is_dataclass(value):
+                keys |= marked(value, f"{prefix}{f.name}.")
+            elif f.metadata.get("run_path"):
+                keys.add(f"{prefix}{f.name}")
+        return keys
+
+    return frozenset().union(*(marked(entry.config(), "") for entry in ALGORITHMS.values()))

@@ -17,11 +17,16 @@ from primacy.errors import ConfigError
 __all__ = ["at_least", "finite", "in_range", "need", "positive", "setting", "widths"]
 
 
-def setting(default: Any, help: str) -> Any:
-    """A dataclass field with a default (lists copied per instance) and a one-line ``help``."""
+def setting(default: Any, help: str, run_path: bool = False) -> Any:
+    """A dataclass field with a default (lists copied per instance) and a one-line ``help``.
+
+    ``run_path`` marks a path to what another run writes (a file of it, or its directory): a
+    sweep checks such a setting only once the runs it depends on have finished.
+    """
+    metadata = {"help": help, **({"run_path": True} if run_path else {})}
     if isinstance(default, list | dict):
-        return field(default_factory=lambda d=default: type(d)(d), metadata={"help": help})
-    return field(default=default, metadata={"help": help})
+        return field(default_factory=lambda d=default: type(d)(d), metadata=metadata)
+    return field(default=default, metadata=metadata)
 
 
 def need(ok: bool, msg: str) -> None:

@@ -26,7 +26,8 @@ __all__ = ["Behaviour", "InitConfig", "OffPolicySettings"]
 class InitConfig:
     """Pre-initialised env buffer (``init.*``; the paper's Fig. 4 left)."""
 
-    policy: str = setting("", "policy.pt (or a run dir holding one): its actions fill the first init.steps env steps")
+    policy: str = setting("", "policy.pt (or a run dir holding one): its actions fill the first init.steps env steps",
+                          run_path=True)
     steps: int = setting(0, "env steps taken with init.policy instead of random actions; 0 = warmup_steps")
     deterministic: bool = setting(False, "act with the policy's mean instead of sampling")
 

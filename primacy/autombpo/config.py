@@ -41,7 +41,8 @@ class ScalesConfig:
 class AutoMBPOConfig:
     """A hyper-controller schedules this MBPO run (``autombpo.*``)."""
 
-    controller: str = setting("", "controller.pt, or the run dir of `primacy train autombpo`; empty = off")
+    controller: str = setting("", "controller.pt, or the run dir of `primacy train autombpo`; empty = off",
+                              run_path=True)
     interval: int = setting(125, "env steps between decisions (original: 125, Humanoid 500)")
     epsilon: float = setting(0.0, "probability of a uniformly random action per head (controller training)")
     sample: bool = setting(True, "sample the controller's actions (the original's evaluation); false = argmax")
@@ -96,7 +97,8 @@ class AutoMBPOTrainConfig:
     env: str = setting("Hopper-v5", "MuJoCo task of the MBPO runs")
     seed: int = setting(0, "seed of the controller, its training and the runs' seeds")
     device: Device = setting(Device.cpu, "the controller trains on the CPU (the MBPO runs: device= in `mbpo`)")
-    baseline: str = setting("", "run dir of a finished MBPO run on env at the same model UTD (its eval curve)")
+    baseline: str = setting("", "run dir of a finished MBPO run on env at the same model UTD (its eval curve)",
+                            run_path=True)
     stages: int = setting(10, "stages: N runs with the controller frozen, then PPO updates")
     runs: int = setting(10, "MBPO runs per stage")
     epochs: int = setting(50, "epochs after the warm-up per training run (the original: 50 for Hopper)")

@@ -65,7 +65,8 @@ class MBPODiagConfig(PlasticityDiagConfig):
 
     model_error: bool = setting(True, "log MMSE and VME on recent and on uniformly drawn env transitions")
     reserved_buffer: str = setting(
-        "", "replay.npz (or a run dir holding one) of another run of the same env: MMSE/VME on it too (Sec. 4.2)")
+        "", "replay.npz (or a run dir holding one) of another run of the same env: MMSE/VME on it too (Sec. 4.2)",
+        run_path=True)
 
 
 @dataclass(frozen=True)

@@ -24,7 +24,7 @@ from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
 
-from primacy.config import ConfigError, build_config
+from primacy.config import ConfigError, build_config, run_path_keys
 from primacy.run.rundir import RunDir, result_key
 from primacy.sweep.spec import RunSpec, SweepSpec
 from primacy.sweep.sweepdir import SweepDir
@@ -92,15 +92,13 @@ def job_command(sweep_dir: Path, job: list[RunSpec], threads: int, keep_threads:
             f"run.dir={pattern}", f"run.threads={threads}", "run.progress=false"]
 
 
-DEPENDENT_KEYS = ("init.policy", "diag.reserved_buffer", "baseline", "autombpo.controller")
-"""Settings that may name what a run of an ``after:`` group writes (checked when the run starts)."""
-
-
 def validate_runs(spec: SweepSpec) -> None:
     """Resolve every run's config (as ``primacy train`` would) so a bad setting stops the sweep
-    before anything starts. Settings naming files a dependency will write are checked later."""
+    before anything starts. Settings naming files a dependency will write (fields declared with
+    ``setting(..., run_path=True)``, :func:`~primacy.config.run_path_keys`) are checked later."""
+    dependent = run_path_keys()
     for run in spec.runs:
-        settings = [s for s in run.settings if not (run.after and s.split("=", 1)[0] in DEPENDENT_KEYS)]
+        settings = [s for s in run.settings if not (run.after and s.split("=", 1)[0] in dependent)]
         try:  # without what a dependency writes, the env-dependent checks wait for the run's start
             build_config(run.algo, settings, check=len(settings) == len(run.settings))
         except ConfigError as exc:
