@@ -14,7 +14,7 @@ from typing import Any
 
 from primacy.errors import ConfigError
 
-__all__ = ["ALGORITHMS", "Algorithm", "algorithm", "domain_preset_name", "gym_preset_name"]
+__all__ = ["ALGORITHMS", "DEFAULT_ALGORITHM", "Algorithm", "algorithm", "domain_preset_name", "gym_preset_name"]
 
 
 def gym_preset_name(env_id: str) -> str:
@@ -36,6 +36,8 @@ class Algorithm:
         check: env-dependent checks before anything is built (raises ``ConfigError``).
         seed_axis: ``"module:Class"`` whose ``Class(cfgs, run_dirs, checkpoints)`` trains several
             seeds in one process (``seeds=0,1,2``; ``run/seed_group.py``); empty where not built yet.
+        utd_axis: the config key of the model UTD ratio (what a report's best-over-ratios view
+            maximises over); empty without a model.
     """
 
     name: str
@@ -46,6 +48,7 @@ class Algorithm:
     preset_for: Callable[[str], str]
     check: Callable[[Any], None]
     seed_axis: str = ""
+    utd_axis: str = ""
 
     def build(self, cfg: Any, run_dir: Any, checkpoint: dict[str, Any] | None) -> Any:
         return _find(self.runner)(cfg, run_dir, checkpoint)
@@ -104,13 +107,13 @@ def _registry() -> dict[str, Algorithm]:
     return {
         "mbpo": Algorithm("mbpo", "MBPO with world model resetting (Algorithm 1)", MBPOConfig,
                           "primacy.mbpo.loop:MBPO", "mbpo", gym_preset_name, _check_mbpo,
-                          seed_axis="primacy.mbpo.seed_axis:MBPOSeedAxis"),
+                          seed_axis="primacy.mbpo.seed_axis:MBPOSeedAxis", utd_axis="model.utd_mult"),
         "sac": Algorithm("sac", "SAC alone with high UTD and agent resets (Fig. 2)", SACRunConfig,
                          "primacy.modelfree.loop:SACAlone", "sac", gym_preset_name, _check_sac,
                          seed_axis="primacy.modelfree.seed_axis:SACSeedAxis"),
         "dreamer": Algorithm("dreamer", "DreamerV2 with transition-predictor resetting (DMC, Atari 100k)",
                              DreamerConfig, "primacy.dreamer.loop:Dreamer", "dreamer", domain_preset_name,
-                             _check_dreamer),
+                             _check_dreamer, utd_axis="utd_mult"),
         "autombpo": Algorithm("autombpo", "AutoMBPO controller training, the scheduling baseline (Sec. 4.3, Fig. 15)",
                               AutoMBPOTrainConfig, "primacy.autombpo.training:ControllerTraining", "autombpo",
                               lambda env: "default", _check_autombpo),
@@ -118,6 +121,9 @@ def _registry() -> dict[str, Algorithm]:
 
 
 ALGORITHMS: dict[str, Algorithm] = _registry()
+
+DEFAULT_ALGORITHM = "mbpo"
+"""What a sweep group runs when neither it nor its preset names an ``algo``."""
 
 
 def algorithm(name: str) -> Algorithm:

@@ -4,7 +4,7 @@ Output directory::
 
     curves/<task>-return.{png,svg}     eval return, mean and 95% CI over seeds, one line per setting
     curves/panels-return.{png,svg}     the same, one panel per task in a row (two or more tasks)
-    curves/<task>-controller.{png,svg} AutoMBPO controller training: stage score against stages
+    curves/<task>-controller.{png,svg} a controller training (runs of stages): stage score against stages
     curves/<task>-<error>.{png,svg}    MMSE / VME (recent, uniform, reserved) where logged
     tables.md, tables.tex              final performance mean(lo,hi), best bolded, paper's cell beside
     aggregates.md                      IQM / median / mean (stratified bootstrap CIs), P(improvement)
@@ -26,14 +26,11 @@ import numpy as np
 
 from primacy.report.figures import curve_figure, panel_figure, settings_by_task
 from primacy.report.load import RunData, load_runs
-from primacy.report.paper import human_normalised, paper_aggregate, paper_cell, paper_note
+from primacy.report.paper import human_normalised, paper_aggregate, paper_cell, paper_note, utd_axes
 from primacy.report.stats import RESAMPLES, aggregate, bootstrap_ci, final_score, probability_of_improvement
 from primacy.report.tables import Cell, Table, to_latex, to_markdown
 
 __all__ = ["write_report"]
-
-UTD_AXES = ("utd_mult", "model.utd_mult")
-"""Axes that set the model UTD ratio (DreamerV2, MBPO): what the best-over-ratios view maximises over."""
 
 ERROR_COLUMNS = {
     "model_mmse_recent": "MMSE (recent D_env)", "model_mmse_uniform": "MMSE (uniform D_env)",
@@ -101,8 +98,8 @@ def _normalised(finals: dict[str, dict[str, list[float]]]) -> tuple[dict[str, np
 def _best_over_utd(finals: dict[str, dict[str, list[float]]], matches: dict[str, dict[str, str]]
                    ) -> tuple[dict[str, dict[str, list[float]]], dict[str, dict[str, str]]]:
     """The paper's DMC-table view: per setting without its model-UTD value, on each task the scores of the
-    ratio with the best mean. Empty when the settings do not vary a model-UTD axis."""
-    axis = next((a for a in UTD_AXES if all(a in matches.get(label, {}) for label in finals)), None)
+    ratio with the best mean. Empty when the settings do not vary a model-UTD axis (:func:`utd_axes`)."""
+    axis = next((a for a in utd_axes() if all(a in matches.get(label, {}) for label in finals)), None)
     if axis is None or len({matches[label][axis] for label in finals}) < 2:
         return {}, {}
     out: dict[str, dict[str, list[float]]] = {}
@@ -189,7 +186,7 @@ def _figures(runs: list[RunData], trainings: list[RunData], out: Path) -> list[t
         for p in curve_figure(task, settings, "stage_score", "stage score", out / "curves" /
                               f"{task.replace('/', '_')}-controller", xlabel="stage"):
             if p.suffix == ".png":
-                figures.append((f"{task}: AutoMBPO controller training", p))
+                figures.append((f"{task}: controller training", p))
     for p in panel_figure(settings_by_task(runs), "eval_return", "eval return", out / "curves" / "panels-return"):
         if p.suffix == ".png":
             figures.append(("all tasks: return", p))
@@ -221,7 +218,7 @@ def write_report(paths: list[str | Path], out: str | Path, last: int = 5, resamp
         raise ValueError(f"no {what} in " + ", ".join(map(str, paths)))
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    trainings = [r for r in runs if "stage_score" in r.columns]  # `primacy train autombpo`: no eval returns
+    trainings = [r for r in runs if "stage_score" in r.columns]  # controller trainings: no eval returns
     runs = [r for r in runs if "stage_score" not in r.columns]
     if not runs:
         raise ValueError("only controller trainings found: a report needs runs with evaluation returns")

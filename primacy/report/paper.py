@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from functools import cache
 from importlib import resources
 from typing import Any
@@ -9,7 +10,7 @@ from typing import Any
 import yaml
 
 __all__ = ["ATARI_SCORES", "human_normalised", "paper_aggregate", "paper_aggregates", "paper_cell", "paper_cells",
-           "paper_note"]
+           "paper_note", "utd_axes"]
 
 # Atari 100k (the paper's Table 4: 26 games): (random, human) scores of the usual protocol
 # (Mnih et al. 2015 / Badia et al. 2020), used for human-normalised scores.
@@ -63,8 +64,19 @@ def paper_cell(table: str, task: str, match: dict[str, str]) -> dict[str, Any] |
     return None
 
 
-AXIS_DEFAULTS = {"utd_mult": "1", "model.utd_mult": "1"}
-"""Values a sweep leaves at their default when it has no such axis (``dmc`` runs the default ratio)."""
+@cache
+def utd_axes() -> dict[str, str]:
+    """Each registered algorithm's model-UTD axis (``Algorithm.utd_axis``) and its default value, as text:
+    what a sweep without that axis runs (``dmc`` runs the default ratio)."""
+    from primacy.algos import ALGORITHMS
+
+    axes = {}
+    for entry in ALGORITHMS.values():
+        if entry.utd_axis:
+            default = functools.reduce(getattr, entry.utd_axis.split("."), entry.config())
+            axes[entry.utd_axis] = f"{default:g}" if isinstance(default, float) else str(default)
+    return axes
+
 
 _AGGREGATE_TABLES = {"dmc": ("10",), "dmc-utd": ("10", "dmc")}  # sweep preset -> the paper's aggregate tables
 
@@ -81,7 +93,7 @@ def paper_aggregate(preset: str, view: str, match: dict[str, str]) -> dict[str, 
     tables = _AGGREGATE_TABLES.get(preset.removesuffix("-smoke"), ())
     for row in paper_aggregates():
         if row["table"] in tables and row["view"] == view and all(
-            str(match.get(k, AXIS_DEFAULTS.get(k))) == str(v) for k, v in row["match"].items()
+            str(match.get(k, utd_axes().get(k))) == str(v) for k, v in row["match"].items()
         ):
             return row
     return None

@@ -2,7 +2,7 @@
 
 The columns are the algorithm's declared metrics (``run/metrics.py``); a value under an
 undeclared name raises. CSV columns use underscores (``eval_return``); TensorBoard tags
-put a slash after the namespace (``eval/return``, ``model/holdout_mse``, ``sac/critic_loss``).
+put a slash after the namespace (``eval/return``, ``model/holdout_mse``, ``reset/count``).
 On resume, rows past the checkpoint are dropped and TensorBoard events past it purged, so
 the files read as if the run had never stopped.
 """

@@ -1,5 +1,5 @@
 """A learning-curve PNG of one run: evaluation return against env steps, resets marked (for a
-controller training, ``primacy train autombpo``: its stage score against stages)."""
+run of stages without evaluations, a controller training: its stage score against stages)."""
 
 from __future__ import annotations
 

@@ -4,9 +4,9 @@
 warm-up included, as the paper's budgets count). An event is checked right after that
 step. :class:`Periodic` fires at ``first`` and then every ``every`` steps after it;
 ``every == 0`` never fires. A schedule of a value (:class:`Linear`) is a function of an
-index the algorithm chooses (MBPO: the epoch ``step // epoch_length``).
+index the algorithm chooses (e.g. the epoch ``step // epoch_length``).
 
-Each algorithm builds its own schedules from its config (MBPO: ``mbpo/cadence.py``).
+Each algorithm builds its own schedules from its config, in its own package.
 """
 
 from __future__ import annotations
@@ -37,7 +37,7 @@ def aligned(every: int, start: int = 1) -> Periodic:
 class Linear:
     """``low`` until index ``start``, then linear to ``high`` at index ``end``, then ``high``; truncated to int.
 
-    Official MBPO's rollout-length schedule ``[start, end, low, high]``.
+    The official model-based code's rollout-length schedule ``[start, end, low, high]``.
     """
 
     start: int

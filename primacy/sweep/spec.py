@@ -2,11 +2,11 @@
 
 A preset (``primacy/presets/sweeps/<name>.yaml``) looks like::
 
-    description: Fig. 3 - MBPO on Hopper at model UTD 1x..10x dUTD
+    description: Fig. 3 - Hopper at model UTD 1x..10x dUTD
     seeds: [0, 1, 2, 3, 4]
+    algo: NAME                            # a registry name (algos.py); default: algos.DEFAULT_ALGORITHM
     groups:
-      model_utd:
-        algo: mbpo
+      model_utd:                          # a group may name its own algo: too
         tasks: [Hopper-v5]                # seeds: [0] here replaces the sweep's seeds for this group
         settings: [agent.utd=20]          # every run of the group
         axes:                             # the grid: every combination
@@ -36,6 +36,7 @@ from typing import Any
 
 import yaml
 
+from primacy.algos import DEFAULT_ALGORITHM
 from primacy.config import ConfigError
 
 __all__ = ["RunSpec", "SweepSpec", "expand", "list_presets", "load_preset"]
@@ -195,7 +196,7 @@ def expand(name: str, overrides: list[str] | None = None, sweep_dir: str | Path 
     runs: list[RunSpec] = []
     for group, g in data["groups"].items():
         g = g or {}
-        algo = g.get("algo", data.get("algo", "mbpo"))
+        algo = g.get("algo", data.get("algo", DEFAULT_ALGORITHM))
         tasks = g.get("tasks", data.get("tasks", ["Hopper-v5"]))
         if smoke and "tasks" in smoke_cfg:
             tasks = [t for t in tasks if t in smoke_cfg["tasks"]] or smoke_cfg["tasks"][:1]
