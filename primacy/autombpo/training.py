@@ -29,6 +29,7 @@ from typing import Any
 
 import torch
 
+from primacy.algos import Algorithm
 from primacy.autombpo.config import AutoMBPOTrainConfig
 from primacy.autombpo.controller import Controller, ppo_clip_loss
 from primacy.autombpo.controller_file import CONTROLLER_FILE, write_controller
@@ -46,7 +47,7 @@ from primacy.sweep.runner import run_sweep
 from primacy.sweep.spec import RunSpec, SweepSpec
 from primacy.sweep.sweepdir import SweepDir
 
-__all__ = ["METRICS", "STAGES", "ControllerTraining", "check_autombpo", "episode_settings"]
+__all__ = ["CONTROLLER_TRAINING", "METRICS", "STAGES", "ControllerTraining", "check_autombpo", "episode_settings"]
 
 STAGES = RunDir.declare("stages")
 """The run dir's folder of stage sweeps, ``stages/stage-NN/`` (each a sweep directory)."""
@@ -200,3 +201,10 @@ class ControllerTraining:
             total += float(loss.detach())
             clipped = float(clip)
         return {"ppo_loss": total / ppo.updates, "ppo_clip_fraction": clipped}
+
+
+CONTROLLER_TRAINING = Algorithm(
+    "autombpo", "AutoMBPO controller training, the scheduling baseline (Sec. 4.3, Fig. 15)", AutoMBPOTrainConfig,
+    ControllerTraining, "autombpo", lambda env: "default", check_autombpo)
+"""The controller training as the command line runs it (``primacy train autombpo``): a driver of MBPO
+sweeps, so not in the algorithm registry, which it depends on (``api.program`` finds it)."""

@@ -6,20 +6,19 @@ MBPO (REFERENCE.md §2). Deviations are named in the preset files.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from enum import Enum
 
 from primacy.agents.behaviour import InitConfig, OffPolicySettings
 from primacy.agents.sac import SACConfig
-from primacy.autombpo.config import PER_TASK, AutoMBPOConfig
 from primacy.data.replay_file import ReplayConfig
 from primacy.envs.stepper import EvalConfig
 from primacy.errors import ConfigError
-from primacy.fields import in_range, need, positive, setting
+from primacy.fields import in_range, setting
 from primacy.mbpo.dynamics import DynamicsConfig
 from primacy.mbpo.rollout import RolloutConfig
 from primacy.metrics.config import PlasticityDiagConfig
-from primacy.nn.reset import ResetSpec
+from primacy.nn.reset_config import SpecResetConfig
 from primacy.run.config import RunConfig
 
 __all__ = ["MBPOConfig", "MBPODiagConfig", "ModelResetConfig", "ResetTarget", "Termination"]
@@ -37,26 +36,15 @@ class Termination(str, Enum):
 
 
 @dataclass(frozen=True)
-class ModelResetConfig(ResetSpec):
+class ModelResetConfig(SpecResetConfig):
     """Periodic resets (``reset.*``): the paper's world model resetting, or the agent reset.
 
     ``layers``, ``members``, ``alpha`` and ``optimizer`` (the :class:`ResetSpec`) say how the
-    world model is reset; they are refused unless ``target=model``.
+    world model is reset; they are refused unless ``target=model`` (:class:`SpecResetConfig`).
     """
 
     target: ResetTarget = setting(ResetTarget.none, "what is reset: none | model | agent")
     interval: int = setting(20_000, "env steps between resets (paper: 2e4)")
-
-    def __post_init__(self) -> None:
-        try:
-            super().__post_init__()
-        except ValueError as exc:
-            raise ConfigError(f"reset: {exc}") from None
-        positive("reset.interval", self.interval)
-        if self.target is not ResetTarget.model:
-            for f in fields(ResetSpec):
-                need(getattr(self, f.name) == f.default,
-                     f"reset.{f.name} applies to reset.target=model only (reset.target={self.target.value})")
 
 
 @dataclass(frozen=True)
@@ -83,7 +71,6 @@ class MBPOConfig(OffPolicySettings):
     diag: MBPODiagConfig = field(default_factory=MBPODiagConfig)
     replay: ReplayConfig = field(default_factory=ReplayConfig)
     init: InitConfig = field(default_factory=InitConfig)
-    autombpo: AutoMBPOConfig = field(default_factory=AutoMBPOConfig)
     run: RunConfig = field(default_factory=RunConfig)
 
     @property
@@ -94,11 +81,6 @@ class MBPOConfig(OffPolicySettings):
     def __post_init__(self) -> None:
         super().__post_init__()
         in_range("real_ratio", self.real_ratio, 0.0, 1.0)
-        if not self.autombpo.enabled:
-            for f in fields(AutoMBPOConfig):
-                if f.name not in PER_TASK:  # per-task values live in the env presets
-                    need(getattr(self.autombpo, f.name) == f.default,
-                         f"autombpo.{f.name} applies only to a controller-driven run (set autombpo.controller)")
         if self.reset.target is ResetTarget.model:
             try:
                 self.reset.check(num_layers=len(self.model.hidden), num_members=self.model.members)
