@@ -17,7 +17,7 @@ from typing import Any
 
 from primacy.errors import ConfigError
 
-__all__ = ["ALGORITHMS", "Algorithm", "algorithm", "domain_preset_name", "gym_preset_name"]
+__all__ = ["ALGORITHMS", "DEFAULT_ALGORITHM", "Algorithm", "algorithm", "domain_preset_name", "gym_preset_name"]
 
 
 def gym_preset_name(env_id: str) -> str:
@@ -41,6 +41,8 @@ class Algorithm:
         preset_for: env id → preset stem.
         check: env-dependent checks before anything is built (raises ``ConfigError``).
         seed_axis: whether one run may train several seeds in one process (``seeds=0,1,2``).
+        utd_axis: the config key of the model UTD ratio (what a report's best-over-ratios view
+            maximises over); empty without a model.
     """
 
     name: str
@@ -51,6 +53,7 @@ class Algorithm:
     preset_for: Callable[[str], str]
     check: Callable[[Any], None]
     seed_axis: bool = False
+    utd_axis: str = ""
 
     def build(self, cfgs: list[Any], run_dirs: list[Any], checkpoints: list[dict[str, Any]] | None) -> Any:
         """The run of ``cfgs`` (one per seed) in ``run_dirs``, restored from ``checkpoints`` when resuming."""
@@ -117,17 +120,20 @@ def _registry() -> dict[str, Algorithm]:
     return {
         "mbpo": Algorithm("mbpo", "MBPO with world model resetting (Algorithm 1)", ControlledMBPOConfig,
                           "primacy.autombpo.plugin:build_mbpo", "mbpo", gym_preset_name, _check_mbpo,
-                          seed_axis=True),
+                          seed_axis=True, utd_axis="model.utd_mult"),
         "sac": Algorithm("sac", "SAC alone with high UTD and agent resets (Fig. 2)", SACRunConfig,
                          "primacy.modelfree.loop:SACAlone", "sac", gym_preset_name, _check_sac,
                          seed_axis=True),
         "dreamer": Algorithm("dreamer", "DreamerV2 with transition-predictor resetting (DMC, Atari 100k)",
                              DreamerConfig, "primacy.dreamer.loop:Dreamer", "dreamer", domain_preset_name,
-                             _check_dreamer),
+                             _check_dreamer, utd_axis="utd_mult"),
     }
 
 
 ALGORITHMS: dict[str, Algorithm] = _registry()
+
+DEFAULT_ALGORITHM = "mbpo"
+"""What a sweep group runs when neither it nor its preset names an ``algo``."""
 
 
 def algorithm(name: str) -> Algorithm:

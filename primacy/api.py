@@ -9,6 +9,7 @@ A run directory made here is one ``primacy resume`` and ``primacy report`` read.
 from __future__ import annotations
 
 import dataclasses
+import importlib
 import time
 from pathlib import Path
 from typing import Any
@@ -23,6 +24,14 @@ from primacy.run.rundir import RunDir
 __all__ = ["RESUME_KEYS", "open_run", "program", "programs", "resume", "train"]
 
 RESUME_KEYS = ("total_steps", "device", "run.threads", "run.progress", "run.checkpoint_every")
+
+
+def _declare_artifacts(entry: Algorithm) -> None:
+    """Import the modules that build ``entry``'s runs before a new run directory is checked: their
+    parts declare the names of their artifacts to :class:`RunDir` when imported (a runner given as a
+    class is imported already)."""
+    if isinstance(entry.runner, str):
+        importlib.import_module(entry.runner.partition(":")[0])
 
 
 def _drivers() -> dict[str, Algorithm]:
@@ -104,6 +113,7 @@ def train(algo: str, settings: list[str] | None = None) -> Path | list[Path]:
     entry = program(algo)
     cfg = build_config(entry, settings)
     cfgs, dirs = _members(algo, entry, cfg)
+    _declare_artifacts(entry)
     launch.start(algo, entry.build, cfgs, [to_yaml(c) for c in cfgs], dirs, [{FIXED: fixed_settings(c)} for c in cfgs])
     return [d.path for d in dirs] if getattr(cfg, "seeds", None) else dirs[0].path
 

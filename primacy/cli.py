@@ -91,7 +91,7 @@ def _print_plan(spec, sweep_dir: Path, seed_axis: bool) -> None:
     print(f"sweep {spec.name}: {len(spec.runs)} runs under {sweep_dir}" + (f" - {spec.description}"
                                                                          if spec.description else ""))
     planned = plan(spec, sweep_dir)
-    for job in seed_jobs(sweep_dir, [(r, s) for r, s in planned if s != "done"], group_new=seed_axis):
+    for job in seed_jobs(sweep_dir, [(r, s) for r, s in planned if s != "done"], group_new=seed_axis, lookup=program):
         for run in job:
             print(f"  [{state_of(sweep_dir, run):6s}] {run.name}")
         print(f"           primacy {' '.join(job_command(sweep_dir, job, 1))}")
@@ -105,6 +105,7 @@ def cmd_sweep(args: argparse.Namespace) -> None:
     from primacy.run.rundir import check_writable_dir
     from primacy.sweep.runner import run_sweep, validate_runs
     from primacy.sweep.spec import expand, list_presets
+    from primacy.sweep.sweepdir import SweepDir
 
     if args.list:
         for name in list_presets():
@@ -116,7 +117,7 @@ def cmd_sweep(args: argparse.Namespace) -> None:
     try:
         check_writable_dir(sweep_dir, "--dir")
         spec = expand(args.preset, args.settings, sweep_dir)
-        validate_runs(spec)
+        validate_runs(spec, program)
     except ConfigError as exc:
         _fail(str(exc))
     if args.jobs < 0 or args.threads < 0:
@@ -127,19 +128,19 @@ def cmd_sweep(args: argparse.Namespace) -> None:
         _print_plan(spec, sweep_dir, args.seed_axis)
         return
     try:
-        status = run_sweep(spec, sweep_dir, args.settings, backend=args.backend, jobs=args.jobs,
+        status = run_sweep(spec, sweep_dir, args.settings, backend=args.backend, jobs=args.jobs, lookup=program,
                            address=args.address, threads=args.threads, echo=lambda line: print(line, flush=True),
                            reuse=not args.no_reuse, seed_axis=args.seed_axis)
     except (ConfigError, DirectoryBusy) as exc:
         _fail(str(exc))
     except KeyboardInterrupt:
         print(f"\nsweep interrupted; run the same command again to continue (finished runs are skipped, "
-              f"interrupted ones resume from their checkpoints): status in {sweep_dir / 'status.json'}",
+              f"interrupted ones resume from their checkpoints): status in {SweepDir(sweep_dir).status}",
               file=sys.stderr)
         raise SystemExit(130) from None
     failed = {k: v for k, v in status.items() if v["state"] == "failed"}
     print(f"sweep {spec.name}: {len(status) - len(failed)} done, {len(failed)} failed; "
-          f"status in {sweep_dir / 'status.json'}; report with `primacy report {sweep_dir}`")
+          f"status in {SweepDir(sweep_dir).status}; report with `primacy report {sweep_dir}`")
     for name, st in failed.items():
         print(f"  failed: {name}: {st.get('error', '')}", file=sys.stderr)
     if failed:

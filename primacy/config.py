@@ -10,7 +10,9 @@ checks run. Every field carries a one-line help string that ``primacy config`` p
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Iterable
 from enum import Enum
+from functools import cache
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -19,12 +21,12 @@ import yaml
 from omegaconf import OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
-from primacy.algos import Algorithm, algorithm
+from primacy.algos import ALGORITHMS, Algorithm, algorithm
 from primacy.errors import ConfigError
 from primacy.run.config import parse_seeds
 
 __all__ = ["ENV_SECTION", "ConfigError", "build_config", "describe", "load_preset", "overlay_names", "pin_precision",
-           "to_yaml"]
+           "run_path_keys", "to_yaml"]
 
 ENV_SECTION = "envs"
 """A preset's or overlay's ``envs: {ENV_ID: {...}}`` mapping: settings applied only when the run's env is ENV_ID."""
@@ -188,3 +190,22 @@ def describe(cfg: Any, prefix: str = "") -> list[tuple[str, Any, str]]:
         else:
             rows.append((key, _plain(value), f.metadata.get("help", "")))
     return rows
+
+
+@cache
+def run_path_keys(configs: Iterable[type] | None = None) -> frozenset[str]:
+    """Dotted keys, in ``configs`` (default: every registered algorithm's), of fields marked
+    ``setting(..., run_path=True)``: paths to what another run writes."""
+
+    def marked(cfg: Any, prefix: str) -> set[str]:
+        keys: set[str] = set()
+        for f in dataclasses.fields(cfg):
+            value = getattr(cfg, f.name)
+            if dataclasses.is_dataclass(value):
+                keys |= marked(value, f"{prefix}{f.name}.")
+            elif f.metadata.get("run_path"):
+                keys.add(f"{prefix}{f.name}")
+        return keys
+
+    configs = [entry.config for entry in ALGORITHMS.values()] if configs is None else configs
+    return frozenset().union(*(marked(config(), "") for config in configs))

@@ -45,8 +45,12 @@ from primacy.run.rundir import RunDir
 from primacy.run.shell import RunShell
 from primacy.sweep.runner import run_sweep
 from primacy.sweep.spec import RunSpec, SweepSpec
+from primacy.sweep.sweepdir import SweepDir
 
-__all__ = ["CONTROLLER_TRAINING", "METRICS", "ControllerTraining", "check_autombpo", "episode_settings"]
+__all__ = ["CONTROLLER_TRAINING", "METRICS", "STAGES", "ControllerTraining", "check_autombpo", "episode_settings"]
+
+STAGES = RunDir.declare("stages")
+"""The run dir's folder of stage sweeps, ``stages/stage-NN/`` (each a sweep directory)."""
 
 METRICS = [
     Metric("stage_score", "mean over the stage's runs of their summed rewards (return above the baseline / scale)"),
@@ -123,7 +127,7 @@ class ControllerTraining:
     # ------------------------------------------------------------------ one stage
     def stage(self, k: int) -> dict[str, Any]:
         cfg, eps = self.cfg, _epsilon(k, self.cfg)
-        folder = self.dir.path / "stages" / f"stage-{k:02d}"
+        folder = self.dir.path / STAGES / f"stage-{k:02d}"
         folder.mkdir(parents=True, exist_ok=True)
         frozen = folder / CONTROLLER_FILE
         write_controller(frozen, self.controller, self.steps, cfg.env, k)
@@ -169,8 +173,8 @@ class ControllerTraining:
         else:
             name, s = next(iter(failed.items()))
             raise RunError(f"stage {k}: run {name} failed twice ({s.get('error', '?')}); see "
-                           f"{folder / 'runs' / name / 'log.txt'}, then `primacy resume {self.dir.path}`")
-        return [read_episode(folder / "runs" / r.name, self.baseline, self.warmup, cfg.ppo.reward_scale)
+                           f"{SweepDir(folder).log(name)}, then `primacy resume {self.dir.path}`")
+        return [read_episode(SweepDir(folder).run_dir(r.name), self.baseline, self.warmup, cfg.ppo.reward_scale)
                 for r in spec.runs]
 
     def _ppo(self, episodes: list[Episode]) -> dict[str, float]:

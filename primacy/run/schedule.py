@@ -1,8 +1,8 @@
 """Schedules of a run, all in one phase convention: the run's one clock vocabulary.
 
 **Convention.** ``step`` is the number of loop steps taken so far (1 after the first step,
-warm-up included, as the paper's budgets count); a loop step is an env step for MBPO and
-SAC alone and an agent step (``action_repeat`` env steps) for DreamerV2. An event is
+warm-up included, as the paper's budgets count); a loop step is an env step, or an agent
+step (``action_repeat`` env steps) for an algorithm that repeats its actions. An event is
 checked right after that step.
 
 - :class:`Periodic` fires at ``first`` and then every ``every`` steps after it; ``every == 0``
@@ -13,13 +13,13 @@ checked right after that step.
 - :class:`Ratio` is an update rate, ``utd_mult`` updates per ``every`` steps: the base rate
   ``1 / every`` times the UTD multiplier (the paper's model UTD, Sec. 4 and Appendix C.1).
 - :class:`Linear` is a schedule of a value, a function of an index the algorithm chooses
-  (MBPO: the epoch ``step // epoch_length``).
+  (e.g. the epoch ``step // epoch_length``).
 
 The counting schedules are stateless. :meth:`ResetSchedule.count` and :meth:`Ratio.count`
 give the events due by a step; a loop that runs ``count(step) - done`` events keeps ``done``
 in its checkpointed counters, so a resumed run decides exactly as an uninterrupted one.
 
-Each algorithm builds its own schedules from its config (MBPO: ``mbpo/cadence.py``).
+Each algorithm builds its own schedules from its config, in its own package.
 """
 
 from __future__ import annotations
@@ -70,11 +70,11 @@ class ResetSchedule:
 
     Attributes:
         interval: units between resets; 0 never resets.
-        factor: units per loop step (Dreamer: ``ResetUnit.per_step(action_repeat)``; else 1).
-        start: the first step that may reset (MBPO, SAC alone: the first learning step).
+        factor: units per loop step (``ResetUnit.per_step(action_repeat)`` where actions repeat; else 1).
+        start: the first step that may reset (e.g. the first learning step).
         last: the run's last step, where a reset would be used by nothing, so none fires there
-            (Dreamer: 2e5 frames fire once in Atari 100k); ``None``: a reset may fire at any
-            step, the last included (MBPO and SAC alone, as their papers' code).
+            (e.g. 2e5 frames fire once in Atari 100k); ``None``: a reset may fire at any
+            step, the last included (as the state-based algorithms' papers' code does).
     """
 
     interval: int
@@ -109,13 +109,14 @@ class Ratio:
     ``utd_mult`` means the same in every algorithm (a multiplier of the base update rate); two
     modes turn the rate into steps, each the algorithm's own and kept exactly:
 
-    - :attr:`period` (MBPO's model training, ``model.utd_mult``): one update every
+    - :attr:`period` (e.g. a model training every ``model.train_every`` steps): one update every
       ``max(1, round(every / mult))`` steps, so each training fits the model at evenly spaced steps.
-    - :meth:`count` (DreamerV2, ``utd_mult``): ``floor(steps · mult / every)`` updates by
-      ``steps`` steps, fractions carrying over (2× at ``every = 1`` gives two updates per step).
+    - :meth:`count` (e.g. a world model trained every ``train_every`` agent steps):
+      ``floor(steps · mult / every)`` updates by ``steps`` steps, fractions carrying over (2× at
+      ``every = 1`` gives two updates per step).
 
     Attributes:
-        every: steps per update at 1× (``model.train_every``; Dreamer's ``train_every``).
+        every: steps per update at 1× (the algorithm's ``train_every``).
         mult: the UTD multiplier (> 0).
     """
 
@@ -136,7 +137,7 @@ class Ratio:
 class Linear:
     """``low`` until index ``start``, then linear to ``high`` at index ``end``, then ``high``; truncated to int.
 
-    Official MBPO's rollout-length schedule ``[start, end, low, high]``.
+    The official model-based code's rollout-length schedule ``[start, end, low, high]``.
     """
 
     start: int

@@ -9,6 +9,7 @@ import time
 
 import pytest
 
+from primacy.api import program
 from primacy.cli import main
 from primacy.config import ConfigError
 from primacy.sweep.runner import run_sweep
@@ -31,7 +32,9 @@ def test_every_paper_preset_and_its_smoke_variant_expand_and_validate():
         validate_runs(smoke)
     fig15 = expand("fig15")  # per task: 1 baseline, 1 controller training, 5 driven runs, 5 reset runs
     assert len(fig15.runs) == 48 and {r.algo for r in fig15.runs} == {"mbpo", "autombpo"}
-    validate_runs(expand("fig15-smoke"))
+    with pytest.raises(ConfigError, match="unknown algorithm 'autombpo'"):  # a driver: the registry lacks it
+        validate_runs(expand("fig15-smoke"))
+    validate_runs(expand("fig15-smoke"), program)  # the command line's lookup knows the drivers
     parity = expand("bf16")  # 2 tasks x (fp32, bf16) x 5 seeds; both precisions of agent and model together
     assert len(parity.runs) == 20 and {r.group for r in parity.runs} == {"fp32", "bf16"}
     for run in parity.runs:
@@ -40,7 +43,7 @@ def test_every_paper_preset_and_its_smoke_variant_expand_and_validate():
 
 
 def test_fig15_smoke_chains_baseline_controller_training_and_driven_runs(tmp_path):
-    status = run_sweep(expand("fig15-smoke", sweep_dir=tmp_path), tmp_path, jobs=2, echo=lambda s: None)
+    status = run_sweep(expand("fig15-smoke", sweep_dir=tmp_path), tmp_path, jobs=2, echo=lambda s: None, lookup=program)
     assert {s["state"] for s in status.values()} == {"done"} and len(status) == 6
     runs = tmp_path / "runs"
     assert (runs / "controller-Hopper-v5-s0" / "controller.pt").exists()
