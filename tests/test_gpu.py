@@ -13,9 +13,9 @@ def test_tiny_run_on_cuda(tmp_path):
     run = open_run("mbpo", ["overlay=tiny", "device=cuda", "reset.target=model", "reset.interval=300",
                             f"run.dir={tmp_path}", "run.tensorboard=false"])
     run.train()
-    run.shell.close()
-    assert run.shell.step == run.cfg.total_steps and run.learner.counters.resets == 2
-    assert next(run.model.parameters()).is_cuda and len(run.learner.env_buffer) == run.cfg.total_steps
+    run.shells[0].close()
+    assert run.step == run.cfg.total_steps and run.learner.counters[0].resets == 2
+    assert next(run.model.parameters()).is_cuda and len(run.learner.env_buffers[0]) == run.cfg.total_steps
 
 
 @pytest.mark.skipif(torch.cuda.is_available(), reason="checks the error without CUDA")
@@ -36,7 +36,7 @@ def _graphed_run(run_dir, target: str, crash_at: int = 0, resume: bool = False):
     original = MBPO.update_agent
 
     def update_agent(n):
-        if run.shell.step == crash_at:
+        if run.step == crash_at:
             raise KeyboardInterrupt("simulated crash")
         return original(run, n)
 
@@ -44,7 +44,7 @@ def _graphed_run(run_dir, target: str, crash_at: int = 0, resume: bool = False):
     try:
         run.train()
     finally:
-        run.shell.close()
+        run.shells[0].close()
     return run
 
 

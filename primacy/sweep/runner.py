@@ -61,7 +61,7 @@ def _without_seed(settings: list[str]) -> list[str]:
 
 Lookup = Callable[[str], Algorithm]
 """Name → registry entry of what a run trains: ``algos.algorithm`` (the default), or the command line's
-``api.program``, which also knows the drivers above the registry (the AutoMBPO controller training)."""
+``api.program``, which also knows the drivers above the registry (programs that run other runs)."""
 
 
 def seed_jobs(sweep_dir: Path, runs: list[tuple[RunSpec, str]], group_new: bool = True,

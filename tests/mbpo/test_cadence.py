@@ -45,7 +45,7 @@ def test_reset_never_during_warmup():
 def test_the_run_builds_the_same_cadence(tmp_path):
     run = open_run("mbpo", ["overlay=tiny", "reset.target=model", "reset.interval=130", f"run.dir={tmp_path}",
                             "run.tensorboard=false"])
-    run.shell.close()
+    run.shells[0].close()
     assert run.cadence == Cadence.build(200, 100, 100, 130)
 
 

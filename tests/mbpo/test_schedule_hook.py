@@ -9,6 +9,7 @@ from primacy.mbpo.loop import MBPO
 from primacy.mbpo.schedule_hook import Knobs
 from primacy.run.metrics import Metric
 from primacy.run.rundir import RunDir
+from primacy.run.shell import end_steps
 
 SETTINGS = ["env=InvertedPendulum-v5", "overlay=tiny", "total_steps=400", "run.tensorboard=false"]
 
@@ -49,31 +50,31 @@ class FixedPlugin:
 
 def test_a_plugin_moves_utd_rollout_length_and_ratio_after_the_model_training(tmp_path):
     cfg = build_config("mbpo", [*SETTINGS, f"run.dir={tmp_path}"])
-    run = MBPO(cfg, RunDir(tmp_path), None, FixedPlugin())
-    run.shell.start()
+    run = MBPO([cfg], [RunDir(tmp_path)], None, FixedPlugin())
+    run.start()
     before = {}
     try:
-        while run.shell.step < 300:  # up to the first decision's step
+        while run.step < 300:  # up to the first decision's step
             metrics = run.learner.env_step()
-            if run.shell.step == 250:
-                before = run.learner.counters.updates
-            step = run.shell.step
+            if run.step == 250:
+                before = run.learner.counters[0].updates
+            step = run.step
             if run.cadence.model(step):
                 metrics |= run.train_model()
             if run.schedule.due(step):
-                metrics |= run.schedule.decide(step, run, metrics)
+                metrics |= [run.schedule.decide(step, run, metrics[0])]
             if run.cadence.rollout(step):
                 metrics |= run.rollout()
             if run.cadence.learning(step):
                 metrics |= run.update_agent(run.agent_utd)
-            run.shell.end_step(metrics, run.evaluate)
+            end_steps(run.shells, metrics, run.evaluate)
         assert run.schedule.calls == [(250, False), (300, True)]  # 300: right after that step's model training
-        assert run.learner.counters.updates - before == 51 * 3  # agent UTD 3 from the decision at 250 on
-        assert run.mixer.real_ratio == 0.5
-        assert metrics["rollout_length"] == 2
+        assert run.learner.counters[0].updates - before == 51 * 3  # agent UTD 3 from the decision at 250 on
+        assert run.mixers[0].real_ratio == 0.5
+        assert metrics[0]["rollout_length"] == 2
         run.train()  # the rest, through the loop itself
     finally:
-        run.shell.close()
+        run.shells[0].close()
     assert run.schedule.calls[-1] == (400, True)
     assert run.schedule.saves >= 1
     saved = RunDir(tmp_path).load_checkpoint()["parts"]["fixed"]
