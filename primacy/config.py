@@ -10,7 +10,6 @@ checks run. Every field carries a one-line help string that ``primacy config`` p
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Iterable
 from enum import Enum
 from functools import cache
 from importlib import resources
@@ -74,7 +73,7 @@ def build_config(algo: str | Algorithm, overrides: list[str] | None = None, base
     """Resolve a config of ``algo``: defaults ← env preset ← overlays ← ``key=value`` overrides.
 
     Args:
-        algo: a registry name (``mbpo``, ``sac``) or an entry (a driver's, e.g. ``api.program("autombpo")``).
+        algo: a registry name (``mbpo``, ``sac``) or an entry (a driver's, from ``api.program``).
         overrides: ``key=value`` strings (dotted keys, OmegaConf grammar for lists).
             ``overlay=a,b`` applies ``presets/<algo>/overlays/{a,b}.yaml`` after the env preset.
         base: a resolved config mapping to start from instead of the defaults (resume).
@@ -193,7 +192,7 @@ def describe(cfg: Any, prefix: str = "") -> list[tuple[str, Any, str]]:
 
 
 @cache
-def run_path_keys(configs: Iterable[type] | None = None) -> frozenset[str]:
+def run_path_keys(configs: tuple[type, ...] | None = None) -> frozenset[str]:
     """Dotted keys, in ``configs`` (default: every registered algorithm's), of fields marked
     ``setting(..., run_path=True)``: paths to what another run writes."""
 

@@ -319,19 +319,21 @@ class SAC:
         return cut_module(self.actor.state_dict(), 1, s)
 
     # ------------------------------------------------------------------ state
+    def _live_state(self) -> dict[str, Any]:
+        """Networks, targets, ``log_alpha`` and the three optimizer states of all seeds, not copied."""
+        return {
+            "actor": self.actor.state_dict(),
+            "critic": self.critic.state_dict(),
+            "critic_target": self.critic_target.state_dict(),
+            "log_alpha": self.log_alpha.detach(),
+            "actor_optim": self.actor_optim.state_dict(),
+            "critic_optim": self.critic_optim.state_dict(),
+            "alpha_optim": self.alpha_optim.state_dict(),
+        }
+
     def state_dict(self) -> dict[str, Any]:
         """A snapshot (deep copy) of networks, targets, ``log_alpha`` and the three optimizer states, all seeds."""
-        return copy.deepcopy(
-            {
-                "actor": self.actor.state_dict(),
-                "critic": self.critic.state_dict(),
-                "critic_target": self.critic_target.state_dict(),
-                "log_alpha": self.log_alpha.detach(),
-                "actor_optim": self.actor_optim.state_dict(),
-                "critic_optim": self.critic_optim.state_dict(),
-                "alpha_optim": self.alpha_optim.state_dict(),
-            }
-        )
+        return copy.deepcopy(self._live_state())
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
         """Restore what :meth:`state_dict` returned; the next update continues bit-identically."""
@@ -353,7 +355,7 @@ class SAC:
         """Seed ``s``'s part of :meth:`state_dict` (or of ``state``), shaped as a one-seed SAC's: what a
         single run's checkpoint holds (actor member ``s``, critic members ``2s``, ``2s + 1``, ``log_alpha[s]``
         and the same rows of every Adam moment)."""
-        state = self.state_dict() if state is None else state
+        state = self._live_state() if state is None else state  # every entry below is cut out as a copy
         out: dict[str, Any] = {net: cut_module(state[net], rows, s) for net, rows in self.ROWS.items()}
         out["log_alpha"] = state["log_alpha"][s].clone()
         for name, rows in self.OPTIM_ROWS.items():

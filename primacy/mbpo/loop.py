@@ -76,7 +76,7 @@ def train(run: MBPO) -> None:
     so the agent always learns from rollouts of the freshest model. The reset comes last, as in
     the listing; a rollout that finds the reset (stale) model retrains it first, so a reset
     model is never rolled out before it has been retrained (REFERENCE §1). A schedule hook
-    (``mbpo/schedule_hook.py``, e.g. AutoMBPO's controller) decides after the model training, so
+    (``mbpo/schedule_hook.py``, e.g. a learned hyper-controller) decides after the model training, so
     it sees the newest holdout loss and acts on this step's rollout and agent updates.
     """
     cfg, when = run.cfg, run.cadence

@@ -1,4 +1,4 @@
-"""MBPO's schedule hook: how a plug-in (e.g. AutoMBPO's controller) moves three of its settings.
+"""MBPO's schedule hook: how a plug-in (e.g. a learned hyper-controller) moves three of its settings.
 
 MBPO knows nothing of any plug-in; a plug-in implements :class:`SchedulePlugin` and is handed to
 :class:`~primacy.mbpo.loop.MBPO` by whoever builds the run (the registry, ``algos.py``).
@@ -35,7 +35,7 @@ __all__ = ["Knobs", "ScheduleHook", "SchedulePlugin"]
 
 @dataclass(frozen=True)
 class Knobs:
-    """The MBPO settings a schedule hook moves (AutoMBPO starts at real ratio 0.05)."""
+    """The MBPO settings a schedule hook moves."""
 
     real_ratio: float = 0.05
     agent_utd: int = 20

@@ -107,7 +107,7 @@ def validate_runs(spec: SweepSpec, lookup: Lookup = algorithm) -> None:
             entry = lookup(run.algo)
         except ConfigError as exc:
             raise ConfigError(f"run {run.name}: {exc}") from None
-        dependent = run_path_keys([entry.config])
+        dependent = run_path_keys((entry.config,))
         settings = [s for s in run.settings if not (run.after and s.split("=", 1)[0] in dependent)]
         try:  # without what a dependency writes, the env-dependent checks wait for the run's start
             build_config(entry, settings, check=len(settings) == len(run.settings))
