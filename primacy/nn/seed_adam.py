@@ -50,6 +50,7 @@ class SeedAdam:
         self.active = [True] * seeds
         self.moments: dict[int, dict[str, torch.Tensor]] = {}  # parameter index -> exp_avg, exp_avg_sq
         self.steps: list[dict[int, torch.Tensor]] = [{} for _ in range(seeds)]
+        self.together = True  # every seed has taken every step: the seeds share their step tensors
         self._fused = self.params[0].device.type in ("cpu", "cuda")
         self._index = index = {id(p): i for i, p in enumerate(self.params)}
         self._indices = [[index[id(p)] for p in g["params"]] for g in self.param_groups]  # per group
@@ -75,6 +76,8 @@ class SeedAdam:
         seeds = sorted({int(x) // r for x in rows.tolist()})
         if sorted(rows.tolist()) != [x for s in seeds for x in range(r * s, r * (s + 1))]:
             raise ValueError("SeedAdam restarts whole seeds' rows only")
+        if len(seeds) < self.seeds:
+            self._apart()
         if i in self.moments:
             for k in _MOMENTS:
                 self.moments[i][k].index_fill_(0, rows.to(self.moments[i][k].device), 0)
@@ -85,27 +88,46 @@ class SeedAdam:
         for p in self.params:
             p.grad = None
 
+    def _apart(self) -> None:
+        """From now on each seed counts its own steps (its step tensors are no longer shared)."""
+        if self.together:
+            self.together = False
+            self.steps = [self.steps[0], *({i: t.clone() for i, t in self.steps[0].items()}
+                                           for _ in range(self.seeds - 1))]
+
     @torch.no_grad()
     def step(self) -> None:
-        """One Adam step of every active seed's rows (parameters with a gradient)."""
+        """One Adam step of every active seed's rows (parameters with a gradient). While every seed has
+        taken every step, one fused call per group steps all seeds' rows (a single run: exactly
+        ``torch.optim.Adam``'s call); once they part, each active seed's rows are stepped apart."""
+        if not all(self.active):
+            self._apart()
         for g, indices in zip(self.param_groups, self._indices, strict=True):
             live = [i for i in indices if self.params[i].grad is not None]
             for i in live:
                 if i not in self.moments:
                     p = self.params[i]
                     self.moments[i] = {k: torch.zeros_like(p, memory_format=torch.preserve_format) for k in _MOMENTS}
+                    shared = torch.zeros((), dtype=torch.float32, device=p.device if self._fused else "cpu")
                     for steps in self.steps:
-                        steps[i] = torch.zeros((), dtype=torch.float32, device=p.device if self._fused else "cpu")
+                        steps[i] = shared if self.together else shared.clone()
+            if not live:
+                continue
+            options = dict(fused=self._fused or None, amsgrad=False, beta1=g["betas"][0], beta2=g["betas"][1],
+                           lr=g["lr"], weight_decay=g["weight_decay"], eps=g["eps"], maximize=False)
+            if self.together:
+                adam([self.params[i] for i in live], [self.params[i].grad for i in live],
+                     [self.moments[i]["exp_avg"] for i in live], [self.moments[i]["exp_avg_sq"] for i in live], [],
+                     [self.steps[0][i] for i in live], **options)
+                continue
             for s in range(self.seeds):
-                if not self.active[s] or not live:
+                if not self.active[s]:
                     continue
                 views = [(self.params[i][self._rows(i, s)], self.params[i].grad[self._rows(i, s)],
                           self.moments[i]["exp_avg"][self._rows(i, s)], self.moments[i]["exp_avg_sq"][self._rows(i, s)],
                           self.steps[s][i]) for i in live]
                 params, grads, m, v, steps = map(list, zip(*views, strict=True))
-                adam(params, grads, m, v, [], steps, fused=self._fused or None, amsgrad=False,
-                     beta1=g["betas"][0], beta2=g["betas"][1], lr=g["lr"], weight_decay=g["weight_decay"],
-                     eps=g["eps"], maximize=False)
+                adam(params, grads, m, v, [], steps, **options)
 
     # ------------------------------------------------------------------ seed states
     def seed_state(self, s: int) -> dict[str, Any]:
@@ -133,6 +155,9 @@ class SeedAdam:
         self.steps = [{i: st["state"][i]["step"].detach().clone().to(torch.float32) for i in keys} for st in states]
         if self._fused:
             self.steps = [{i: t.to(self.params[i].device) for i, t in steps.items()} for steps in self.steps]
+        self.together = all(torch.equal(steps[i].cpu(), self.steps[0][i].cpu()) for steps in self.steps for i in keys)
+        if self.together:  # share the step tensors again (see :meth:`step`)
+            self.steps = [self.steps[0]] * self.seeds
 
 
 class _StateView:
