@@ -1,9 +1,10 @@
 """A SAC agent acting in a Box env: the part MBPO and SAC alone both compose.
 
-:class:`OffPolicyLearner` builds, on a run shell, the env stepper, D_env, the SAC agent and
-its behaviour policy, declares them as checkpoint parts, and offers the steps both loops
-call: :meth:`env_step`, :meth:`update`, :meth:`reset_agent`, :meth:`evaluate`,
-:meth:`plasticity` and :meth:`finish`. Each step returns a dict of declared metrics.
+:class:`OffPolicyLearner` builds, for each of a run's S seeds (a single run: one), the env
+stepper, D_env and behaviour policy on that seed's shell, and one SAC of S seeds; it declares each
+seed's parts (its slice of the SAC included) on its shell, and offers the steps both loops call:
+:meth:`env_step`, :meth:`update`, :meth:`reset_agent`, :meth:`evaluate`, :meth:`plasticity` and
+:meth:`finish`. Each step returns declared metrics, one dict per seed.
 """
 
 from __future__ import annotations

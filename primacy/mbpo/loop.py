@@ -1,8 +1,10 @@
 """MBPO with world model resetting: Algorithm 1 of the paper, and the parts it is made of.
 
-:func:`train` is Algorithm 1; :class:`MBPO` composes the run shell (``run/shell.py``), the
-SAC learner in its Box env (``agents/offpolicy.py``), the dynamics ensemble, D_model and
-the batch mixer, and owns the steps the loop calls. Each step returns declared metrics.
+:func:`train` is Algorithm 1; :class:`MBPO` composes, for a run of S >= 1 seeds, their run
+shells (``run/shell.py``), the SAC learner in their Box envs (``agents/offpolicy.py``), one
+dynamics ensemble of S seeds and its trainer (``mbpo/trainer.py``), each seed's D_model and
+batch mixer, and owns the steps the loop calls. Each step returns declared metrics, one dict
+per seed.
 """
 
 from __future__ import annotations

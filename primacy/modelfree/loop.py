@@ -1,9 +1,10 @@
 """SAC alone with a high UTD ratio and agent resets: the model-free baseline (paper Sec. 3, Fig. 2).
 
-Per env step: act (random during the warm-up, or a saved policy's with ``init.policy``) and
-store in D_env; past the warm-up, ``agent.utd`` SAC updates on D_env batches; when due,
-reset the whole agent (Nikishin et al. 2022: actor, critics, targets, temperature and their
-optimizer states); when due, evaluate (with the critic's and actor's plasticity
+One loop for a run of S >= 1 seeds (a single run: one). Per env step, for every seed: act
+(random during the warm-up, or a saved policy's with ``init.policy``) and store in D_env; past
+the warm-up, ``agent.utd`` SAC updates on D_env batches; when due, reset the whole agent
+(Nikishin et al. 2022: actor, critics, targets, temperature and their optimizer states); when
+due, evaluate (with the critic's and actor's plasticity
 diagnostics) and checkpoint.
 """
 
