@@ -92,6 +92,8 @@ class OffPolicyLearner:
                                                               seed_views(self.agent, len(cfgs)), self.counters,
                                                               range(len(cfgs)), strict=True):
             shell.declare(stepper=stepper, env_buffer=buffer, agent=view, agent_counters=counters)
+            if stepper.inexact_note():
+                shell.notes.append(stepper.inexact_note())
             shell.watch("agent", lambda: [*self.agent.actor.parameters(), *self.agent.critic.parameters(),
                                           self.agent.log_alpha])
             shell.after_save.append(lambda s=s: self.save_policy(s))

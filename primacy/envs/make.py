@@ -146,9 +146,8 @@ def target_entropy(env_id: str, act_dim: int) -> float:
 @cache
 def box_env_facts(env_id: str) -> tuple[int, int, str]:
     """``(obs_dim, act_dim, problem)`` of ``make_env(env_id)``; ``problem`` is ``""`` when the env
-    has Box actions and can be snapshotted for exact resume, else a one-line reason (cached)."""
-    from primacy.envs.snapshot import SnapshotError, backend_for
-
+    has flat Box observations and Box actions, else a one-line reason (cached). An env that cannot be
+    snapshotted is accepted: a resume restarts its interrupted episode (``envs/snapshot.py``)."""
     with warnings.catch_warnings():  # e.g. gymnasium's "out of date" warning: the checks print one line at most
         warnings.simplefilter("ignore")
         env = make_env(env_id)
@@ -162,11 +161,6 @@ def box_env_facts(env_id: str) -> tuple[int, int, str]:
         elif not isinstance(env.action_space, spaces.Box):
             problem = (f"{env_id} has {type(env.action_space).__name__} actions; "
                        "SAC and MBPO need continuous (Box) actions")
-        else:
-            try:
-                backend_for(env)
-            except SnapshotError as exc:
-                problem = str(exc)
         return spaces.flatdim(env.observation_space), spaces.flatdim(env.action_space), problem
     finally:
         env.close()

@@ -19,8 +19,15 @@ time-limit counters of its wrappers; a :class:`Backend` adds the simulator's own
   through gymnasium): the env's own ``snapshot()``/``restore()`` (MuJoCo's full integration
   state with the task's random state and step counter; ALE's system state with its RNG).
 
-An env no backend knows raises :class:`SnapshotError` when the run is built, instead of
-resuming inexactly later.
+- ``restart`` (any other gymnasium env, e.g. one holding a simulator handle): nothing of the
+  simulator is saved, only ``np_random`` and the wrappers' counters. A resume cannot continue the
+  interrupted episode, so :class:`~primacy.envs.stepper.BoxStepper` starts it anew from a fresh
+  ``reset()`` (drawn from the restored ``np_random``, so the resumed run is still reproducible) and the
+  run says so once, in its output and in ``reset_events.jsonl``. Everything else (buffers, networks,
+  RNG streams) resumes exactly. :func:`exact_backend` tells the two cases apart.
+
+Only DreamerV2 (whose filtered latent belongs to the interrupted episode) still refuses an env no
+exact backend knows, with :class:`SnapshotError`, when the run is built.
 """
 
 from __future__ import annotations
@@ -33,7 +40,8 @@ import numpy as np
 
 from primacy.errors import ConfigError
 
-__all__ = ["BACKENDS", "Backend", "SnapshotError", "backend_for", "restore_env", "snapshot_env"]
+__all__ = ["BACKENDS", "RESTART", "Backend", "SnapshotError", "backend_for", "exact_backend", "non_plain_attributes",
+           "restore_env", "snapshot_env"]
 
 
 class SnapshotError(ConfigError):
@@ -162,15 +170,45 @@ class OwnSnapshotBackend:
         env.restore(state)
 
 
+class RestartBackend:
+    """Any gymnasium env: no simulator state; a resume restarts the interrupted episode (module docstring)."""
+
+    name = "restart"
+
+    def handles(self, env: gym.Env) -> bool:
+        return isinstance(env, gym.Env)
+
+    def snapshot(self, env: gym.Env) -> dict[str, Any]:
+        return {}
+
+    def restore(self, env: gym.Env, state: dict[str, Any]) -> None:
+        pass
+
+
 BACKENDS: list[Backend] = [MujocoBackend(), ClassicBackend(), OwnSnapshotBackend("dm_control"),
                            OwnSnapshotBackend("ale"), PlainStateBackend()]
+RESTART = RestartBackend()
 
 
-def backend_for(env: gym.Env) -> Backend:
-    """The backend that can snapshot ``env``; :class:`SnapshotError` when there is none."""
-    for b in BACKENDS:
-        if b.handles(env):
-            return b
+def exact_backend(env: gym.Env) -> Backend | None:
+    """The backend that snapshots ``env`` exactly, or ``None`` (a resume would restart its episode)."""
+    return next((b for b in BACKENDS if b.handles(env)), None)
+
+
+def non_plain_attributes(env: gym.Env) -> list[str]:
+    """The env's instance attributes that keep it from the ``plain`` backend (for the run's note)."""
+    base = env.unwrapped
+    return sorted(k for k, v in vars(base).items() if k not in _NOT_STATE and not _plain(v))
+
+
+def backend_for(env: gym.Env, *, exact: bool = True) -> Backend:
+    """The backend that can snapshot ``env``: an exact one, else (``exact=False``, gymnasium envs only)
+    :data:`RESTART`; :class:`SnapshotError` when there is none."""
+    b = exact_backend(env)
+    if b is not None:
+        return b
+    if not exact and RESTART.handles(env):
+        return RESTART
     base = env.unwrapped if isinstance(env, gym.Env) else env
     name = env.spec.id if isinstance(env, gym.Env) and env.spec else type(base).__name__
     raise SnapshotError(f"{name}: no snapshot backend for {type(base).__name__} (known: "
@@ -186,9 +224,10 @@ def _time_limits(env: gym.Env) -> list[Any]:
     return found
 
 
-def snapshot_env(env: gym.Env) -> dict[str, Any]:
-    """Everything the env's next steps depend on, as plain NumPy/Python objects."""
-    b = backend_for(env)
+def snapshot_env(env: gym.Env, *, exact: bool = True) -> dict[str, Any]:
+    """Everything the env's next steps depend on, as plain NumPy/Python objects (with ``exact=False``, an
+    env no exact backend knows gets a ``restart`` snapshot)."""
+    b = backend_for(env, exact=exact)
     if not isinstance(env, gym.Env):
         return {"backend": b.name, "sim": b.snapshot(env)}
     return {
@@ -200,8 +239,9 @@ def snapshot_env(env: gym.Env) -> dict[str, Any]:
 
 
 def restore_env(env: gym.Env, state: dict[str, Any]) -> None:
-    """Put ``env`` (built with the same id and arguments) into a snapshotted state."""
-    b = backend_for(env)
+    """Put ``env`` (built with the same id and arguments) into a snapshotted state (for a ``restart``
+    snapshot: its ``np_random`` and counters only; the caller then resets the env)."""
+    b = backend_for(env, exact=state["backend"] != RESTART.name)
     if state["backend"] != b.name:
         raise SnapshotError(f"the snapshot is of a {state['backend']} env, this env is {b.name}")
     if not isinstance(env, gym.Env):

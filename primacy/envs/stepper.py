@@ -4,6 +4,8 @@
 ``[-1, 1]``; the stepper maps actions to the env's bounds, keeps the episode's return and
 length (episodes end at a termination, the env's time limit or ``max_episode_steps``),
 refuses non-finite actions, and snapshots all of it for exact resume (``envs/snapshot.py``).
+An env no snapshot backend knows still trains; a resume then starts the interrupted episode anew
+(:attr:`BoxStepper.resume_note` says so).
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ import torch
 from gymnasium import spaces
 
 from primacy.envs.make import make_env
-from primacy.envs.snapshot import backend_for, restore_env, snapshot_env
+from primacy.envs.snapshot import RESTART, exact_backend, non_plain_attributes, restore_env, snapshot_env
 from primacy.errors import ConfigError, DivergenceError
 from primacy.fields import positive, setting
 
@@ -49,7 +51,7 @@ class BoxStepper:
         device: where the observations given to policies live.
 
     Raises:
-        ConfigError: the action space is not a ``Box``, or the env cannot be snapshotted.
+        ConfigError: the action space is not a ``Box``.
     """
 
     def __init__(self, env_id: str, seed: int, max_episode_steps: int, device: torch.device):
@@ -57,7 +59,8 @@ class BoxStepper:
         if not isinstance(self.env.action_space, spaces.Box):
             raise ConfigError(f"{env_id} has {type(self.env.action_space).__name__} actions; "
                               "SAC and MBPO need continuous (Box) actions")
-        backend_for(self.env)
+        self.exact = exact_backend(self.env) is not None
+        self.resume_note = ""  # set by a resume that had to restart the interrupted episode
         self.eval_env = make_env(env_id, seed=seed + 1)
         self.seed, self.max_episode_steps, self.device = seed, max_episode_steps, device
         self.obs, _ = self.env.reset(seed=seed)
@@ -110,10 +113,27 @@ class BoxStepper:
         self.evals += 1
         return {"eval_return": float(np.mean(returns)), "eval_return_std": float(np.std(returns))}
 
+    def inexact_note(self) -> str:
+        """One line for the run's start-up notes when this env cannot be snapshotted ("" when it can)."""
+        if self.exact:
+            return ""
+        held = ", ".join(non_plain_attributes(self.env)[:3]) or "its state"
+        return (f"env {self._name()}: no snapshot backend ({held} is not plain data), so a resume restarts the "
+                "interrupted episode from a fresh reset; buffers, networks and RNG streams still resume exactly")
+
+    def _name(self) -> str:
+        spec = self.env.spec
+        return spec.id if spec is not None else type(self.env.unwrapped).__name__
+
     def state_dict(self) -> dict[str, Any]:
-        return {"env": snapshot_env(self.env), "obs": np.asarray(self.obs).copy(), "ep_return": self.ep_return,
-                "ep_length": self.ep_length, "evals": self.evals}
+        return {"env": snapshot_env(self.env, exact=False), "obs": np.asarray(self.obs).copy(),
+                "ep_return": self.ep_return, "ep_length": self.ep_length, "evals": self.evals}
 
     def load_state_dict(self, s: dict[str, Any]) -> None:
         restore_env(self.env, s["env"])
         self.obs, self.ep_return, self.ep_length, self.evals = s["obs"], s["ep_return"], s["ep_length"], s["evals"]
+        if s["env"]["backend"] == RESTART.name:
+            self.resume_note = (f"env {self._name()} cannot be snapshotted: the episode interrupted after "
+                                f"{self.ep_length} steps (return {self.ep_return:.4g}) starts anew from a fresh reset")
+            self.obs, _ = self.env.reset()  # from the restored np_random: the resumed run is reproducible
+            self.ep_return, self.ep_length = 0.0, 0

@@ -120,6 +120,10 @@ class RunShell:
                              self.metrics, self.total_steps, self.step, progress=self.progress)
         for note in [] if self.quiet else self.notes:
             self.log.print(note)
+        for name, part in self.parts.items():  # e.g. an env episode a resume had to restart
+            if getattr(part, "resume_note", ""):
+                self.log.event(self.step, what=part.resume_note, target=name, kind="resume")
+                self.log.print(f"[step {self.step}] resume: {part.resume_note}")
 
     def _restore(self, s: dict[str, Any]) -> None:
         missing = self.parts.keys() - s["parts"].keys()

@@ -1,6 +1,8 @@
 """``env=module:ClassOrFactory``: a user's own gymnasium env for MBPO and SAC alone, snapshotted for
-exact resume when its state is plain data."""
+exact resume when its state is plain data, and resumed by restarting the interrupted episode when not."""
 
+import json
+import shutil
 import sys
 import textwrap
 
@@ -95,10 +97,46 @@ def test_mbpo_and_sac_train_on_a_users_env_and_resume_exactly(user_envs, tmp_pat
     assert _rows(tmp_path / "crashed") == _rows(ref)
 
 
+def _crash_after(monkeypatch, step):
+    original = OffPolicyLearner.update
+
+    def crash(self, n, batches=None):
+        if self.shells[0].step >= step:
+            raise KeyboardInterrupt
+        return original(self, n, batches)
+
+    monkeypatch.setattr(OffPolicyLearner, "update", crash)
+
+
+def test_an_env_that_cannot_be_snapshotted_resumes_by_restarting_its_episode(user_envs, tmp_path, monkeypatch,
+                                                                              capsys):
+    settings = [*SETTINGS, "env=user_envs:Opaque"]
+    ref = api.train("mbpo", [*settings, f"run.dir={tmp_path}/ref"])
+    assert "no snapshot backend (world is not plain data)" in capsys.readouterr().err
+    _crash_after(monkeypatch, 430)  # after the checkpoint at 400, 40 steps into an episode of 60
+    with pytest.raises(Interrupted):
+        api.train("mbpo", [*settings, f"run.dir={tmp_path}/crashed"])
+    monkeypatch.undo()
+    shutil.copytree(tmp_path / "crashed", tmp_path / "again")
+    capsys.readouterr()
+    api.resume(tmp_path / "crashed")
+    err = capsys.readouterr().err
+    note = "env Opaque cannot be snapshotted: the episode interrupted after 40 steps"
+    assert err.count(note) == 1, err
+    events = [json.loads(line) for line in (tmp_path / "crashed" / "reset_events.jsonl").read_text().splitlines()]
+    assert [(e["env_step"], e["kind"], e["target"]) for e in events] == [(400, "resume", "stepper")]
+    assert note in events[0]["what"]
+    resumed, uninterrupted = _rows(tmp_path / "crashed"), _rows(ref)
+    assert len(resumed) == len(uninterrupted)
+    assert resumed[:4] == uninterrupted[:4]  # rows up to the checkpoint at step 400 are the ones written before it
+    assert resumed[4:] != uninterrupted[4:]  # the restarted episode changes what follows
+    api.resume(tmp_path / "again")  # the rest is exact: a second resume of the same checkpoint agrees row for row
+    assert _rows(tmp_path / "again") == resumed
+
+
 def test_bad_user_envs_are_one_line_exit_2(user_envs, tmp_path, capsys):
     for env, needle in [("user_envs:Missing", "user_envs has no class or factory Missing"),
                         ("no_such_module_xyz:Env", "cannot import no_such_module_xyz"),
-                        ("user_envs:Opaque", "no snapshot backend"),
                         ("user_envs:DictObs", "has Dict observations; SAC and MBPO need a flat Box")]:
         with pytest.raises(SystemExit) as exc:
             main(["train", "mbpo", f"env={env}", "termination=never", "overlay=tiny", f"run.dir={tmp_path}/x"])

@@ -168,6 +168,7 @@ def test_snapshot_backends_resume_exactly_and_unknown_envs_refuse():
 
     with pytest.raises(SnapshotError, match="no snapshot backend"):
         backend_for(Opaque())
+    assert backend_for(Opaque(), exact=False).name == "restart"  # MBPO and SAC resume it by restarting the episode
 
 
 _MODULE_STRING = re.compile(r"^(primacy(?:\.\w+)+):\w+$")  # a registry's "module:Name"
