@@ -57,7 +57,9 @@ def load_termination(spec: str) -> TerminationFn:
     return fn
 
 
-def _real_transitions(env_id: str, seed: int, steps: int) -> dict[str, np.ndarray]:
+def random_transitions(env_id: str, seed: int, steps: int) -> dict[str, np.ndarray]:
+    """``steps`` real transitions of ``env_id`` under uniform random actions (float64 ``obs``, ``act``,
+    ``next_obs``; bool ``terminated``), episodes restarted at termination or truncation."""
     env = make_env(env_id, seed=seed)
     rows: dict[str, list] = {"obs": [], "act": [], "next_obs": [], "terminated": []}
     try:
@@ -94,7 +96,7 @@ def check_termination(fn: TerminationFn, spec: str, env_id: str, seed: int, step
     """Refuse ``fn`` (one line) unless it returns the env's ``terminated`` flag on ``steps`` real transitions
     of ``env_id`` with uniformly random actions; returns how many of them terminated."""
     where = f"termination={spec}"
-    data = _real_transitions(env_id, seed, steps)
+    data = random_transitions(env_id, seed, steps)
     t = {k: torch.as_tensor(v) for k, v in data.items() if k != "terminated"}
     _call(fn, where, t["obs"].float(), t["act"].float(), t["next_obs"].float())  # as rollouts call it
     got = _call(fn, where, t["obs"], t["act"], t["next_obs"]).cpu().numpy()

@@ -17,16 +17,18 @@ from primacy.envs.user_termination import is_function_spec
 from primacy.errors import ConfigError
 from primacy.fields import in_range, need, setting
 from primacy.mbpo.dynamics import DynamicsConfig
+from primacy.mbpo.learned_termination import TERMINATION_LEARNED, TerminationConfig
 from primacy.mbpo.rollout import RolloutConfig
 from primacy.metrics.config import PlasticityDiagConfig
 from primacy.nn.reset_config import SpecResetConfig
 from primacy.run.config import RunConfig
 
 __all__ = ["MBPOConfig", "MBPODiagConfig", "ModelResetConfig", "ResetTarget", "TERMINATION_AUTO",
-           "TERMINATION_NEVER"]
+           "TERMINATION_LEARNED", "TERMINATION_NEVER"]
 
 TERMINATION_AUTO, TERMINATION_NEVER = "auto", "never"
-"""``termination``'s two names; any other value is ``module:function`` (``envs/user_termination.py``)."""
+"""``termination``'s names besides ``learned`` (``mbpo/learned_termination.py``); any other value is
+``module:function`` (``envs/user_termination.py``)."""
 
 
 class ResetTarget(str, Enum):
@@ -63,8 +65,10 @@ class MBPOConfig(OffPolicySettings):
 
     real_ratio: float = setting(0.05, "fraction of real env data in each SAC batch (official MBPO: 0.05)")
     termination: str = setting(TERMINATION_AUTO, "termination of model rollouts: auto (the built-in function of a "
-                               "known env) | never | module:function (your batched torch function of (obs, act, "
-                               "next_obs) -> bool [N], checked on real transitions before the run starts)")
+                               "known env) | never | learned (a classifier trained with the model on the real "
+                               "terminated flags, term.*) | module:function (your batched torch function of (obs, "
+                               "act, next_obs) -> bool [N], checked on real transitions before the run starts)")
+    term: TerminationConfig = field(default_factory=TerminationConfig)
     model: DynamicsConfig = field(default_factory=DynamicsConfig)
     rollout: RolloutConfig = field(default_factory=RolloutConfig)
     agent: SACConfig = field(default_factory=SACConfig)
@@ -81,8 +85,12 @@ class MBPOConfig(OffPolicySettings):
         return self.model.interval if self.rollout.coupled else self.rollout.every
 
     def __post_init__(self) -> None:
-        need(self.termination in (TERMINATION_AUTO, TERMINATION_NEVER) or is_function_spec(self.termination),
-             f"termination must be auto, never or module:function (e.g. mytask.terms:done), got {self.termination!r}")
+        need(self.termination in (TERMINATION_AUTO, TERMINATION_NEVER, TERMINATION_LEARNED)
+             or is_function_spec(self.termination),
+             f"termination must be auto, never, learned or module:function (e.g. mytask.terms:done), "
+             f"got {self.termination!r}")
+        need(self.termination == TERMINATION_LEARNED or self.term == TerminationConfig(),
+             "term.* configures termination=learned; pass termination=learned or drop the term.* settings")
         super().__post_init__()
         in_range("real_ratio", self.real_ratio, 0.0, 1.0)
         if self.reset.target is ResetTarget.model:

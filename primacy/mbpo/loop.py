@@ -20,8 +20,9 @@ from primacy.data.replay_file import load_replay
 from primacy.envs import target_entropy, termination_fn
 from primacy.envs.user_termination import load_termination
 from primacy.mbpo.cadence import Cadence
-from primacy.mbpo.config import TERMINATION_AUTO, TERMINATION_NEVER, MBPOConfig, ResetTarget
+from primacy.mbpo.config import TERMINATION_AUTO, TERMINATION_LEARNED, TERMINATION_NEVER, MBPOConfig, ResetTarget
 from primacy.mbpo.dynamics import ProbabilisticEnsemble
+from primacy.mbpo.learned_termination import TERM_METRICS, TerminationHead, make_term_optimizer, train_termination
 from primacy.mbpo.mixing import BatchMixer
 from primacy.mbpo.rollout import branched_rollout, model_buffer_capacity, rollout_batch, rollout_length
 from primacy.mbpo.schedule_hook import ScheduleHook, SchedulePlugin
@@ -120,7 +121,8 @@ class MBPO:
         same_but_seed(cfgs)
         self.cfgs, self.cfg = cfgs, cfgs[0]
         cfg, seeds = cfgs[0], len(cfgs)
-        metrics = METRICS + (list(schedule.metrics) if schedule is not None else [])
+        learned = cfg.termination == TERMINATION_LEARNED
+        metrics = METRICS + (TERM_METRICS if learned else []) + (list(schedule.metrics) if schedule is not None else [])
         self.shells = shells = group_shells(run_dirs, cfgs, metrics, cfg.eval.every, checkpoints)
         self.learner = learner = OffPolicyLearner(cfgs, shells, target_entropy)  # official MBPO's per-env targets
         self.gens, self.diag_gens, dev = learner.gens, learner.diag_gens, shells[0].device
@@ -129,9 +131,6 @@ class MBPO:
         reset_every = cfg.reset.every  # 0 (never) with reset.target=none
         rollout_every = cfg.rollout_interval
         self.cadence = Cadence.build(cfg.warmup_steps, model_every, rollout_every, reset_every)
-        self.term_fn = (termination_fn(cfg.env) if cfg.termination == TERMINATION_AUTO else
-                        termination_fn("never") if cfg.termination == TERMINATION_NEVER else
-                        load_termination(cfg.termination))
         capacity = model_buffer_capacity(cfg.rollout.max_length, cfg.rollout, rollout_every)
         self.model_buffers = [ReplayBuffer(o, a, capacity, dev) for _ in cfgs]
         per = transition_bytes(o, a)
@@ -143,7 +142,20 @@ class MBPO:
         self.model_optim = make_optimizer(self.model, cfg.model)
         self.model_graph = StepGraph(minibatch_step(self.model, self.model_optim, cfg.model), [self.model],
                                      [self.model_optim], enabled=cfg.cuda_graphs)
-        init_per_seed([c.seed for c in cfgs], learner.agent.init_seed, self.model.init_seed)
+        self.term_head = TerminationHead(o, a, cfg.term, seeds).to(dev) if learned else None
+        inits = [learner.agent.init_seed, self.model.init_seed] + ([self.term_head.init_seed] if learned else [])
+        init_per_seed([c.seed for c in cfgs], *inits)
+        if self.term_head is not None:
+            self.term_optim = make_term_optimizer(self.term_head)
+            self.term_fns = [self.term_head.fn(s) for s in range(seeds)]
+            for shell, head, optim in zip(shells, seed_views(self.term_head, seeds), seed_views(self.term_optim, seeds),
+                                          strict=True):
+                shell.declare(term_head=head, term_optim=optim)
+                shell.watch("termination head", self.term_head.parameters)
+        else:
+            fn = (termination_fn(cfg.env) if cfg.termination == TERMINATION_AUTO else termination_fn("never")
+                  if cfg.termination == TERMINATION_NEVER else load_termination(cfg.termination))
+            self.term_fns = [fn] * seeds
         self.mixers = [BatchMixer(env, model, cfg.real_ratio, cfg.agent.batch_size)
                        for env, model in zip(learner.env_buffers, self.model_buffers, strict=True)]
         self.reserved = [_fixed_subset(c, (o, a), dev) if cfg.diag.reserved_buffer else None for c in cfgs]
@@ -178,6 +190,9 @@ class MBPO:
         """Fit every seed's ensemble on all of its D_env (early stopping, per-member best weights, elites)."""
         data = [buffer.all() for buffer in self.learner.env_buffers]
         stats = train_ensemble(self.model, self.model_optim, data, self.cfg.model, self.gens, graph=self.model_graph)
+        if self.term_head is not None:  # after the model, on the same D_env and generators
+            term = train_termination(self.term_head, self.term_optim, data, self.cfg.model, self.gens)
+            stats = [{**st, **t} for st, t in zip(stats, term, strict=True)]
         return PerSeed(self.trained(s, st) for s, st in enumerate(stats))
 
     def trained(self, s: int, stats: dict[str, float]) -> dict[str, Any]:
@@ -225,7 +240,7 @@ class MBPO:
         for s, (buffer, env_buffer) in enumerate(zip(self.model_buffers, self.learner.env_buffers, strict=True)):
             buffer.set_capacity(model_buffer_capacity(k, self.cfg.rollout, every))
             out = branched_rollout(self.model, lambda obs, s=s: agent.act(obs, seed=s), env_buffer, buffer,
-                                   rollout_batch(self.cfg.rollout, every), k, self.term_fn, self.gens[s], seed=s)
+                                   rollout_batch(self.cfg.rollout, every), k, self.term_fns[s], self.gens[s], seed=s)
             metrics[s] |= {"rollout_length": k, "rollout_mean_length": out["mean_length"],
                            "rollout_buffer_size": len(buffer)}
         return metrics

@@ -48,7 +48,8 @@ from primacy.mbpo.dynamics import (
 from primacy.nn.seed_adam import SeedAdam
 from primacy.nn.step_graph import StepGraph
 
-__all__ = ["bootstrap_indices", "make_optimizer", "minibatch_step", "shuffle_rows", "train_ensemble", "train_epoch"]
+__all__ = ["bootstrap_indices", "holdout_split", "make_optimizer", "minibatch_step", "shuffle_rows", "train_ensemble",
+           "train_epoch"]
 
 Batch = dict[str, torch.Tensor]
 
@@ -164,9 +165,10 @@ def train_epoch(model: ProbabilisticEnsemble, optimizer: SeedAdam, x: torch.Tens
     return loss_sum / done, nll_sum / done, done
 
 
-def _split(n: int, cfg: DynamicsConfig, generator: torch.Generator, device: torch.device
+def holdout_split(n: int, cfg: DynamicsConfig, generator: torch.Generator, device: torch.device
            ) -> tuple[torch.Tensor, torch.Tensor]:
-    """A seed's random holdout and training indices."""
+    """A seed's random holdout and training indices: ``min(int(n·holdout_ratio), holdout_cap)`` held out
+    (at least one left to train on)."""
     n_hold = max(0, min(int(n * cfg.holdout_ratio), cfg.holdout_cap or n, n - 1))
     perm = torch.randperm(n, generator=generator, device=generator.device).to(device)
     return perm[:n_hold], perm[n_hold:]
@@ -182,7 +184,7 @@ def _seed_data(model: ProbabilisticEnsemble, data: list[Batch], cfg: DynamicsCon
     for s, (d, gen) in enumerate(zip(data, generators, strict=True)):
         inputs = torch.cat([d["obs"], d["act"]], dim=-1)
         targets = torch.cat([d["rew"].reshape(-1, 1), d["next_obs"] - d["obs"]], dim=-1)
-        hold, train = _split(inputs.shape[0], cfg, gen, inputs.device)
+        hold, train = holdout_split(inputs.shape[0], cfg, gen, inputs.device)
         model.fit_scaler(inputs[train], seed=s)
         with torch.no_grad():
             x = (inputs - model.input_mean[s]) / model.input_std[s]

@@ -7,7 +7,7 @@ from primacy.data.replay_file import replay_meta
 from primacy.envs import has_termination_fn
 from primacy.envs.user_termination import check_termination, load_termination
 from primacy.fields import need
-from primacy.mbpo.config import TERMINATION_AUTO, TERMINATION_NEVER, MBPOConfig
+from primacy.mbpo.config import TERMINATION_AUTO, TERMINATION_LEARNED, TERMINATION_NEVER, MBPOConfig
 from primacy.mbpo.rollout import model_buffer_capacity
 
 __all__ = ["check_mbpo"]
@@ -23,8 +23,9 @@ def check_mbpo(cfg: MBPOConfig, longest_rollout: int = 0) -> None:
     dims = check_offpolicy(cfg, {"D_model": d_model})
     if cfg.termination == TERMINATION_AUTO:
         need(has_termination_fn(cfg.env), f"no termination function for {cfg.env}; pass termination=never if it "
-                                          "never terminates, or termination=module:function for your own")
-    elif cfg.termination != TERMINATION_NEVER:
+                                          "never terminates, termination=learned to learn it, or "
+                                          "termination=module:function for your own")
+    elif cfg.termination not in (TERMINATION_NEVER, TERMINATION_LEARNED):
         check_termination(load_termination(cfg.termination), cfg.termination, cfg.env, cfg.seed)
     if cfg.diag.reserved_buffer:
         replay_meta(cfg.diag.reserved_buffer, env=cfg.env, dims=dims)
