@@ -35,8 +35,9 @@ def _aligned(runs: list[RunData], column: str) -> tuple[np.ndarray, np.ndarray] 
 
 
 def _draw(ax, settings: dict[str, list[RunData]], column: str) -> int:
-    """One line (mean) and band (95% CI over seeds) per setting that logged ``column``; how many."""
-    drawn = 0
+    """One line (mean) and band (95% CI over seeds) per setting that logged ``column``, with a ▼ on the
+    line at each row where its first seed logged a reset (and one legend entry for the marks); how many."""
+    drawn, marked = 0, False
     for label, runs in settings.items():
         aligned = _aligned(runs, column)
         if aligned is None:
@@ -45,7 +46,13 @@ def _draw(ax, settings: dict[str, list[RunData]], column: str) -> int:
         mean, lo, hi = curve_band(values)
         (line,) = ax.plot(steps, mean, label=f"{label} (n={len(runs)})", lw=1.6)
         ax.fill_between(steps, lo, hi, color=line.get_color(), alpha=0.2, lw=0)
+        marks = [s for s in runs[0].resets if steps[0] <= s <= steps[-1]]
+        if marks:
+            ax.plot(marks, np.interp(marks, steps, mean), "v", color=line.get_color(), ms=4, ls="none")
+            marked = True
         drawn += 1
+    if marked:
+        ax.plot([], [], "v", color="0.35", ms=4, ls="none", label="reset")
     return drawn
 
 

@@ -19,7 +19,7 @@ from primacy.run.logger import read_metrics
 from primacy.run.rundir import RunDir
 from primacy.sweep.sweepdir import SweepDir
 
-__all__ = ["RunData", "load_runs"]
+__all__ = ["RunData", "load_runs", "reset_steps"]
 
 IGNORED_KEYS = {"seed", "run.dir", "run.threads", "run.progress", "run.tensorboard", "run.checkpoint_every",
                 "device", "env", "total_steps"}
@@ -37,9 +37,22 @@ class RunData:
     preset: str = ""
     finished: bool = True  # the run wrote done.json
     score_last: int | None = None  # its sweep preset's scoring rule (None: a loose run dir or an older sweep)
+    resets: list[int] = field(default_factory=list)  # env steps of the rows that logged a reset
+
+    def __post_init__(self) -> None:
+        if not self.resets and self.run_dir is not None:
+            self.resets = reset_steps(self.run_dir)
 
     def col(self, name: str) -> np.ndarray:
         return self.columns.get(name, np.array([]))
+
+
+def reset_steps(run_dir: Path) -> list[int]:
+    """Env steps of the metrics rows whose ``reset_events`` is not empty (a reset since the row before)."""
+    path = Path(run_dir) / RunDir.METRICS
+    if not path.exists():
+        return []
+    return [int(float(r["env_step"])) for r in read_metrics(path) if r.get("reset_events")]
 
 
 def _columns(run_dir: Path) -> dict[str, np.ndarray]:
@@ -79,7 +92,7 @@ def _from_sweep(sweep_dir: Path) -> list[RunData]:
         cols = _columns(d)
         if not cols:
             continue
-        label = r["group"] + "".join(f" {k}={v}" for k, v in r["axes"].items()) + suffix
+        label = (r.get("display") or r["group"] + "".join(f" {k}={v}" for k, v in r["axes"].items())) + suffix
         match = {"group": r["group"], **{k: str(v) for k, v in r["axes"].items()}}
         runs.append(RunData(r["name"], label, r["task"], int(r["seed"]), d, cols, match, manifest.get("preset", ""),
                             (d / RunDir.DONE).exists(), manifest.get("score_last")))

@@ -62,7 +62,7 @@ def to_markdown(t: Table) -> str:
 
 
 def _tex(s: str) -> str:
-    return s.replace("_", r"\_").replace("%", r"\%").replace("&", r"\&")
+    return s.replace("_", r"\_").replace("%", r"\%").replace("&", r"\&").replace("×", r"$\times$")
 
 
 def to_latex(t: Table) -> str:

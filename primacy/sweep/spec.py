@@ -14,6 +14,9 @@ A preset (``primacy/presets/sweeps/<name>.yaml``) looks like::
       preinit:
         after: [model_utd]                # runs once those have finished
         settings: ["init.policy={sweep}/runs/model_utd-{task}-model.utd_mult=10-s{seed}"]
+    labels:                               # how reports name a run's setting (the paper's wording)
+      model_utd: "MBPO {model.utd_mult}× dUTD{reset.target}"   # per group: {axis} is the axis value's text
+      reset.target: {none: "", model: " + reset"}               # per axis: value -> text (default: the value)
     score_last: 1                         # a run's score: mean of its last K evaluations (default 5)
     smoke:                                # the `<name>-smoke` variant: tiny budgets
       seeds: [0, 1]
@@ -25,6 +28,8 @@ the preset's (and the smoke variant's), the axis values, then the command line's
 may not name an axis. ``{sweep}``, ``{task}`` and
 ``{seed}`` are filled in per run (in group and preset settings). Runs are named
 ``<group>-<task>-<axis=value,...>-s<seed>``, which is also their directory under ``runs/``.
+A group without a ``labels`` entry is named in reports by its name and ``axis=value`` pairs; a
+group's label must name each of its axes.
 """
 
 from __future__ import annotations
@@ -57,6 +62,7 @@ class RunSpec:
     axes: dict[str, Any]
     settings: list[str]
     after: list[str] = field(default_factory=list)
+    display: str = ""  # the preset's label for the setting (``labels:``); empty: :meth:`label`
 
     def label(self) -> str:
         """The setting this run belongs to (group and axis values), without task and seed."""
@@ -64,7 +70,8 @@ class RunSpec:
 
     def to_json(self) -> dict[str, Any]:
         return {"name": self.name, "group": self.group, "algo": self.algo, "task": self.task, "seed": self.seed,
-                "axes": self.axes, "settings": self.settings, "after": self.after}
+                "axes": self.axes, "settings": self.settings, "after": self.after,
+                **({"display": self.display} if self.display else {})}
 
 
 @dataclass
@@ -175,6 +182,37 @@ def _group_axes(group: str, g: dict[str, Any], smoke_cfg: dict[str, Any] | None)
     return axes
 
 
+def _value_text(labels: dict[str, Any], key: str, value: Any) -> str:
+    texts = labels.get(key)
+    if isinstance(texts, dict):
+        for k, text in texts.items():
+            if _fmt(k) == _fmt(value):
+                return str(text)
+    return _fmt(value)
+
+
+def _display(labels: dict[str, Any], group: str, axes: dict[str, list], name: str) -> Any:
+    """``point -> label`` of a group with a ``labels`` entry (``None`` without one); a label that does not
+    name every axis of its group is refused (two settings would share it)."""
+    template = labels.get(group)
+    if template is None:
+        return None
+    if not isinstance(template, str):
+        raise ConfigError(f"sweep preset {name!r}: labels.{group} must be a string")
+    missing = [k for k in axes if "{" + k + "}" not in template]
+    if missing:
+        raise ConfigError(f"sweep preset {name!r}: labels.{group} does not name its axis {missing[0]} "
+                          f"(write {{{missing[0]}}} where its value goes)")
+
+    def label(point: dict[str, Any]) -> str:
+        out = template
+        for k, v in point.items():
+            out = out.replace("{" + k + "}", _value_text(labels, k, v))
+        return " ".join(out.split())
+
+    return label
+
+
 def _check_overrides(overrides: list[str]) -> None:
     for item in overrides:
         if item.split("=", 1)[0] in ("env", "seed", "run.dir"):
@@ -210,6 +248,7 @@ def expand(name: str, overrides: list[str] | None = None, sweep_dir: str | Path 
         if smoke:
             group_settings += _settings((smoke_cfg.get("groups") or {}).get(group), f"smoke.groups.{group}")
         group_seeds = _seeds(g.get("seeds", seeds), f"groups.{group}.seeds")
+        display = _display(data.get("labels") or {}, group, axes, name)
         for task, combo, seed in itertools.product(tasks, itertools.product(*axes.values()), group_seeds):
             point = {k: ("+".join(map(_fmt, v)) if "+" in k else v) for k, v in zip(axes, combo, strict=True)}
             tag = ",".join(f"{k}={_fmt(v)}" for k, v in point.items())
@@ -218,7 +257,8 @@ def expand(name: str, overrides: list[str] | None = None, sweep_dir: str | Path 
             settings = [f"env={task}", *(_fill(s, fill, f"groups.{group}") for s in group_settings),
                         *(_fill(s, fill, "settings") for s in common), *_axis_settings(point), *overrides,
                         f"seed={seed}"]
-            runs.append(RunSpec(run_name, group, algo, task, int(seed), point, settings, list(g.get("after") or [])))
+            runs.append(RunSpec(run_name, group, algo, task, int(seed), point, settings, list(g.get("after") or []),
+                                display(point) if display else ""))
     names = [r.name for r in runs]
     if len(set(names)) != len(names):
         raise ConfigError(f"sweep preset {name!r} expands to duplicate run names")

@@ -8,6 +8,9 @@ groups:
     axes:
       utd_mult: [1, 4, 8]
       reset.target: [none, model]
+labels:           # how reports name each setting (the paper's wording)
+  dreamer: "DreamerV2 {utd_mult}× UTD{reset.target}"
+  reset.target: {none: "", model: " + reset"}
 smoke:
   seeds: [0]
   tasks: [atari/pong]

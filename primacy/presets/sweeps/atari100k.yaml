@@ -7,6 +7,9 @@ groups:
     algo: dreamer
     axes:
       reset.target: [none, model]
+labels:           # how reports name each setting (the paper's wording)
+  dreamer: "DreamerV2{reset.target}"
+  reset.target: {none: "", model: " + reset"}
 smoke:
   seeds: [0]
   tasks: [atari/pong]

@@ -8,6 +8,9 @@ groups:
   bf16:
     algo: sac
     settings: [agent.utd=4, warmup_steps=2000, total_steps=8000, eval.every=1000, agent.precision=bf16]
+labels:           # how reports name each setting
+  fp32: "SAC, fp32"
+  bf16: "SAC, bf16"
 smoke:
   seeds: [0]
   settings: [overlay=tiny]

@@ -8,6 +8,9 @@ groups:
   bf16:
     algo: mbpo
     settings: [overlay=ci, agent.precision=bf16, model.precision=bf16]
+labels:           # how reports name each setting
+  fp32: "MBPO, fp32"
+  bf16: "MBPO, bf16"
 smoke:
   seeds: [0]
   tasks: [InvertedPendulum-v5]

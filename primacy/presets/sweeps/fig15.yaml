@@ -18,6 +18,11 @@ groups:
   reset:          # the Sec. 4.1 model reset: all members, last 2 hidden layers, every 2e4 steps
     algo: mbpo
     settings: [model.utd_mult=10, reset.target=model]
+labels:           # how reports name each setting (the paper's wording)
+  baseline: "MBPO 10× dUTD"
+  controller: "AutoMBPO controller training"
+  autombpo: "AutoMBPO"
+  reset: "MBPO 10× dUTD + reset"
 smoke:
   seeds: [0, 1]
   tasks: [Hopper-v5]

@@ -12,6 +12,10 @@ groups:
     settings: [agent.utd=32, reset.interval=20000]
     axes:
       reset.target: [none, agent]
+labels:           # how reports name each setting (the paper's wording)
+  sac: "SAC{reset.target}"
+  mbpo: "MBPO{reset.target}"
+  reset.target: {none: "", agent: " + agent reset"}
 smoke:
   seeds: [0, 1]
   settings: [overlay=tiny, reset.interval=300]   # resets happen within the 600 smoke steps

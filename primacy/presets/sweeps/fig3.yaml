@@ -11,6 +11,9 @@ groups:
     tasks: [Hopper-v5]
     axes:
       agent.utd: [1, 5, 10, 20, 40, 80]
+labels:           # how reports name each setting (the paper's wording)
+  model_utd: "MBPO {model.utd_mult}× dUTD"
+  agent_utd: "MBPO, agent UTD {agent.utd}"
 smoke:
   seeds: [0, 1]
   settings: [overlay=tiny]

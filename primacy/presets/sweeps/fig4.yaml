@@ -10,6 +10,9 @@ groups:
     tasks: [Hopper-v5]
     after: [random]
     settings: [model.utd_mult=10, "init.policy={sweep}/runs/random-{task}-s{seed}"]
+labels:           # how reports name each setting (the paper's wording)
+  random: "MBPO 10× dUTD, random warm-up"
+  preinit: "MBPO 10× dUTD, warm-up by the saved policy"
 smoke:
   seeds: [0, 1]
   settings: [overlay=tiny]

@@ -11,6 +11,10 @@ groups:
     settings: [model.utd_mult=10, "diag.reserved_buffer={sweep}/runs/reserved-{task}-s0"]
     axes:
       reset.target: [none, model]
+labels:           # how reports name each setting (the paper's wording)
+  reserved: "SAC, 1M steps (reserved buffer)"
+  mbpo: "MBPO 10× dUTD{reset.target}"
+  reset.target: {none: "", model: " + reset"}
 smoke:
   seeds: [0, 1]
   tasks: [Hopper-v5]

@@ -7,6 +7,10 @@ groups:
     axes:                          # elites = min(5, members), official MBPO's 5 of 7
       model.members+model.elites: [[1, 1], [3, 3], [5, 5], [7, 5]]
       reset.target: [none, model]
+labels:           # how reports name each setting (the paper's wording)
+  mbpo: "MBPO, {model.members+model.elites}{reset.target}"
+  model.members+model.elites: {"1+1": "1 member", "3+3": "3 members", "5+5": "5 members", "7+5": "7 members (5 elites)"}
+  reset.target: {none: "", model: " + reset"}
 smoke:
   seeds: [0, 1]
   tasks: [Hopper-v5]

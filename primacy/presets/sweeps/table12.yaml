@@ -9,6 +9,10 @@ groups:
     settings: [reset.target=model]
     axes:
       reset.layers: ["first:2", "last:2", "random:2"]
+labels:           # how reports name each setting (the paper's wording)
+  no_reset: "MBPO 10× dUTD"
+  reset: "MBPO 10× dUTD + reset ({reset.layers})"
+  reset.layers: {"first:2": "first 2 layers", "last:2": "last 2 layers", "random:2": "random 2 layers"}
 smoke:
   seeds: [0, 1]
   tasks: [Hopper-v5]

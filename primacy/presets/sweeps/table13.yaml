@@ -9,6 +9,9 @@ groups:
     settings: [reset.target=model]
     axes:
       reset.members: [1, 3, 5, 7]
+labels:           # how reports name each setting (the paper's wording)
+  no_reset: "MBPO 10× dUTD"
+  reset: "MBPO 10× dUTD + reset ({reset.members} of 7 members)"
 smoke:
   seeds: [0, 1]
   tasks: [Hopper-v5]

@@ -11,6 +11,10 @@ groups:
     axes:
       model.utd_mult: [1, 2, 5, 10]
       reset.interval: [10000, 20000, 50000]
+labels:           # how reports name each setting (the paper's wording)
+  no_reset: "MBPO {model.utd_mult}× dUTD"
+  reset: "MBPO {model.utd_mult}× dUTD + reset every {reset.interval}"
+  reset.interval: {10000: "1e4", 20000: "2e4", 50000: "5e4"}
 smoke:
   seeds: [0, 1]
   tasks: [Hopper-v5]

@@ -6,6 +6,9 @@ groups:
     axes:
       model.utd_mult: [1, 2, 5, 10]
       reset.target: [none, model]
+labels:           # how reports name each setting (the paper's wording)
+  mbpo: "MBPO {model.utd_mult}× dUTD{reset.target}"
+  reset.target: {none: "", model: " + reset"}
 smoke:
   seeds: [0, 1]
   tasks: [Hopper-v5]

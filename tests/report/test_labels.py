@@ -1,0 +1,71 @@
+"""Sweep presets name their settings in the paper's wording; sweep curves mark the resets."""
+
+import json
+
+import pytest
+
+from primacy.config import ConfigError
+from primacy.report.build import write_report
+from primacy.sweep.spec import expand
+
+
+def test_every_preset_names_every_setting_and_no_two_share_a_name():
+    from primacy.sweep.spec import list_presets
+
+    for name in list_presets():
+        spec = expand(name)
+        assert all(r.display for r in spec.runs), name
+        settings = {(r.group, json.dumps(r.axes, sort_keys=True)): r.display for r in spec.runs}
+        assert len(set(settings.values())) == len(settings), (name, settings)
+    labels = {r.display for r in expand("table9").runs}
+    assert {"MBPO 1× dUTD", "MBPO 10× dUTD + reset"} <= labels
+    assert {r.display for r in expand("table12").runs} >= {"MBPO 10× dUTD + reset (last 2 layers)"}
+
+
+def test_a_label_that_leaves_out_an_axis_is_refused(tmp_path, monkeypatch):
+    preset = tmp_path / "mine.yaml"
+    preset.write_text("groups:\n  g:\n    axes: {model.utd_mult: [1, 10], reset.target: [none, model]}\n"
+                      "labels:\n  g: \"MBPO {model.utd_mult}x\"\n")
+    monkeypatch.setattr("primacy.sweep.spec._preset_dir", lambda: tmp_path)
+    with pytest.raises(ConfigError, match=r"labels.g does not name its axis reset.target"):
+        expand("mine")
+
+
+def test_the_report_uses_the_presets_labels_and_marks_resets(tmp_path):
+    root = tmp_path / "sweep"
+    runs = [r for r in expand("table9-smoke").runs if r.axes["model.utd_mult"] == 10]
+    for r in runs:
+        d = root / "runs" / r.name
+        d.mkdir(parents=True)
+        bonus = 100 if r.axes["reset.target"] == "model" else 0
+        lines = ["env_step,eval_return,reset_events"]
+        for i, step in enumerate(range(100, 601, 100)):
+            event = "all 7 members, layers last:2" if bonus and step in (300, 600) else ""
+            lines.append(f"{step},{10 * i + bonus + r.seed},{event}")
+        (d / "metrics.csv").write_text("\n".join(lines) + "\n")
+        (d / "done.json").write_text("{}")
+    (root / "manifest.json").write_text(json.dumps({"preset": "table9-smoke", "runs": [r.to_json() for r in runs],
+                                                    "overrides": []}))
+    write_report([root], tmp_path / "report", last=2, resamples=200)
+    md = (tmp_path / "report" / "tables.md").read_text()
+    assert "| MBPO 10× dUTD + reset |" in md and "| MBPO 10× dUTD |" in md, md
+    assert r"MBPO 10$\times$ dUTD + reset" in (tmp_path / "report" / "tables.tex").read_text()
+    assert "MBPO 10× dUTD + reset" in (tmp_path / "report" / "index.html").read_text()
+    from primacy.report.load import load_runs
+
+    loaded = load_runs([root])
+    assert {r.setting: r.resets for r in loaded if r.seed == 0} == {"MBPO 10× dUTD": [],
+                                                                    "MBPO 10× dUTD + reset": [300, 600]}
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from primacy.report.figures import _draw, settings_by_task
+
+    fig, ax = plt.subplots()
+    assert _draw(ax, settings_by_task(loaded)["Hopper-v5"], "eval_return") == 2
+    marks = [line for line in ax.lines if line.get_marker() == "v" and len(line.get_xdata())]
+    assert len(marks) == 1 and list(marks[0].get_xdata()) == [300, 600]
+    assert [t.get_text() for t in ax.legend().get_texts()][-1] == "reset"
+    plt.close(fig)
