@@ -27,7 +27,8 @@ __all__ = ["ActorGrad", "AtariConfig", "BehaviourConfig", "DMCConfig", "DreamerC
 
 class ObsKind(str, Enum):
     pixels = "pixels"  # 64×64 images (the paper)
-    state = "state"  # DMC's state vectors (cheap tests and smoke runs)
+    state = "state"  # DMC's state vectors (cheap tests and smoke runs); a gym/ env's flat Box observation
+    render = "render"  # a gym/ env's rendered rgb_array frames at 64×64
 
 
 class ActorGrad(str, Enum):
@@ -149,9 +150,11 @@ class DreamerEvalConfig(EvalConfig):
 class DreamerConfig(RunSettings):
     """DreamerV2 with transition-predictor resetting. Steps count agent steps (policy decisions)."""
 
-    env: str = setting("dmc/walker-walk", "dmc/DOMAIN-TASK or atari/GAME")
+    env: str = setting("dmc/walker-walk", "dmc/DOMAIN-TASK, atari/GAME or gym/ID (a gymnasium id or "
+                                          "gym/module:ClassOrFactory)")
     total_steps: int = setting(500_000, "agent steps of the run (DMC: env steps / action_repeat)")
-    obs: ObsKind = setting(ObsKind.pixels, "pixels (64×64 images) | state (DMC state vectors)")
+    obs: ObsKind = setting(ObsKind.pixels, "pixels (64×64 images) | state (DMC or gym/ state vectors) | render "
+                                           "(a gym/ env's rendered frames)")
     action_repeat: int = setting(2, "env steps per agent step (DMC 2; Atari: frame skip 4)")
     batch_size: int = setting(50, "sequences per update (paper Table 8: 50; official 16)")
     batch_length: int = setting(50, "steps per sequence")
@@ -175,8 +178,8 @@ class DreamerConfig(RunSettings):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        need(self.env.startswith(("dmc/", "atari/")), f"env for dreamer is dmc/DOMAIN-TASK or atari/GAME, "
-                                                       f"got {self.env!r}")
+        need(self.env.startswith(("dmc/", "atari/", "gym/")) and bool(self.task),
+             f"env for dreamer is dmc/DOMAIN-TASK, atari/GAME or gym/ID, got {self.env!r}")
         positive("action_repeat", self.action_repeat)
         need(self.batch_size >= 1 and self.batch_length >= 2, "batch_size must be >= 1 and batch_length >= 2")
         positive("train_every", self.train_every)
@@ -184,7 +187,9 @@ class DreamerConfig(RunSettings):
         at_least("prefill", self.prefill, self.batch_length)
         at_least("pretrain", self.pretrain, 0)
         at_least("max_episode_steps", self.max_episode_steps, 0)
-        need(not (self.domain == "atari" and self.obs is ObsKind.state), "obs=state exists only for dmc/ envs")
+        need(not (self.domain == "atari" and self.obs is ObsKind.state), "obs=state exists only for dmc/ and gym/ envs")
+        need(self.domain == "gym" or self.obs is not ObsKind.render, "obs=render exists only for gym/ envs (dmc/ and "
+                                                                      "atari/ are pixels already)")
 
     @property
     def domain(self) -> str:
@@ -192,4 +197,4 @@ class DreamerConfig(RunSettings):
 
     @property
     def task(self) -> str:
-        return self.env.split("/", 1)[1]
+        return self.env.split("/", 1)[1] if "/" in self.env else ""

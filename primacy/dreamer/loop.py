@@ -67,7 +67,12 @@ METRICS = [
 
 
 def make_env(cfg: DreamerConfig, seed: int):
-    """The run's env: :class:`~primacy.envs.dmc.DMCEnv` or :class:`~primacy.envs.atari.AtariEnv`."""
+    """The run's env: :class:`~primacy.envs.dmc.DMCEnv`, :class:`~primacy.envs.atari.AtariEnv` or
+    :class:`~primacy.envs.gym_task.GymTask`."""
+    if cfg.domain == "gym":
+        from primacy.envs.gym_task import GymTask
+
+        return GymTask(cfg.task, seed, cfg.obs.value, cfg.action_repeat)
     if cfg.domain == "dmc":
         from primacy.envs.dmc import DMCEnv
 

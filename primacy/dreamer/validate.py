@@ -14,8 +14,18 @@ _ATARI = "atari/ envs need ale-py and OpenCV: pip install 'primacy[atari]'"
 
 
 def check_dreamer(cfg: DreamerConfig) -> None:
-    """Refuse (``ConfigError``) a missing env package, an unknown task or game, or a reset of unknown layers."""
-    if cfg.domain == "dmc":
+    """Refuse (``ConfigError``) a missing env package, an unknown task or game, a gym/ env that does not fit
+    (``envs/gym_task.py``), or a reset of unknown layers."""
+    if cfg.domain == "gym":
+        from primacy.envs.gym_task import check_gym_task
+
+        try:
+            import cv2  # noqa: F401 - the resize to 64x64 needs it
+        except ImportError:
+            if cfg.obs.value != "state":
+                raise ConfigError("gym/ envs from images need OpenCV: pip install 'primacy[atari]'") from None
+        check_gym_task(cfg.task, cfg.obs.value)
+    elif cfg.domain == "dmc":
         from primacy.envs.dmc import dmc_tasks, split_task
 
         split_task(cfg.task)

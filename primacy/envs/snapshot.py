@@ -14,10 +14,11 @@ time-limit counters of its wrappers; a :class:`Backend` adds the simulator's own
   besides its spaces, spec and ``np_random``): a copy of those attributes. An env holding
   anything else (a simulator handle, another generator) is not "plain" and is refused.
 
-- ``dm_control`` and ``ale`` (DreamerV2's :class:`~primacy.envs.dmc.DMCEnv` and
-  :class:`~primacy.envs.atari.AtariEnv`, which wrap those simulators directly rather than
-  through gymnasium): the env's own ``snapshot()``/``restore()`` (MuJoCo's full integration
-  state with the task's random state and step counter; ALE's system state with its RNG).
+- ``dm_control``, ``ale`` and ``gym`` (DreamerV2's :class:`~primacy.envs.dmc.DMCEnv`,
+  :class:`~primacy.envs.atari.AtariEnv` and :class:`~primacy.envs.gym_task.GymTask`, which are
+  not gymnasium envs themselves): the env's own ``snapshot()``/``restore()`` (MuJoCo's full
+  integration state with the task's random state and step counter; ALE's system state with its
+  RNG; a gymnasium env's snapshot by the backends here, with its last frame).
 
 - ``restart`` (any other gymnasium env, e.g. one holding a simulator handle): nothing of the
   simulator is saved, only ``np_random`` and the wrappers' counters. A resume cannot continue the
@@ -186,7 +187,7 @@ class RestartBackend:
 
 
 BACKENDS: list[Backend] = [MujocoBackend(), ClassicBackend(), OwnSnapshotBackend("dm_control"),
-                           OwnSnapshotBackend("ale"), PlainStateBackend()]
+                           OwnSnapshotBackend("ale"), OwnSnapshotBackend("gym"), PlainStateBackend()]
 RESTART = RestartBackend()
 
 

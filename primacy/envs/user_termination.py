@@ -41,7 +41,7 @@ def load_termination(spec: str) -> TerminationFn:
     """The function named by ``module:function``; :class:`ConfigError` (one line) if it cannot be used."""
     where = f"termination={spec}"
     if not is_function_spec(spec):
-        raise ConfigError(f"{where}: expected auto, never or module:function (e.g. mytask.terms:done)")
+        raise ConfigError(f"{where}: expected auto, never, learned or module:function (e.g. mytask.terms:done)")
     module_name, name = spec.split(":")
     try:
         module = importlib.import_module(module_name)

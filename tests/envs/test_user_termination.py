@@ -87,7 +87,7 @@ def test_bad_functions_are_one_line_exit_2_and_nothing_is_written(spec, needle, 
 
 def test_bad_syntax_and_disagreement_through_the_cli(user_terms, tmp_path, capsys):
     line = _exit_2(["train", "mbpo", "env=Hopper-v5", "termination=not a function", f"run.dir={tmp_path}/a"], capsys)
-    assert "termination must be auto, never or module:function" in line
+    assert "termination must be auto, never, learned or module:function" in line
     line = _exit_2(["train", "mbpo", "env=Hopper-v5", "overlay=tiny", "termination=user_terms:never",
                     f"run.dir={tmp_path}/b"], capsys)
     assert "disagrees with Hopper-v5" in line and not (tmp_path / "b").exists()
