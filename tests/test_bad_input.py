@@ -54,11 +54,11 @@ def _tree(d: Path) -> dict[str, bytes]:
         ("sac", ["cuda_graphs=true", "device=cpu"], "cuda_graphs=true needs a CUDA device"),
         ("mbpo", ["env=Hopper-v4"], "no termination function for Hopper-v4"),  # no gymnasium warning lines
         ("mbpo", ["run.threads=100000"], "run.threads=100000 is more than this machine's"),
-        ("dreamer", ["env=walker-walk"], "env for dreamer is dmc/DOMAIN-TASK or atari/GAME"),
+        ("dreamer", ["env=walker-walk"], "env for dreamer is dmc/DOMAIN-TASK, atari/GAME or gym/ID"),
         ("dreamer", ["env=dmc/walker-fly"], "unknown dmc task 'walker-fly'"),
         ("dreamer", ["env=dmc/walker"], "must be DOMAIN-TASK"),
         ("dreamer", ["env=atari/notagame"], "unknown atari game 'notagame'"),
-        ("dreamer", ["env=atari/pong", "obs=state"], "obs=state exists only for dmc/ envs"),
+        ("dreamer", ["env=atari/pong", "obs=state"], "obs=state exists only for dmc/ and gym/ envs"),
         ("dreamer", ["reset.target=model", "reset.layers=transition_predictor.nope"], "the RSSM has no module"),
         ("dreamer", ["reset.layers=last:1"], "reset.layers for dreamer takes module names"),
         ("dreamer", ["reset.unit=days"], "expected one of [env_steps, frames, agent_steps]"),

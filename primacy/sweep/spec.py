@@ -15,7 +15,7 @@ A preset (``primacy/presets/sweeps/<name>.yaml``) looks like::
         after: [model_utd]                # runs once those have finished
         settings: ["init.policy={sweep}/runs/model_utd-{task}-model.utd_mult=10-s{seed}"]
     labels:                               # how reports name a run's setting (the paper's wording)
-      model_utd: "MBPO {model.utd_mult}× dUTD{reset.target}"   # per group: {axis} is the axis value's text
+      model_utd: "Ours {model.utd_mult}× dUTD{reset.target}"   # per group: {axis} is the axis value's text
       reset.target: {none: "", model: " + reset"}               # per axis: value -> text (default: the value)
     score_last: 1                         # a run's score: mean of its last K evaluations (default 5)
     smoke:                                # the `<name>-smoke` variant: tiny budgets
