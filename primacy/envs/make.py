@@ -8,8 +8,6 @@ the contact-force and centre-of-mass terms. On gymnasium's v5 envs these are con
 from __future__ import annotations
 
 import difflib
-import importlib
-import re
 import warnings
 from functools import cache
 from typing import Any
@@ -17,9 +15,10 @@ from typing import Any
 import gymnasium
 from gymnasium import spaces
 
+from primacy.envs.entry_point import import_named, is_entry_point_spec
+
 __all__ = ["box_env_facts", "is_entry_point", "known_env", "make_env", "obs_act_dims", "target_entropy"]
 
-_ENTRY_POINT = re.compile(r"^[A-Za-z_][\w.]*:[A-Za-z_]\w*$")
 
 # Constructor arguments giving the MBPO observations (gymnasium ant_v5.py / humanoid_v5.py flags).
 MBPO_ENV_KWARGS: dict[str, dict[str, Any]] = {
@@ -58,21 +57,12 @@ class _SeedFirstReset(gymnasium.Wrapper):
 
 def is_entry_point(env_id: str) -> bool:
     """Whether ``env_id`` reads as ``module:ClassOrFactory`` (a user's own env) rather than a registered id."""
-    return env_id not in gymnasium.registry and bool(_ENTRY_POINT.match(env_id))
+    return env_id not in gymnasium.registry and is_entry_point_spec(env_id)
 
 
 def _entry_problem(env_id: str) -> str:
     """Why ``module:ClassOrFactory`` cannot build an env ("" when it can be imported and called)."""
-    module_name, name = env_id.split(":")
-    try:
-        module = importlib.import_module(module_name)
-    except ImportError as exc:
-        return f"env={env_id}: cannot import {module_name} ({exc})"
-    except Exception as exc:  # the user's module failed while importing
-        return f"env={env_id}: importing {module_name} raised {type(exc).__name__}: {exc}"
-    if not callable(getattr(module, name, None)):
-        return f"env={env_id}: {module_name} has no class or factory {name}"
-    return ""
+    return import_named(env_id, f"env={env_id}", "class or factory")[1]
 
 
 def known_env(env_id: str) -> bool:
@@ -117,8 +107,10 @@ def make_env(
     if not known_env(env_id):
         raise ValueError(unknown_env_message(env_id))
     if is_entry_point(env_id):
-        module_name, name = env_id.split(":")
-        env = getattr(importlib.import_module(module_name), name)(**kwargs)
+        factory, problem = import_named(env_id, f"env={env_id}", "class or factory")
+        if factory is None:
+            raise ValueError(problem)
+        env = factory(**kwargs)
         if not isinstance(env, gymnasium.Env):
             raise ValueError(f"env={env_id} built a {type(env).__name__}, not a gymnasium.Env")
         if max_episode_steps is not None:

@@ -14,12 +14,10 @@ bound; a float32 call must give the same shape.
 
 from __future__ import annotations
 
-import importlib
-import re
-
 import numpy as np
 import torch
 
+from primacy.envs.entry_point import import_named, is_entry_point_spec
 from primacy.envs.make import make_env
 from primacy.envs.termination import TerminationFn
 from primacy.errors import ConfigError
@@ -29,12 +27,9 @@ __all__ = ["CHECK_STEPS", "check_termination", "is_function_spec", "load_termina
 CHECK_STEPS = 2000
 """Real env steps (random actions) a user's function is checked on."""
 
-_SPEC = re.compile(r"^[A-Za-z_][\w.]*:[A-Za-z_]\w*$")
-
-
 def is_function_spec(value: str) -> bool:
     """Whether ``value`` reads as ``module:function``."""
-    return bool(_SPEC.match(value))
+    return is_entry_point_spec(value)
 
 
 def load_termination(spec: str) -> TerminationFn:
@@ -42,18 +37,9 @@ def load_termination(spec: str) -> TerminationFn:
     where = f"termination={spec}"
     if not is_function_spec(spec):
         raise ConfigError(f"{where}: expected auto, never, learned or module:function (e.g. mytask.terms:done)")
-    module_name, name = spec.split(":")
-    try:
-        module = importlib.import_module(module_name)
-    except ImportError as exc:
-        raise ConfigError(f"{where}: cannot import {module_name} ({exc})") from None
-    except Exception as exc:  # the user's module failed while importing
-        raise ConfigError(f"{where}: importing {module_name} raised {type(exc).__name__}: {exc}") from None
-    fn = getattr(module, name, None)
+    fn, problem = import_named(spec, where, "function")
     if fn is None:
-        raise ConfigError(f"{where}: {module_name} has no {name}")
-    if not callable(fn):
-        raise ConfigError(f"{where}: {module_name}.{name} is a {type(fn).__name__}, not a function")
+        raise ConfigError(problem)
     return fn
 
 

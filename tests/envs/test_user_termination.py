@@ -74,7 +74,7 @@ def test_a_function_that_disagrees_with_the_env_is_refused_naming_the_first_disa
 @pytest.mark.parametrize("spec, needle", [
     ("user_terms:raises", "raised RuntimeError on a batch of 2000 transitions"),
     ("user_terms:wrong_shape", "returned shape (2000, 1) for 2000 transitions"),
-    ("user_terms:missing", "user_terms has no missing"),
+    ("user_terms:missing", "user_terms has no function missing"),
     ("user_terms:not_a_function", "is a int, not a function"),
     ("no_such_module_xyz:fn", "cannot import no_such_module_xyz"),
 ])
