@@ -35,3 +35,22 @@ def _assert_same(x, y, where: str) -> None:
 def assert_same_state():
     """``assert_same_state(a, b, where="")``: nested state dicts equal bit for bit (tensors: shape, dtype, values)."""
     return lambda a, b, where="": _assert_same(a, b, where)
+
+
+@pytest.fixture
+def crash_at(monkeypatch):
+    """``crash_at(step)``: the next MBPO or SAC run stops with ``KeyboardInterrupt`` in its first agent update
+    at or after env step ``step`` (the launcher turns it into ``Interrupted``); ``monkeypatch.undo()`` ends it."""
+    from primacy.agents.offpolicy import OffPolicyLearner
+
+    original = OffPolicyLearner.update
+
+    def arm(step: int) -> None:
+        def crash(self, n, batches=None):
+            if self.shells[0].step >= step:
+                raise KeyboardInterrupt
+            return original(self, n, batches)
+
+        monkeypatch.setattr(OffPolicyLearner, "update", crash)
+
+    return arm

@@ -97,23 +97,12 @@ def test_mbpo_and_sac_train_on_a_users_env_and_resume_exactly(user_envs, tmp_pat
     assert _rows(tmp_path / "crashed") == _rows(ref)
 
 
-def _crash_after(monkeypatch, step):
-    original = OffPolicyLearner.update
-
-    def crash(self, n, batches=None):
-        if self.shells[0].step >= step:
-            raise KeyboardInterrupt
-        return original(self, n, batches)
-
-    monkeypatch.setattr(OffPolicyLearner, "update", crash)
-
-
 def test_an_env_that_cannot_be_snapshotted_resumes_by_restarting_its_episode(user_envs, tmp_path, monkeypatch,
-                                                                              capsys):
+                                                                              crash_at, capsys):
     settings = [*SETTINGS, "env=user_envs:Opaque"]
     ref = api.train("mbpo", [*settings, f"run.dir={tmp_path}/ref"])
     assert "no snapshot backend (world is not plain data)" in capsys.readouterr().err
-    _crash_after(monkeypatch, 430)  # after the checkpoint at 400, 40 steps into an episode of 60
+    crash_at(430)  # after the checkpoint at 400, 40 steps into an episode of 60
     with pytest.raises(Interrupted):
         api.train("mbpo", [*settings, f"run.dir={tmp_path}/crashed"])
     monkeypatch.undo()

@@ -4,7 +4,6 @@ import pytest
 import torch
 
 from primacy import api
-from primacy.agents.offpolicy import OffPolicyLearner
 from primacy.cli import main
 from primacy.envs import termination_fn
 from primacy.envs.user_termination import random_transitions
@@ -67,7 +66,7 @@ def _rows(run_dir):
     return [{k: v for k, v in r.items() if k != "wall_s"} for r in read_metrics(run_dir / "metrics.csv")]
 
 
-def test_hopper_trains_with_a_learned_termination_and_resumes_bit_identically(tmp_path, monkeypatch,
+def test_hopper_trains_with_a_learned_termination_and_resumes_bit_identically(tmp_path, monkeypatch, crash_at,
                                                                                assert_same_state):
     main(["train", "mbpo", *SETTINGS, "seeds=0,1", f"run.dir={tmp_path}/ref"])
     rows = read_metrics(tmp_path / "ref" / "s0" / "metrics.csv")
@@ -84,14 +83,7 @@ def test_hopper_trains_with_a_learned_termination_and_resumes_bit_identically(tm
     # after 600 steps (seen: accuracy 0.970, recall 0.56 at 4.5% terminal): better than "never terminates"
     assert scores["accuracy"] > 1.0 - scores["positive_rate"] + 0.005 and scores["recall"] > 0.3, scores
 
-    original = OffPolicyLearner.update
-
-    def crash(self, n, batches=None):
-        if self.shells[0].step >= 450:
-            raise KeyboardInterrupt
-        return original(self, n, batches)
-
-    monkeypatch.setattr(OffPolicyLearner, "update", crash)
+    crash_at(450)  # after the checkpoint at 400
     with pytest.raises(Interrupted):
         api.train("mbpo", [*SETTINGS, "seeds=0,1", f"run.dir={tmp_path}/crashed"])
     monkeypatch.undo()
