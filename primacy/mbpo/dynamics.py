@@ -40,6 +40,7 @@ __all__ = [
     "form_factor",
     "gaussian_nll",
     "layer_decays",
+    "mean_std",
     "member_nll",
     "weight_decay_loss",
 ]
@@ -111,6 +112,12 @@ class DynamicsConfig:
     def interval(self) -> int:
         """Env steps between model trainings: ``train_every / utd_mult`` rounded (at least 1; :attr:`Ratio.period`)."""
         return Ratio(self.train_every, self.utd_mult).period
+
+
+def mean_std(inputs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """Per-column mean and population std of ``inputs [N, D]``, a std below 1e-12 read as 1 (official MBPO)."""
+    std = inputs.std(0, correction=0)
+    return inputs.mean(0), torch.where(std < 1e-12, torch.ones_like(std), std)
 
 
 STEP_CHUNK = 1024
@@ -192,9 +199,9 @@ class ProbabilisticEnsemble(nn.Module):
 
         Population std with the official MBPO floor: a std below 1e-12 becomes 1.
         """
-        std = inputs.std(0, correction=0)
-        self.input_mean[seed].copy_(inputs.mean(0))
-        self.input_std[seed].copy_(torch.where(std < 1e-12, torch.ones_like(std), std))
+        mean, std = mean_std(inputs)
+        self.input_mean[seed].copy_(mean)
+        self.input_std[seed].copy_(std)
 
     def standardise(self, obs: torch.Tensor, act: torch.Tensor, seed: int) -> torch.Tensor:
         """``(obs‖act − mean) / std`` with seed ``seed``'s scaler; a 2-D input is broadcast against a 3-D one."""

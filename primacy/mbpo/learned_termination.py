@@ -43,7 +43,7 @@ from torch import nn
 
 from primacy.envs.termination import TerminationFn
 from primacy.fields import in_range, positive, setting, widths
-from primacy.mbpo.dynamics import DynamicsConfig
+from primacy.mbpo.dynamics import DynamicsConfig, mean_std
 from primacy.mbpo.trainer import holdout_split
 from primacy.nn.ensemble import EnsembleMLP, init_block_
 from primacy.nn.seed_slices import cut_module, cut_optimizer, join_modules, join_optimizers
@@ -184,9 +184,9 @@ def train_termination(head: TerminationHead, optimizer: TermOptimizer, data: Seq
     for s, (d, gen) in enumerate(zip(data, generators, strict=True)):
         x, y = head.features(d["obs"], d["act"], d["next_obs"]), d["done"].reshape(-1).float()
         hold, train = holdout_split(x.shape[0], model_cfg, gen, x.device)
-        std = x[train].std(0, correction=0)
-        head.input_mean[s].copy_(x[train].mean(0))
-        head.input_std[s].copy_(torch.where(std < 1e-12, torch.ones_like(std), std))
+        mean, std = mean_std(x[train])
+        head.input_mean[s].copy_(mean)
+        head.input_std[s].copy_(std)
         x = (x - head.input_mean[s]) / head.input_std[s]
         pos = float(y[train].sum())
         n = train.numel()

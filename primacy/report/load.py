@@ -39,24 +39,22 @@ class RunData:
     score_last: int | None = None  # its sweep preset's scoring rule (None: a loose run dir or an older sweep)
     resets: list[int] = field(default_factory=list)  # env steps of the rows that logged a reset
 
-    def __post_init__(self) -> None:
-        if not self.resets and self.run_dir is not None:
-            self.resets = reset_steps(self.run_dir)
-
     def col(self, name: str) -> np.ndarray:
         return self.columns.get(name, np.array([]))
 
 
-def reset_steps(run_dir: Path) -> list[int]:
+def reset_steps(rows: list[dict[str, str]]) -> list[int]:
     """Env steps of the metrics rows whose ``reset_events`` is not empty (a reset since the row before)."""
-    path = Path(run_dir) / RunDir.METRICS
-    if not path.exists():
-        return []
-    return [int(float(r["env_step"])) for r in read_metrics(path) if r.get("reset_events")]
+    return [int(float(r["env_step"])) for r in rows if r.get("reset_events")]
 
 
-def _columns(run_dir: Path) -> dict[str, np.ndarray]:
+def _metrics(run_dir: Path) -> tuple[dict[str, np.ndarray], list[int]]:
+    """A run's metrics columns as floats (NaN where not a number) and its reset steps, from one read."""
     rows = read_metrics(run_dir / RunDir.METRICS)
+    return _columns(rows), reset_steps(rows)
+
+
+def _columns(rows: list[dict[str, str]]) -> dict[str, np.ndarray]:
     if not rows:
         return {}
     out = {}
@@ -89,13 +87,13 @@ def _from_sweep(sweep_dir: Path) -> list[RunData]:
     runs = []
     for r in manifest["runs"]:
         d = sweep.run_dir(r["name"])
-        cols = _columns(d)
+        cols, resets = _metrics(d)
         if not cols:
             continue
         label = (r.get("display") or r["group"] + "".join(f" {k}={v}" for k, v in r["axes"].items())) + suffix
         match = {"group": r["group"], **{k: str(v) for k, v in r["axes"].items()}}
         runs.append(RunData(r["name"], label, r["task"], int(r["seed"]), d, cols, match, manifest.get("preset", ""),
-                            (d / RunDir.DONE).exists(), manifest.get("score_last")))
+                            (d / RunDir.DONE).exists(), manifest.get("score_last"), resets))
     return runs
 
 
@@ -107,13 +105,13 @@ def _from_run_dirs(dirs: list[Path]) -> list[RunData]:
     differing = [k for k in keys if len({json.dumps(c.get(k)) for c in configs.values()}) > 1]
     runs = []
     for d, c in configs.items():
-        cols = _columns(d)
+        cols, resets = _metrics(d)
         if not cols:
             continue
         label = " ".join([algos[d]] + [f"{k}={c.get(k)}" for k in differing]).strip() or algos[d] or "run"
         match = {k: str(c.get(k)) for k in differing}
         runs.append(RunData(d.name, label, str(c.get("env", "")), int(c.get("seed", 0)), d, cols, match,
-                            finished=(d / RunDir.DONE).exists()))
+                            finished=(d / RunDir.DONE).exists(), resets=resets))
     return runs
 
 
