@@ -32,6 +32,8 @@ import torch.nn.functional as F
 from torch import Tensor
 
 from primacy.fields import at_least, in_range, positive, setting, widths
+from primacy.nn import backprop
+from primacy.nn.adam_step import adam_step
 from primacy.nn.ensemble import AUTO_DEFAULT, PRECISION_HELP, Activation, EnsembleMLP, Precision, init_block_
 from primacy.nn.reset import ResetSpec, reset_
 from primacy.nn.seed_slices import cut_module, cut_optimizer, join_modules, join_optimizers
@@ -120,6 +122,11 @@ def squashed_gaussian(
         mean.shape, generator=generator, device=mean.device, dtype=mean.dtype)
     pre_tanh = mean + log_std.exp() * eps
     return torch.tanh(pre_tanh), tanh_gaussian_log_prob(eps, log_std, pre_tanh)
+
+
+def _flat(grads: list[tuple[Tensor, Tensor]]) -> list[Tensor]:
+    """Layer gradients ``[(d weight, d bias), ...]`` in the network's parameter order."""
+    return [g for pair in grads for g in pair]
 
 
 class SAC:
@@ -219,12 +226,17 @@ class SAC:
         ``generator``, else the global RNG)."""
         return squashed_gaussian(self.actor, obs, False, self.cfg.precision, generator=generator)
 
-    def _q(self, net: EnsembleMLP, obs: Tensor, act: Tensor) -> Tensor:
-        """``[S, 2, B]`` values of ``net`` (critic or target) for ``[S, B, ...]``, matmuls in ``cfg.precision``."""
+    @staticmethod
+    def _twin_input(obs: Tensor, act: Tensor) -> Tensor:
+        """``obs ‖ act`` of ``[S, B, ...]`` as the critics' ``[2S, B, o + a]`` input: seed s's batch to its twins."""
         x = torch.cat([obs, act], -1)
         s, b, d = x.shape
-        x = x.unsqueeze(1).expand(s, 2, b, d).reshape(2 * s, b, d)  # seed s's batch to its twins 2s, 2s + 1
-        return net.mixed(x, self.cfg.precision).view(s, 2, b)  # the output layer in fp32 (EnsembleMLP.mixed)
+        return x.unsqueeze(1).expand(s, 2, b, d).reshape(2 * s, b, d)
+
+    def _q(self, net: EnsembleMLP, obs: Tensor, act: Tensor) -> Tensor:
+        """``[S, 2, B]`` values of ``net`` (critic or target) for ``[S, B, ...]``, matmuls in ``cfg.precision``."""
+        s, b = obs.shape[:2]
+        return net.mixed(self._twin_input(obs, act), self.cfg.precision).view(s, 2, b)  # fp32 output layer
 
     @torch.no_grad()
     def q_value(self, obs: Tensor, act: Tensor, seed: int | None = None) -> Tensor:
@@ -240,8 +252,15 @@ class SAC:
         """The clipped double-Q value ``min(Q1, Q2)``: ``[S, B]``, or ``[B]`` with ``seed`` (no grad)."""
         return self.q_value(obs, act, seed).amin(-2)
 
+    @torch.no_grad()
     def update(self, batch: dict[str, Tensor]) -> dict[str, Tensor]:
         """One gradient step of every seed: critics, then actor and temperature, then Polyak targets.
+
+        The gradients are written out (``nn/backprop.py``) rather than recorded by autograd, and each
+        of the two steps is one fused Adam call (``nn/adam_step.py``): at small sizes on a CPU that
+        framework work, not arithmetic, is what an update costs (issue 23). One actor pass serves both
+        the target's next actions and the actor loss (the actor does not change between them), with
+        one noise draw, next-state rows first.
 
         Args:
             batch: ``obs [S, B, o]``, ``act [S, B, a]``, ``rew [S, B]``, ``next_obs [S, B, o]``,
@@ -251,39 +270,53 @@ class SAC:
             Detached ``[S]`` tensors, one value per seed: ``critic_loss``, ``actor_loss``, ``alpha``
             (used in this step), ``entropy`` (``-mean log_pi`` of the actor's sample) and ``q_mean``.
         """
-        obs, rew, done = batch["obs"], batch["rew"], batch["done"]
+        obs, rew, done, next_obs = batch["obs"], batch["rew"], batch["done"], batch["next_obs"]
+        s, b, o = obs.shape
+        precision = self.cfg.precision
         alpha = self.alpha
         a = alpha.unsqueeze(-1)  # [S, 1] against [S, B]
-        with torch.no_grad():
-            next_obs = batch["next_obs"]
-            next_act, next_logp = self._policy(next_obs)
-            q_next = self._q(self.critic_target, next_obs, next_act).amin(-2)
-            not_done = 1.0 - done.to(rew.dtype)
-            target = rew + self.cfg.gamma * not_done * (q_next - a * next_logp)
+        out, actor_tape = backprop.forward(self.actor, torch.cat([next_obs, obs], 1), precision)
+        mean, raw_log_std = out.chunk(2, dim=-1)
+        log_std = raw_log_std.clamp(LOG_STD_MIN, LOG_STD_MAX)
+        std = log_std.exp()
+        eps = torch.randn_like(mean)
+        pre_tanh = mean + std * eps
+        action = torch.tanh(pre_tanh)
+        all_logp = tanh_gaussian_log_prob(eps, log_std, pre_tanh)  # [S, 2B]: next-state rows, then obs rows
+        next_logp, logp, act_pi = all_logp[:, :b], all_logp[:, b:], action[:, b:]
 
-        q = self._q(self.critic, obs, batch["act"])
-        critic_losses = 0.5 * (q - target.unsqueeze(-2)).square().mean(-1).sum(-1)  # [S]
-        self.critic_optim.zero_grad(set_to_none=True)
-        critic_losses.sum().backward()
-        self.critic_optim.step()
+        q_next = backprop.forward(self.critic_target, self._twin_input(next_obs, action[:, :b]), precision)[0]
+        q_next = q_next.view(s, 2, b).amin(-2)
+        target = rew + self.cfg.gamma * (1.0 - done.to(rew.dtype)) * (q_next - a * next_logp)
+        q, tape = backprop.forward(self.critic, self._twin_input(obs, batch["act"]), precision)
+        diff = q.view(s, 2, b) - target.unsqueeze(-2)
+        critic_losses = 0.5 * diff.square().mean(-1).sum(-1)  # [S]
+        grads, _ = backprop.backward(self.critic, tape, (diff / b).view(2 * s, b, 1))
+        adam_step([self.critic_optim], [_flat(grads)])
 
-        # The critics only pass the action gradient through: no weight gradients are built.
-        self.critic.requires_grad_(False)
-        action, logp = self._policy(obs)
-        q_pi = self._q(self.critic, obs, action).amin(-2)
-        self.critic.requires_grad_(True)
-        actor_terms = a * logp - q_pi
-        actor_loss = actor_terms.mean(-1).sum()
-        alpha_loss = -(self.log_alpha.unsqueeze(-1) * (logp.detach() + self.target_entropy)).mean(-1).sum()
-        self.actor_optim.zero_grad(set_to_none=True)
-        self.alpha_optim.zero_grad(set_to_none=True)
-        (actor_loss + alpha_loss).backward()
-        self.actor_optim.step()
-        self.alpha_optim.step()
+        # The actor loss mean_B(alpha * log_pi - min Q) through the freshly stepped critics: only the action
+        # gradient passes through them. min splits its gradient evenly between ties, as autograd's amin does.
+        q_pi_twins, critic_tape = backprop.forward(self.critic, self._twin_input(obs, act_pi), precision)
+        q_pi_twins = q_pi_twins.view(s, 2, b)
+        q_pi = q_pi_twins.amin(-2)
+        ties = (q_pi_twins == q_pi.unsqueeze(-2)).to(q_pi.dtype)
+        grad_q = (ties / (-b * ties.sum(-2, keepdim=True))).view(2 * s, b, 1)
+        _, grad_x = backprop.backward(self.critic, critic_tape, grad_q, weights=False, input_cols=slice(o, None))
+        grad_act = grad_x.view(s, 2, b, -1).sum(1)
+        a3 = a.unsqueeze(-1)  # [S, 1, 1] against [S, B, a]
+        # d log_pi / d u = 2 tanh(u) (the log-det term), and log_std enters log_pi once more on its own (-1);
+        # clamp passes the gradient inside its bounds only.
+        grad_pre = a3 * (2.0 / b) * act_pi + grad_act * (1.0 - act_pi.square())
+        inside = (raw_log_std[:, b:] >= LOG_STD_MIN) & (raw_log_std[:, b:] <= LOG_STD_MAX)
+        grad_log_std = (grad_pre * std[:, b:] * eps[:, b:] - a3 / b) * inside
+        actor_grads, _ = backprop.backward(self.actor, actor_tape.rows(slice(b, None)),
+                                           torch.cat([grad_pre, grad_log_std], -1))
+        alpha_grad = -(logp + self.target_entropy).mean(-1)  # of -mean_B(log_alpha * (log_pi + target entropy))
+        adam_step([self.actor_optim, self.alpha_optim], [_flat(actor_grads), [alpha_grad]])
 
         self.update_target()
-        return {"critic_loss": critic_losses.detach(), "actor_loss": actor_terms.detach().mean(-1), "alpha": alpha,
-                "entropy": -logp.detach().mean(-1), "q_mean": q.detach().mean((-2, -1))}
+        return {"critic_loss": critic_losses, "actor_loss": (a * logp - q_pi).mean(-1), "alpha": alpha,
+                "entropy": -logp.mean(-1), "q_mean": q.view(s, 2, b).mean((-2, -1))}
 
     def updates(self, batch: dict[str, Tensor]) -> dict[str, Tensor]:
         """``n`` :meth:`update` steps, the ``i``-th on ``batch[k][i]`` (``[n, S, B, ...]``); returns the

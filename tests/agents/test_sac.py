@@ -235,3 +235,72 @@ def test_runs_on_cuda():
     torch.manual_seed(1)
     b = clone.update(batch)
     assert all(torch.equal(a[k], b[k]) for k in a)
+
+
+def _autograd_update(agent: SAC, batch: dict[str, torch.Tensor], eps: torch.Tensor) -> None:
+    """SAC's update written with autograd, the noise ``eps [S, 2B, a]`` given (next-state rows first): the
+    reference the hand-written gradients of SAC.update must match."""
+    obs, rew, next_obs = batch["obs"], batch["rew"], batch["next_obs"]
+    s, b, _ = obs.shape
+    alpha = agent.log_alpha.detach().exp().unsqueeze(-1)
+
+    def policy(x: torch.Tensor, e: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        mean, log_std = agent.actor(x).chunk(2, -1)
+        log_std = log_std.clamp(-20.0, 2.0)
+        u = mean + log_std.exp() * e
+        return torch.tanh(u), tanh_gaussian_log_prob(e, log_std, u)
+
+    def q(net: nn.Module, o: torch.Tensor, a: torch.Tensor) -> torch.Tensor:
+        x = torch.cat([o, a], -1)
+        return net(x.unsqueeze(1).expand(s, 2, b, x.shape[-1]).reshape(2 * s, b, -1)).view(s, 2, b)
+
+    with torch.no_grad():
+        next_act, next_logp = policy(next_obs, eps[:, :b])
+        target = rew + agent.cfg.gamma * (1.0 - batch["done"].float()) * (
+            q(agent.critic_target, next_obs, next_act).amin(-2) - alpha * next_logp)
+    loss = 0.5 * (q(agent.critic, obs, batch["act"]) - target.unsqueeze(-2)).square().mean(-1).sum()
+    agent.critic_optim.zero_grad()
+    loss.backward()
+    agent.critic_optim.step()
+    agent.critic.requires_grad_(False)
+    act, logp = policy(obs, eps[:, b:])
+    actor_loss = (alpha * logp - q(agent.critic, obs, act).amin(-2)).mean(-1).sum()
+    agent.critic.requires_grad_(True)
+    alpha_loss = -(agent.log_alpha.unsqueeze(-1) * (logp.detach() + agent.target_entropy)).mean(-1).sum()
+    agent.actor_optim.zero_grad()
+    agent.alpha_optim.zero_grad()
+    (actor_loss + alpha_loss).backward()
+    agent.actor_optim.step()
+    agent.alpha_optim.step()
+    agent.update_target()
+
+
+@pytest.mark.parametrize("case", ["relu", "silu", "clamped log-std", "tied twins"])
+def test_update_equals_the_autograd_update(case: str):
+    """Three updates of a 2-seed agent from the same state (the first creates Adam's state, the later ones
+    take the fused path) end where autograd's updates end: actor, critics, targets and temperature."""
+    torch.manual_seed(0)
+    agent = SAC(OBS, ACT, SACConfig(hidden=[16, 16], precision="fp32", act="silu" if case == "silu" else "relu"),
+                target_entropy=-float(ACT), seeds=2)
+    with torch.no_grad():
+        if case == "clamped log-std":  # some rows' log-std beyond the clamp: no gradient there
+            agent.actor.head.bias[:, :, ACT:] = torch.tensor([2.5, -1.0])
+        if case == "tied twins":  # equal twins: min's gradient splits between them
+            for p in agent.critic.parameters():
+                p[1::2] = p[0::2]
+            agent.critic_target.load_state_dict(agent.critic.state_dict())
+    ref = SAC(OBS, ACT, agent.cfg, target_entropy=-float(ACT), seeds=2)
+    ref.load_state_dict(agent.state_dict())
+    start = params(agent)
+    for step in range(3):
+        g = torch.Generator().manual_seed(step)
+        batch = {"obs": torch.randn(2, B, OBS, generator=g), "act": torch.rand(2, B, ACT, generator=g) * 2 - 1,
+                 "rew": torch.randn(2, B, generator=g), "next_obs": torch.randn(2, B, OBS, generator=g),
+                 "done": torch.rand(2, B, generator=g) < 0.3}
+        torch.manual_seed(10 + step)
+        agent.update(batch)
+        torch.manual_seed(10 + step)
+        _autograd_update(ref, batch, torch.randn(2, 2 * B, ACT))
+    for mine, theirs in zip(params(agent), params(ref), strict=True):
+        torch.testing.assert_close(mine, theirs, rtol=1e-5, atol=1e-6)
+    assert all(not torch.equal(p, p0) for p, p0 in zip(params(agent), start, strict=True))  # every tensor moved
