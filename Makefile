@@ -19,12 +19,13 @@ $(STAMP): pyproject.toml
 demo: $(STAMP)
 	$(BIN)/primacy train mbpo env=InvertedPendulum-v5 overlay=ci reset.target=model run.progress=true run.checkpoint_every=1000 run.dir=runs/demo-$$(date +%Y%m%d-%H%M%S)
 
+# The suite runs on every core (pytest-xdist; one torch thread per worker, tests/conftest.py).
 test: $(STAMP)
 	$(BIN)/ruff check primacy tests benchmarks
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n auto --dist worksteal
 
 test-slow: $(STAMP)
-	$(BIN)/python -m pytest -q -m slow
+	$(BIN)/python -m pytest -q -n auto --dist worksteal -m slow
 
 bench: $(STAMP)
 	$(BIN)/primacy bench

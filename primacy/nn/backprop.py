@@ -18,10 +18,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import torch
-import torch.nn.functional as F
 from torch import Tensor, nn
 
-from primacy.nn.ensemble import EnsembleMLP, uses_bf16
+from primacy.nn.ensemble import EnsembleMLP, activation_fn, uses_bf16
 
 __all__ = ["Tape", "backward", "forward"]
 
@@ -67,15 +66,6 @@ def _cast(t: Tensor, dtype: torch.dtype | None) -> Tensor:
     return t if dtype is None or t.dtype == dtype else t.to(dtype)
 
 
-def _activation(act: nn.Module):
-    """The activation module's function (a module call costs ~20 µs of Python; the function ~3)."""
-    if isinstance(act, nn.ReLU):
-        return torch.relu
-    if isinstance(act, nn.ELU):
-        return lambda x: F.elu(x, act.alpha)
-    return {nn.SiLU: F.silu, nn.Tanh: torch.tanh}.get(type(act), act)
-
-
 def _activation_backward(act: nn.Module, grad: Tensor, saved: Tensor) -> Tensor:
     """The activation's gradient as autograd computes it (``saved``: its output, or its input for SiLU)."""
     if isinstance(act, nn.ReLU):
@@ -97,7 +87,7 @@ def forward(net: EnsembleMLP, x: Tensor, precision: str = "fp32") -> tuple[Tenso
     dtype = torch.bfloat16 if uses_bf16(precision, x.device) else None
     inputs, saved = [], []
     keep_input = isinstance(net.act, nn.SiLU)
-    act = _activation(net.act)
+    act = activation_fn(net.act)
     h = _cast(x, dtype)
     for layer in net.hidden:
         inputs.append(h)

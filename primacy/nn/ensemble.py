@@ -17,7 +17,8 @@ import torch
 from torch import nn
 
 __all__ = ["PRECISION_HELP", "Activation", "EnsembleLinear", "EnsembleMLP", "Init", "Precision", "activation",
-           "AUTO_DEFAULT", "autocast", "fast_bf16", "init_block_", "precision_note", "resolve_precision", "uses_bf16"]
+           "AUTO_DEFAULT", "activation_fn", "autocast",
+           "fast_bf16", "init_block_", "precision_note", "resolve_precision", "uses_bf16"]
 
 
 class Activation(str, Enum):
@@ -94,6 +95,15 @@ def activation(name: str) -> nn.Module:
     if name not in table:
         raise ValueError(f"unknown activation {name!r}; choose one of {sorted(table)}")
     return table[name]()
+
+
+def activation_fn(act: nn.Module):
+    """The function an activation module of :func:`activation` applies (the module itself if unknown)."""
+    if isinstance(act, nn.ReLU):
+        return torch.relu
+    if isinstance(act, nn.ELU):
+        return functools.partial(nn.functional.elu, alpha=act.alpha)
+    return {nn.SiLU: nn.functional.silu, nn.Tanh: torch.tanh}.get(type(act), act)
 
 
 class EnsembleLinear(nn.Module):
@@ -208,6 +218,11 @@ class EnsembleMLP(nn.Module):
         self.head = EnsembleLinear(members, widths[-1], out_features, init=init)
         self.act = activation(act)
 
+    @property
+    def _act_fn(self):
+        """The activation as a function: a module call costs ~20 µs of Python, the function ~3."""
+        return activation_fn(self.act)
+
     def reset_layers(self) -> list[tuple[str, EnsembleLinear]]:
         """The hidden layers, input to output, with their names (the head is not listed)."""
         return [(f"hidden.{i}", layer) for i, layer in enumerate(self.hidden)]
@@ -217,8 +232,9 @@ class EnsembleMLP(nn.Module):
         if x.dim() == 2:
             m = self.members if members is None else members.numel()
             x = x.unsqueeze(0).expand(m, *x.shape)
+        act = self._act_fn
         for layer in self.hidden:
-            x = self.act(layer(x, members))
+            x = act(layer(x, members))
         return x
 
     def forward(self, x: torch.Tensor, members: torch.Tensor | None = None) -> torch.Tensor:
@@ -231,6 +247,8 @@ class EnsembleMLP(nn.Module):
         In bf16 an output of that precision is too coarse: the paper's 7 × 4×400 dynamics model fit
         Hopper 4–14% worse with its head in bf16 (``benchmarks/bf16_model_parity.py``), and a Q-value
         near 200 is rounded to steps of 1 (README, Speed)."""
+        if not uses_bf16(precision, x.device):  # fp32: no autocast region to enter (it costs more than a layer here)
+            return self.head(self.features(x, members), members)
         with autocast(x.device, precision):
             h = self.features(x, members)
         return self.head(h.float(), members)

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import itertools
 import json
+import os
 import re
 from pathlib import Path
 from typing import Any
@@ -116,6 +117,21 @@ def _normalised(finals: dict[str, dict[str, list[float]]]) -> tuple[dict[str, np
     return out, how, dmc and not atari
 
 
+def _best_label(labels: list[str], rest: dict[str, str], axis: str) -> str:
+    """A row of the best-over-UTD table: the settings' own labels with their differing part joined, e.g.
+    ``MBPO 1×/10× dUTD + reset (best per task)``; settings without display labels keep ``key=value`` form."""
+    words = [x.split(" ") for x in labels]
+    if len(labels) > 1 and "=" not in "".join(labels):
+        head = len(os.path.commonprefix(words))
+        tail = len(os.path.commonprefix([w[head:][::-1] for w in words]))
+        middles = [" ".join(w[head: len(w) - tail]) for w in words]
+        if all(middles):
+            parts = [*words[0][:head], "/".join(middles), *words[0][len(words[0]) - tail:]]
+            return " ".join(parts) + " (best per task)"
+    key = " ".join([rest.get("group", "")] + [f"{k}={v}" for k, v in rest.items() if k != "group"]).strip()
+    return f"{key} (best {axis})"
+
+
 def _best_over_utd(finals: dict[str, dict[str, list[float]]], matches: dict[str, dict[str, str]]
                    ) -> tuple[dict[str, dict[str, list[float]]], dict[str, dict[str, str]]]:
     """The paper's DMC-table view: per setting without its model-UTD value, on each task the scores of the
@@ -126,10 +142,13 @@ def _best_over_utd(finals: dict[str, dict[str, list[float]]], matches: dict[str,
     out: dict[str, dict[str, list[float]]] = {}
     keys: dict[str, dict[str, str]] = {}
     best_mean: dict[tuple[str, str], float] = {}
+    siblings: dict[str, list[str]] = {}
+    for label in finals:
+        rest = {k: v for k, v in matches[label].items() if k != axis}
+        siblings.setdefault(json.dumps(rest, sort_keys=True), []).append(label)
     for label, per in finals.items():
         rest = {k: v for k, v in matches[label].items() if k != axis}
-        key = " ".join([rest.get("group", "")] + [f"{k}={v}" for k, v in rest.items() if k != "group"]).strip()
-        key = f"{key} (best {axis})"
+        key = _best_label(siblings[json.dumps(rest, sort_keys=True)], rest, axis)
         keys[key] = rest
         for task, scores in per.items():
             m = float(np.mean(scores))

@@ -85,6 +85,10 @@ def curve_figure(task: str, settings: dict[str, list[RunData]], column: str, yla
         return []
     ax.set_title(task)
     ax.set_xlabel(xlabel)
+    if xlabel != "env steps":  # stages, iterations: counts, so whole-number ticks
+        from matplotlib.ticker import MaxNLocator
+
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_ylabel(ylabel)
     if log_y:
         ax.set_yscale("log")

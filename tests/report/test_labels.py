@@ -31,9 +31,8 @@ def test_a_label_that_leaves_out_an_axis_is_refused(tmp_path, monkeypatch):
         expand("mine")
 
 
-def test_the_report_uses_the_presets_labels_and_marks_resets(tmp_path):
-    root = tmp_path / "sweep"
-    runs = [r for r in expand("table9-smoke").runs if r.axes["model.utd_mult"] == 10]
+def _synthetic_sweep(root, runs) -> None:
+    """table9-smoke runs with made-up curves: +100 with reset, resets logged at 300 and 600."""
     for r in runs:
         d = root / "runs" / r.name
         d.mkdir(parents=True)
@@ -46,6 +45,11 @@ def test_the_report_uses_the_presets_labels_and_marks_resets(tmp_path):
         (d / "done.json").write_text("{}")
     (root / "manifest.json").write_text(json.dumps({"preset": "table9-smoke", "runs": [r.to_json() for r in runs],
                                                     "overrides": []}))
+
+
+def test_the_report_uses_the_presets_labels_and_marks_resets(tmp_path):
+    root = tmp_path / "sweep"
+    _synthetic_sweep(root, [r for r in expand("table9-smoke").runs if r.axes["model.utd_mult"] == 10])
     write_report([root], tmp_path / "report", last=2, resamples=200)
     md = (tmp_path / "report" / "tables.md").read_text()
     assert "| MBPO 10× dUTD + reset |" in md and "| MBPO 10× dUTD |" in md, md
@@ -69,3 +73,12 @@ def test_the_report_uses_the_presets_labels_and_marks_resets(tmp_path):
     assert len(marks) == 1 and list(marks[0].get_xdata()) == [300, 600]
     assert [t.get_text() for t in ax.legend().get_texts()][-1] == "reset"
     plt.close(fig)
+
+
+def test_the_best_over_utd_rows_join_the_settings_labels(tmp_path):
+    root = tmp_path / "sweep"
+    _synthetic_sweep(root, expand("table9-smoke").runs)
+    write_report([root], tmp_path / "report", last=2, resamples=200)
+    agg = (tmp_path / "report" / "aggregates.md").read_text()
+    assert "| MBPO 1×/10× dUTD (best per task) |" in agg and "| MBPO 1×/10× dUTD + reset (best per task) |" in agg, agg
+    assert "reset.target=" not in agg
