@@ -26,7 +26,10 @@ from primacy.bench.common import ACT, BATCH, OBS, rates
 from primacy.bench.model import model_step
 from primacy.bench.sac import sac_step
 
-__all__ = ["eager_model_step", "eager_sac_update", "print_eager"]
+__all__ = ["SMALL_DIMS", "eager_model_step", "eager_sac_update", "print_eager"]
+
+SMALL_DIMS = (4, 1)
+"""InvertedPendulum-v5's observation and action widths: the small-network row of the eager benchmark."""
 
 
 def _mlp(i: int, o: int, hidden: int = 256, layers: int = 3) -> nn.Sequential:
@@ -37,10 +40,12 @@ def _mlp(i: int, o: int, hidden: int = 256, layers: int = 3) -> nn.Sequential:
     return nn.Sequential(*mods, nn.Linear(i, o))
 
 
-def eager_sac_update(obs_dim: int, act_dim: int, batch: int, device: torch.device) -> Callable[[], None]:
+def eager_sac_update(obs_dim: int, act_dim: int, batch: int, device: torch.device, hidden: int = 256,
+                     layers: int = 3) -> Callable[[], None]:
     """A closure doing one plain SAC update per call (critics, actor, temperature, targets)."""
-    actor, q1, q2 = (_mlp(obs_dim, 2 * act_dim).to(device), _mlp(obs_dim + act_dim, 1).to(device),
-                     _mlp(obs_dim + act_dim, 1).to(device))
+    actor, q1, q2 = (_mlp(obs_dim, 2 * act_dim, hidden, layers).to(device),
+                     _mlp(obs_dim + act_dim, 1, hidden, layers).to(device),
+                     _mlp(obs_dim + act_dim, 1, hidden, layers).to(device))
     t1, t2 = copy.deepcopy(q1), copy.deepcopy(q2)
     log_alpha = torch.zeros(1, device=device, requires_grad=True)
     opt_a = torch.optim.Adam(actor.parameters(), 3e-4)
@@ -134,6 +139,11 @@ def print_eager(dev: torch.device, seconds: float) -> None:
     r = rates({"eager": _plain(eager_sac_update(OBS, ACT, BATCH, dev)), "tuned": sac_step(dev, "fp32")}, seconds, dev)
     print(f"sac     [eager] {r['eager']:9.1f} updates/s   (plain PyTorch; tuned fp32 alongside: {r['tuned']:.1f}, "
           f"x{r['tuned'] / r['eager']:.2f})")
+    small = {"eager": _plain(eager_sac_update(*SMALL_DIMS, BATCH, dev, hidden=64, layers=2)),
+             "tuned": sac_step(dev, "fp32", hidden=(64, 64), dims=SMALL_DIMS)}
+    r = rates(small, seconds, dev)
+    print(f"sac     [eager] {r['eager']:9.1f} updates/s   (plain PyTorch, 2x64 on InvertedPendulum's 4-D obs, 1-D act: "
+          f"the CI overlay and make demo; tuned fp32 alongside: {r['tuned']:.1f}, x{r['tuned'] / r['eager']:.2f})")
     for width, act in ((400, "relu"), (200, "swish")):
         r = rates({"eager": _plain(eager_model_step(OBS, ACT, width, act, 7, BATCH, dev)),
                    "tuned": model_step(dev, width, act, "fp32")}, seconds, dev)

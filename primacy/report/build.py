@@ -119,7 +119,8 @@ def _normalised(finals: dict[str, dict[str, list[float]]]) -> tuple[dict[str, np
 
 def _best_label(labels: list[str], rest: dict[str, str], axis: str) -> str:
     """A row of the best-over-UTD table: the settings' own labels with their differing part joined, e.g.
-    ``MBPO 1×/10× dUTD + reset (best per task)``; settings without display labels keep ``key=value`` form."""
+    ``A 1×/10× dUTD + reset (best per task)`` from ``A 1× dUTD + reset`` and ``A 10× dUTD + reset``; settings
+    without display labels keep the ``key=value`` form."""
     words = [x.split(" ") for x in labels]
     if len(labels) > 1 and "=" not in "".join(labels):
         head = len(os.path.commonprefix(words))

@@ -1,6 +1,8 @@
 """A run killed at any moment and resumed gives the same metrics and weights, bit for bit."""
 
+import math
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -241,13 +243,24 @@ def test_sac_sigkill_at_random_points_then_cli_resume(tmp_path):
 def test_a_checkpoint_written_before_every_network_had_a_seed_axis_resumes_exactly(tmp_path):
     """``tests/fixtures/mbpo-2834f29``: a tiny MBPO run (model resets) that the code of commit 2834f29, before
     the seed axis became a dimension of every run, checkpointed at step 400 and was then killed, and the
-    ``metrics.csv`` of that code's uninterrupted run. Today's code resumes it to the same rows, bit for bit."""
+    ``metrics.csv`` of that code's uninterrupted run. Today's code resumes it to the same rows: bit for bit
+    until issue 23's hand-written SAC gradients, which round differently in the 8th digit (the agent's actions,
+    so the data, drift by as much); since then the same to 1e-5 relative in every column, and the same
+    integers, returns and reset events exactly. A wrong mapping of the old layout misses by far more."""
     from primacy import api
 
     fixture = Path(__file__).parent.parent / "fixtures" / "mbpo-2834f29"
     run_dir = tmp_path / "run"
     shutil.copytree(fixture / "interrupted", run_dir)
     api.resume(run_dir, ["run.progress=false"])
-    assert _metrics(run_dir) == _metrics(fixture / "uninterrupted")
+    mine, theirs = _metrics(run_dir), _metrics(fixture / "uninterrupted")
+    assert len(mine) == len(theirs) == 6 and all(r.keys() == t.keys() for r, t in zip(mine, theirs, strict=True))
+    for r, t in zip(mine, theirs, strict=True):
+        for key, value in r.items():
+            if not re.fullmatch(r"-?[\d.]+(e-?\d+)?", t[key]) or re.fullmatch(r"-?\d+", t[key]) \
+                    or key.startswith("eval_return"):  # text, integers and returns: exactly
+                assert value == t[key], (r["env_step"], key)
+            else:
+                assert math.isclose(float(value), float(t[key]), rel_tol=1e-5, abs_tol=1e-7), (r["env_step"], key)
     events = (fixture / "uninterrupted" / "reset_events.jsonl").read_text()
     assert (run_dir / "reset_events.jsonl").read_text() == events
