@@ -1,8 +1,8 @@
 """Seeds trained on a seed axis learn as single runs do, in distribution (issue 12), on InvertedPendulum.
 
 Five seeds in one process against the same five seeds as five single runs, one thread each,
-through the CLI, for SAC alone (the CI overlay: 5,000 env steps, 64x64, UTD 8) and for MBPO with
-model resets (the CI overlay: 5,000 env steps, 5 x 3x128 model, SAC 64x64 at UTD 10; the demo's
+through the CLI, for SAC alone (the CI overlay: 5,000 env steps, 64x64, UTD 4) and for MBPO with
+model resets (the CI overlay: 5,000 env steps, 5 x 3x128 model, SAC 64x64 at UTD 5; the demo's
 settings). Per run the statistic
 is the area under the learning curve (the mean of its ten evaluations). The test is an exact
 two-sided permutation test of the difference of the two groups' means over all 252 ways of

@@ -28,8 +28,8 @@ __all__ = ["SEED_CONFIGS", "bench_seeds", "measure", "measure_interval", "seeds_
 
 SEED_CONFIGS = {
     "SAC alone, Hopper-v5 default (3x256, UTD 32)": ("sac", ["env=Hopper-v5"]),
-    "SAC alone, InvertedPendulum-v5 CI overlay (2x64, UTD 8)": ("sac", ["env=InvertedPendulum-v5", "overlay=ci"]),
-    "MBPO, Hopper-v5 CI overlay (5 x 3x128 model, SAC 2x64 at UTD 10), one model interval":
+    "SAC alone, InvertedPendulum-v5 CI overlay (2x64, UTD 4)": ("sac", ["env=InvertedPendulum-v5", "overlay=ci"]),
+    "MBPO, Hopper-v5 CI overlay (5 x 3x128 model, SAC 2x64 at UTD 5), one model interval":
         ("mbpo", ["env=Hopper-v5", "overlay=ci"]),
 }
 _WARMUP = 1000  # random-action steps before timing (D_env needs enough rows to sample batches)
