@@ -107,6 +107,12 @@ def _check_dreamer(cfg: Any) -> None:
     check_dreamer(cfg)
 
 
+def _check_probe(cfg: Any) -> None:
+    from primacy.probe.loop import check_probe
+
+    check_probe(cfg)
+
+
 def domain_preset_name(env_id: str) -> str:
     """Preset file stem for ``dmc/walker-walk`` → ``dmc``, ``atari/pong`` → ``atari``."""
     return env_id.split("/", 1)[0].lower()
@@ -116,6 +122,7 @@ def _registry() -> dict[str, Algorithm]:
     from primacy.autombpo.config import ControlledMBPOConfig
     from primacy.dreamer.config import DreamerConfig
     from primacy.modelfree.config import SACRunConfig
+    from primacy.probe.config import ProbeConfig
 
     return {
         "mbpo": Algorithm("mbpo", "MBPO with world model resetting (Algorithm 1)", ControlledMBPOConfig,
@@ -127,6 +134,9 @@ def _registry() -> dict[str, Algorithm]:
         "dreamer": Algorithm("dreamer", "DreamerV2 with transition-predictor resetting (DMC, Atari 100k)",
                              DreamerConfig, "primacy.dreamer.loop:Dreamer", "dreamer", domain_preset_name,
                              _check_dreamer, utd_axis="utd_mult"),
+        "probe": Algorithm("probe", "the world model alone on a recorded stream: its primacy bias and the reset's "
+                           "effect, no agent (issue 24)", ProbeConfig, "primacy.probe.loop:Probe", "probe",
+                           gym_preset_name, _check_probe, seed_axis=True, utd_axis="model.utd_mult"),
     }
 
 

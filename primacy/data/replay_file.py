@@ -24,7 +24,8 @@ from primacy.fields import setting
 from primacy.run.checkpoint import atomic_write
 from primacy.run.rundir import RunDir
 
-__all__ = ["REPLAY_FILE", "ReplayConfig", "check_fits", "load_replay", "replay_meta", "resolve", "save_replay"]
+__all__ = ["REPLAY_FILE", "ReplayConfig", "check_fits", "fixed_subset", "load_replay", "replay_meta", "resolve",
+           "save_replay"]
 
 REPLAY_FILE = RunDir.declare("replay.npz")
 REPLAY_FORMAT = "primacy-replay-1"
@@ -92,3 +93,13 @@ def load_replay(
     with np.load(meta["path"], allow_pickle=False) as z:
         data = {k: torch.as_tensor(z[k], device=device) for k in FIELDS}
     return data, meta
+
+
+def fixed_subset(path: str | Path, env: str, dims: tuple[int, int], seed: int, n: int,
+                 device: str | torch.device = "cpu") -> dict[str, torch.Tensor]:
+    """``n`` transitions of a saved buffer (all when it holds fewer), drawn once from the run's ``seed`` with a
+    generator of their own, so every measurement of a run is on the same states (a reserved buffer, Sec. 4.2)."""
+    data, meta = load_replay(path, env, dims)
+    gen = torch.Generator().manual_seed(seed + 7919)
+    idx = torch.randperm(meta["size"], generator=gen)[:min(n, meta["size"])]
+    return {k: v[idx].to(device) for k, v in data.items()}

@@ -12,11 +12,9 @@ from __future__ import annotations
 import math
 from typing import Any
 
-import torch
-
 from primacy.agents.offpolicy import AGENT_METRICS, OffPolicyLearner, plasticity_metrics, transition_bytes
 from primacy.data.replay import ReplayBuffer
-from primacy.data.replay_file import load_replay
+from primacy.data.replay_file import fixed_subset
 from primacy.envs import target_entropy, termination_fn
 from primacy.envs.user_termination import load_termination
 from primacy.mbpo.cadence import Cadence
@@ -158,7 +156,8 @@ class MBPO:
             self.term_fns = [fn] * seeds
         self.mixers = [BatchMixer(env, model, cfg.real_ratio, cfg.agent.batch_size)
                        for env, model in zip(learner.env_buffers, self.model_buffers, strict=True)]
-        self.reserved = [_fixed_subset(c, (o, a), dev) if cfg.diag.reserved_buffer else None for c in cfgs]
+        self.reserved = [fixed_subset(c.diag.reserved_buffer, c.env, (o, a), c.seed, c.diag.batch, dev)
+                         if cfg.diag.reserved_buffer else None for c in cfgs]
         self.counters = [Counters(trainings=0, stale=False) for _ in cfgs]
         for shell, model, optim, buffer, counters in zip(shells, seed_views(self.model, seeds),
                                                           seed_views(self.model_optim, seeds), self.model_buffers,
@@ -279,13 +278,3 @@ class MBPO:
         return (f"return {row['eval_return']:9.1f} ± {row['eval_return_std']:7.1f} | "
                 f"k {row.get('rollout_length', 0)} | model mse {row.get('model_holdout_mse', math.nan):.4g} | "
                 f"resets {row['reset_count']}")
-
-
-def _fixed_subset(cfg: MBPOConfig, dims: tuple[int, int], device: torch.device) -> dict[str, torch.Tensor]:
-    """``diag.batch`` transitions of the reserved buffer, drawn once (from the run's seed, with
-    a generator of their own) so every model training is measured on the same states."""
-    data, meta = load_replay(cfg.diag.reserved_buffer, cfg.env, dims)
-    gen = torch.Generator().manual_seed(cfg.seed + 7919)
-    n = min(cfg.diag.batch, meta["size"])
-    idx = torch.randperm(meta["size"], generator=gen)[:n]
-    return {k: v[idx].to(device) for k, v in data.items()}

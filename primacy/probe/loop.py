@@ -1,0 +1,211 @@
+"""The primacy-bias probe (issue 24): a dynamics ensemble trained along a recorded stream, no agent.
+
+:class:`Probe` feeds each seed's D_env one transition of the stream per step and trains the
+ensemble with MBPO's own trainer and cadence (``mbpo/trainer.py``, ``mbpo/cadence.py``: at the end
+of the warm-up, then every ``train_every / utd_mult`` steps, on all of D_env), resets it as MBPO's
+``reset.target=model`` does (the reset operator with the same :class:`~primacy.nn.reset.ResetSpec`),
+and after every training measures, per seed:
+
+- ``model_mse_new`` / ``model_mmse_new``: on the next ``diag.window`` transitions of the stream,
+  which the model has not trained on (the data the primacy bias is about: what comes next);
+- ``model_mse_buffer`` / ``model_mmse_buffer``: on ``diag.batch`` uniform D_env transitions;
+- ``model_mse_reserved`` / ``model_mmse_reserved``: on ``diag.batch`` fixed transitions of
+  ``diag.reserved_buffer`` (the paper's near-optimal buffer, Sec. 4.2), when given;
+- the model's plasticity (dormant units, parameter norm, srank) on the uniform batch.
+
+``mse`` is the squared error of each member's mean next state, averaged over members (no sampling
+noise); ``mmse`` is the paper's MMSE (Appendix A: each member samples). Rows of ``metrics.csv``
+come every ``diag.every`` transitions and show the latest training's numbers. A run resumes exactly:
+its checkpoint holds the model, its optimizer, D_env, counters and generators; the stream position
+is the step.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import torch
+
+from primacy.data.replay import ReplayBuffer
+from primacy.data.replay_file import fixed_subset, load_replay
+from primacy.errors import ArtifactError, ConfigError
+from primacy.mbpo.cadence import Cadence
+from primacy.mbpo.dynamics import ProbabilisticEnsemble
+from primacy.mbpo.trainer import make_optimizer, minibatch_step, train_ensemble
+from primacy.metrics.model_error import mmse, sample_members
+from primacy.metrics.plasticity import plasticity
+from primacy.nn.reset import reset_
+from primacy.nn.seed_slices import seed_views
+from primacy.nn.step_graph import StepGraph
+from primacy.probe.config import ProbeConfig
+from primacy.run.counters import Counters
+from primacy.run.metrics import Metric, PerSeed
+from primacy.run.rundir import RunDir
+from primacy.run.seeding import init_per_seed, same_but_seed
+from primacy.run.shell import end_steps, group_shells, start_shells
+
+__all__ = ["METRICS", "Probe", "check_probe", "train"]
+
+_WHERE = {"new": "the next diag.window transitions of the stream (not trained on)",
+          "buffer": "diag.batch uniform D_env transitions",
+          "reserved": "diag.batch fixed transitions of diag.reserved_buffer (Sec. 4.2)"}
+
+METRICS = [
+    *[Metric(f"model_{kind}_{name}", f"{what} on {where}")
+      for name, where in _WHERE.items()
+      for kind, what in (("mse", "squared error of the members' mean next state, mean over members"),
+                         ("mmse", "MMSE (Appendix A: each member samples its next state)"))],
+    Metric("model_train_loss", "mean training loss (NLL + bounds + weight decay) of the last epoch"),
+    Metric("model_train_nll", "mean Gaussian NLL of the last epoch"),
+    Metric("model_holdout_mse", "holdout MSE of the mean prediction, mean over the elites"),
+    Metric("model_holdout_mse_all", "holdout MSE of the mean prediction, mean over all members"),
+    Metric("model_epochs", "epochs of the last model training"),
+    Metric("model_updates", "gradient steps of the last model training"),
+    Metric("model_best_epoch_mean", "members' mean epoch of their kept (best holdout) weights"),
+    Metric("model_max_logvar", "mean learned upper log-variance bound"),
+    Metric("model_min_logvar", "mean learned lower log-variance bound"),
+    Metric("model_train_size", "training transitions of the last model training"),
+    Metric("model_holdout_size", "holdout transitions of the last model training"),
+    Metric("model_trainings", "model trainings so far"),
+    Metric("model_dormant", "fraction of dormant units of the model (ReDo score <= threshold) on the uniform batch"),
+    Metric("model_param_norm", "L2 norm of all model parameters"),
+    Metric("model_srank", "effective rank (srank, delta 0.01) of the model's last hidden features"),
+    Metric("reset_count", "resets so far"),
+]
+
+
+def check_probe(cfg: ProbeConfig) -> None:
+    """One-line refusals before anything is built: a missing or foreign stream, or one too short."""
+    from primacy.data.replay_file import replay_meta
+
+    try:
+        meta = replay_meta(cfg.stream, cfg.env)
+        if cfg.diag.reserved_buffer:
+            replay_meta(cfg.diag.reserved_buffer, cfg.env, (meta["obs_dim"], meta["act_dim"]))
+    except ArtifactError as exc:
+        raise ConfigError(str(exc)) from None
+    need = cfg.total_steps + cfg.diag.window
+    if meta["size"] < need:
+        raise ConfigError(f"stream {meta['path']} holds {meta['size']:,} transitions; total_steps={cfg.total_steps:,} "
+                          f"and diag.window={cfg.diag.window:,} need {need:,}")
+
+
+def train(run: Probe) -> None:
+    """Feed the stream to every seed's D_env, training and resetting the model as MBPO's loop does."""
+    when = run.cadence
+    while run.step < run.cfg.total_steps:
+        metrics = run.feed()  # the next transition of the stream into D_env
+        step = run.step
+        if when.model(step):
+            metrics |= run.train_model()  # MBPO's training rule on all of D_env, then the measurements
+        if when.reset(step):
+            metrics |= run.reset()  # the paper's world model reset, last, as in MBPO's loop
+        end_steps(run.shells, metrics, lambda s: {})
+
+
+class Probe:
+    """The parts of a probe of ``S`` seeds (a single run: one): shells, D_env buffers, one ensemble of S seeds.
+
+    Args:
+        cfgs: each seed's resolved config (equal but for ``seed`` and ``run.*``).
+        run_dirs: each seed's (locked) run directory.
+        checkpoints: each seed's loaded checkpoint when resuming.
+    """
+
+    def __init__(self, cfgs: list[ProbeConfig], run_dirs: list[RunDir],
+                 checkpoints: list[dict[str, Any]] | None = None):
+        same_but_seed(cfgs)
+        self.cfgs, self.cfg = cfgs, cfgs[0]
+        cfg, seeds = cfgs[0], len(cfgs)
+        check_probe(cfg)
+        self.shells = shells = group_shells(run_dirs, cfgs, METRICS, cfg.diag.every, checkpoints)
+        dev = shells[0].device
+        self.stream, meta = load_replay(cfg.stream, cfg.env, device=dev)
+        o, a = meta["obs_dim"], meta["act_dim"]
+        shells[0].notes.append(f"stream: {meta['path']} ({meta['size']:,} transitions of {meta['env']}); feeding "
+                               f"{cfg.total_steps:,}, each training scored on the next {cfg.diag.window:,}")
+        self.gens = [sh.seeds["main"] for sh in shells]
+        self.diag_gens = [sh.seeds["diag"] for sh in shells]
+        self.env_buffers = [ReplayBuffer(o, a, cfg.total_steps, dev) for _ in cfgs]
+        self.model = ProbabilisticEnsemble(o, a, cfg.model, seeds=seeds).to(dev)
+        self.model_optim = make_optimizer(self.model, cfg.model)
+        self.model_graph = StepGraph(minibatch_step(self.model, self.model_optim, cfg.model), [self.model],
+                                     [self.model_optim], enabled=False)
+        init_per_seed([c.seed for c in cfgs], self.model.init_seed)
+        self.cadence = Cadence.build(cfg.warmup_steps, cfg.model.interval, 0, cfg.reset.every)
+        self.reserved = [fixed_subset(c.diag.reserved_buffer, c.env, (o, a), c.seed, c.diag.batch, dev)
+                         if cfg.diag.reserved_buffer else None for c in cfgs]
+        self.counters = [Counters(trainings=0, resets=0) for _ in cfgs]
+        for shell, model, optim, buffer, counters in zip(shells, seed_views(self.model, seeds),
+                                                          seed_views(self.model_optim, seeds), self.env_buffers,
+                                                          self.counters, strict=True):
+            shell.declare(model=model, model_optim=optim, env_buffer=buffer, probe_counters=counters)
+            shell.watch("model", self.model.parameters)
+            shell.summary = self.summary
+
+    @property
+    def step(self) -> int:
+        """Stream transitions fed (to every seed)."""
+        return self.shells[0].step
+
+    def start(self) -> None:
+        start_shells(self.shells)
+
+    def train(self) -> None:
+        train(self)
+
+    def feed(self) -> PerSeed:
+        """Add stream transition ``step`` to every seed's D_env; every shell's step advances."""
+        row = {k: v[self.step: self.step + 1] for k, v in self.stream.items()}
+        for buffer, shell in zip(self.env_buffers, self.shells, strict=True):
+            buffer.add_batch(row)
+            shell.step += 1
+        return PerSeed.empty(len(self.shells))
+
+    def train_model(self) -> PerSeed:
+        """Fit every seed's ensemble on all of its D_env (MBPO's :func:`train_ensemble`), then measure it."""
+        data = [buffer.all() for buffer in self.env_buffers]
+        stats = train_ensemble(self.model, self.model_optim, data, self.cfg.model, self.gens, graph=self.model_graph)
+        out = PerSeed()
+        for s, st in enumerate(stats):
+            self.counters[s].trainings += 1
+            out.append({**{f"model_{k}": float(v) for k, v in st.items() if k != "seconds"},
+                        "model_trainings": self.counters[s].trainings, **self.measure(s)})
+        return out
+
+    @torch.no_grad()
+    def measure(self, s: int) -> dict[str, float]:
+        """Seed ``s``'s errors on the next window, on D_env and on the reserved buffer, and its plasticity."""
+        cfg, gen = self.cfg, self.diag_gens[s]
+        uniform = self.env_buffers[s].sample(cfg.diag.batch, gen)
+        new = {k: v[self.step: self.step + cfg.diag.window] for k, v in self.stream.items()}
+        batches = {"new": new, "buffer": uniform, **({"reserved": self.reserved[s]} if self.reserved[s] else {})}
+        out: dict[str, float] = {}
+        for name, batch in batches.items():
+            mean, _ = self.model(batch["obs"], batch["act"], seed=s)
+            pred = batch["obs"].unsqueeze(0) + mean[..., 1:]
+            out[f"model_mse_{name}"] = float(mmse(pred, batch["next_obs"]))
+            out[f"model_mmse_{name}"] = float(mmse(sample_members(self.model, batch["obs"], batch["act"], gen, s),
+                                                   batch["next_obs"]))
+        if cfg.diag.plasticity:
+            x = self.model.standardise(uniform["obs"], uniform["act"], seed=s)
+            out.update({f"model_{k}": v for k, v in plasticity(self.model.net, x, cfg.diag.dormant_threshold,
+                                                                 self.model.rows(s)).items()})
+        self.shells[s].scalars(out)
+        return out
+
+    def reset(self) -> PerSeed:
+        """The paper's world model reset of every seed's ensemble (``reset.*``: layers, members, alpha, optimizer)."""
+        m, out = self.model.members_per_seed, PerSeed()
+        for s, counters in enumerate(self.counters):
+            report = reset_(self.model.net, self.cfg.reset, generator=self.gens[s], optimizer=self.model_optim,
+                            block=(s * m, m))
+            counters.resets += 1
+            self.shells[s].event(report.describe(), target="model", count=counters.resets)
+            out.append({"reset_count": counters.resets})
+        return out
+
+    def summary(self, row: dict[str, Any]) -> str:
+        return (f"model mse new {row.get('model_mse_new', math.nan):.4g} | buffer "
+                f"{row.get('model_mse_buffer', math.nan):.4g} | resets {row.get('reset_count', 0)}")

@@ -1,0 +1,129 @@
+"""The primacy-bias probe (issue 24): MBPO's model training along a recorded stream, resumable, refused clearly."""
+
+import json
+import subprocess
+import sys
+import time
+
+import pytest
+import torch
+
+from primacy import api
+from primacy.api import open_run
+from primacy.config import ConfigError, build_config
+from primacy.data.replay_file import load_replay
+from primacy.mbpo.cadence import Cadence
+from primacy.mbpo.config import MBPOConfig
+from primacy.mbpo.dynamics import ProbabilisticEnsemble
+from primacy.mbpo.trainer import make_optimizer, train_ensemble
+from primacy.nn.reset import reset_
+from primacy.run.logger import read_metrics
+from primacy.run.seeding import Seeds, init_per_seed
+
+TINY = ["env=Hopper-v5", "overlay=tiny", "run.tensorboard=false"]
+
+
+@pytest.fixture(scope="module")
+def stream(tmp_path_factory):
+    """A recorded stream: the 600-transition D_env of a tiny SAC run on Hopper, oldest first."""
+    d = tmp_path_factory.mktemp("stream")
+    run = open_run("sac", ["env=Hopper-v5", "overlay=tiny", "total_steps=600", "replay.save=true", f"run.dir={d}",
+                           "run.tensorboard=false"])
+    run.train()
+    run.shells[0].close()
+    return d / "replay.npz"
+
+
+def _probe(tmp_path, stream, *extra: str):
+    run = open_run("probe", [*TINY, f"stream={stream}", f"run.dir={tmp_path}", *extra])
+    run.train()
+    run.shells[0].close()
+    return run
+
+
+def test_the_probe_trains_the_model_as_mbpo_does_on_the_same_d_env(tmp_path, stream):
+    """The probe's model after the stream equals MBPO's training functions called by hand on the stream's
+    prefixes at MBPO's cadence (same init, generator, trainer, reset operator), bit for bit."""
+    run = _probe(tmp_path, stream, "reset.target=model")
+    cfg = run.cfg
+    mbpo = MBPOConfig(warmup_steps=cfg.warmup_steps, model=cfg.model)
+    cadence = Cadence.build(mbpo.warmup_steps, mbpo.model.interval, 0, cfg.reset.every)
+    data, _ = load_replay(stream)
+    model = ProbabilisticEnsemble(data["obs"].shape[1], data["act"].shape[1], cfg.model, seeds=1)
+    optim = make_optimizer(model, cfg.model)
+    init_per_seed([cfg.seed], model.init_seed)
+    gen = Seeds(cfg.seed, torch.device("cpu"))["main"]
+    trainings = resets = 0
+    for step in range(1, cfg.total_steps + 1):
+        if cadence.model(step):
+            train_ensemble(model, optim, [{k: v[:step] for k, v in data.items()}], cfg.model, [gen])
+            trainings += 1
+        if cadence.reset(step):
+            reset_(model.net, cfg.reset, generator=gen, optimizer=optim, block=(0, cfg.model.members))
+            resets += 1
+    assert (trainings, resets) == (4, 2)  # at 100, 200, 300, 400; resets at 200 and 400
+    mine, theirs = run.model.state_dict(), model.state_dict()
+    assert mine.keys() == theirs.keys() and all(torch.equal(mine[k], theirs[k]) for k in mine)
+    rows = read_metrics(tmp_path / "metrics.csv")
+    assert [int(r["env_step"]) for r in rows] == [100, 200, 300, 400]
+    assert [int(r["model_trainings"]) for r in rows] == [1, 2, 3, 4]
+    assert rows[-1]["reset_count"] == "2" and rows[1]["reset_events"] and not rows[2]["reset_events"]
+    for r in rows:
+        for key in ("model_mse_new", "model_mmse_new", "model_mse_buffer", "model_mmse_buffer", "model_srank"):
+            assert float(r[key]) > 0, key
+        assert float(r["model_mmse_new"]) > float(r["model_mse_new"])  # sampling adds the model's noise
+
+
+def test_the_newest_window_is_the_next_stretch_of_the_stream(tmp_path, stream):
+    """model_mse_new scores exactly stream[step : step + window] with the model as it stands."""
+    run = _probe(tmp_path, stream, "total_steps=100")
+    data, _ = load_replay(stream)
+    window = {k: v[100:150] for k, v in data.items()}
+    with torch.no_grad():
+        mean, _ = run.model(window["obs"], window["act"], seed=0)
+    expected = (window["obs"].unsqueeze(0) + mean[..., 1:] - window["next_obs"]).square().sum(-1).mean()
+    row = read_metrics(tmp_path / "metrics.csv")[-1]
+    assert float(row["model_mse_new"]) == pytest.approx(float(expected), rel=1e-6)
+
+
+def test_a_killed_probe_resumes_bit_identically(tmp_path, stream):
+    ref = tmp_path / "ref"
+    settings = [*TINY, f"stream={stream}", "reset.target=model", "seeds=0,1", "run.checkpoint_every=100"]
+    api.train("probe", [*settings, f"run.dir={ref}/s{{seed}}"])
+    run_dir = tmp_path / "run"
+    cmd = [sys.executable, "-m", "primacy.cli", "train", "probe", *settings, f"run.dir={run_dir}/s{{seed}}"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    marker = run_dir / "s0" / "checkpoints"
+    deadline = time.time() + 120
+    while time.time() < deadline and not (marker.exists() and any(marker.iterdir())):
+        time.sleep(0.05)
+    proc.kill()
+    proc.wait()
+    assert not (run_dir / "s0" / "done.json").exists()  # killed part-way (first checkpoint at 100 of 400)
+    api.resume(run_dir / "s0", ["run.progress=false"])
+    for s in (0, 1):
+        mine = [{k: v for k, v in r.items() if k != "wall_s"} for r in read_metrics(run_dir / f"s{s}" / "metrics.csv")]
+        theirs = [{k: v for k, v in r.items() if k != "wall_s"} for r in read_metrics(ref / f"s{s}" / "metrics.csv")]
+        assert mine == theirs and len(mine) == 4, s
+        assert (run_dir / f"s{s}" / "reset_events.jsonl").read_text() == (ref / f"s{s}" / "reset_events.jsonl"
+                                                                           ).read_text()
+    assert json.loads((run_dir / "s0" / "done.json").read_text())
+
+
+def test_bad_streams_are_refused_with_one_line(tmp_path, stream, capsys):
+    from primacy.cli import main
+
+    cases = [([], "stream= is required"),
+             ([f"stream={tmp_path}"], "no replay.npz there"),
+             ([f"stream={stream}", "env=Walker2d-v5"], "is from Hopper-v5, but this run is Walker2d-v5"),
+             ([f"stream={stream}", "total_steps=590"], "holds 600 transitions; total_steps=590 and diag.window=50"),
+             ([f"stream={stream}", "warmup_steps=500"], "warmup_steps=500 is past total_steps=400")]
+    for extra, message in cases:
+        settings = [s for s in TINY if not (s.startswith("env=") and any(e.startswith("env=") for e in extra))]
+        with pytest.raises(SystemExit) as exc:
+            main(["train", "probe", *settings, *extra, f"run.dir={tmp_path / 'never'}"])
+        err = capsys.readouterr().err.strip()
+        assert exc.value.code == 2 and message in err and len(err.splitlines()) == 1, (extra, err)
+    assert not (tmp_path / "never").exists()
+    with pytest.raises(ConfigError, match="reset.layers applies to reset.target=model only"):
+        build_config("probe", [f"stream={stream}", "reset.layers=last:1"])
