@@ -39,6 +39,11 @@ ERROR_COLUMNS = {
     "model_mmse_reserved": "MMSE (reserved buffer)", "model_vme_recent": "VME (recent D_env)",
     "model_vme_uniform": "VME (uniform D_env)", "model_vme_reserved": "VME (reserved buffer)",
 }  # fmt: skip
+PROBE_COLUMNS = {
+    "model_mse_new": "model MSE on the next window (not trained on)", "model_mse_buffer": "model MSE on D_env",
+    "model_mse_reserved": "model MSE on the reserved buffer",
+}  # fmt: skip
+"""A probe run's error curves (``primacy train probe``: no agent, no returns)."""
 
 
 def _paper_table(runs: list[RunData]) -> str | None:
@@ -219,7 +224,20 @@ def _paper_name(cell: dict[str, Any]) -> str:
     return "DMC table (main text)" if cell["table"] == "dmc" else f"Table {cell['table']}"
 
 
-def _figures(runs: list[RunData], trainings: list[RunData], out: Path) -> list[tuple[str, Path]]:
+def _probe_figures(probes: list[RunData], out: Path) -> list[tuple[str, Path]]:
+    """The error curves of probe runs (log scale), one figure per task and column."""
+    figures = []
+    for task, settings in settings_by_task(probes).items():
+        for col, name in PROBE_COLUMNS.items():
+            for p in curve_figure(task, settings, col, name, out / "curves" / f"{task.replace('/', '_')}-{col[6:]}",
+                                  log_y=True):
+                if p.suffix == ".png":
+                    figures.append((f"{task}: {name}", p))
+    return figures
+
+
+def _figures(runs: list[RunData], trainings: list[RunData], probes: list[RunData], out: Path
+             ) -> list[tuple[str, Path]]:
     """Every figure of the report (PNG paths, titled): controller trainings, the multi-task panels,
     then per task its return and model-error curves."""
     figures: list[tuple[str, Path]] = []
@@ -228,6 +246,7 @@ def _figures(runs: list[RunData], trainings: list[RunData], out: Path) -> list[t
                               f"{task.replace('/', '_')}-controller", xlabel="stage"):
             if p.suffix == ".png":
                 figures.append((f"{task}: controller training", p))
+    figures += _probe_figures(probes, out)
     for p in panel_figure(settings_by_task(runs), "eval_return", "eval return", out / "curves" / "panels-return"):
         if p.suffix == ".png":
             figures.append(("all tasks: return", p))
@@ -262,10 +281,13 @@ def write_report(paths: list[str | Path], out: str | Path, last: int | None = No
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     trainings = [r for r in runs if "stage_score" in r.columns]  # controller trainings: no eval returns
-    runs = [r for r in runs if "stage_score" not in r.columns]
+    probes = [r for r in runs if "model_mse_new" in r.columns]  # probes of the world model alone: errors
+    runs = [r for r in runs if "stage_score" not in r.columns and "model_mse_new" not in r.columns]
+    if probes and not runs:
+        return _probe_report(probes, trainings, out, last, resamples)
     if not runs:
         raise ValueError("only controller trainings found: a report needs runs with evaluation returns")
-    figures = _figures(runs, trainings, out)
+    figures = _figures(runs, trainings, probes, out)
     ks, rule = scoring_rule(runs, last)
     table, finals = _final_table(runs, ks, rule, resamples)
     md, tex = to_markdown(table), to_latex(table)
@@ -289,3 +311,57 @@ def write_report(paths: list[str | Path], out: str | Path, last: int | None = No
     }
     (out / "summary.json").write_text(json.dumps(summary, indent=1, default=float))
     return write_html(out / "index.html", runs, figures, md, agg_md, rule, resamples)
+
+
+def _lower_error_lines(finals: dict[str, dict[str, list[float]]], tasks: list[str]) -> str:
+    """P(X < Y) of the final error over seeds for each pair of settings on each task (rliable's probability of
+    improvement of -X over -Y, with its bootstrap CI)."""
+    lines = ["**Probability of lower error** P(X < Y) on the next window, over seeds, per task", "",
+             "| task | X | Y | P(X < Y) |", "|---|---|---|---|"]
+    for task in tasks:
+        labels = [label for label in finals if task in finals[label]]
+        for x, y in itertools.combinations(labels, 2):
+            p, lo, hi = probability_of_improvement(-np.array(finals[x][task])[:, None],
+                                                   -np.array(finals[y][task])[:, None])
+            lines.append(f"| {task} | {x} | {y} | {p:.2f} ({lo:.2f}, {hi:.2f}) |")
+    return "\n".join(lines) + "\n"
+
+
+def _probe_report(probes: list[RunData], trainings: list[RunData], out: Path, last: int | None, resamples: int
+                  ) -> Path:
+    """The report of probe runs: their error curves, and a table of the final error on the next window."""
+    from primacy.report.html import write_html
+
+    figures = _figures([], trainings, probes, out)
+    ks, rule = scoring_rule(probes, last)
+    rule = rule.replace("evaluations", "rows")
+    rows: dict[str, dict[str, Cell]] = {}
+    finals: dict[str, dict[str, list[float]]] = {}
+    by_task = settings_by_task(probes)
+    for task, settings in by_task.items():
+        for label, group in settings.items():
+            scores = [final_score(r.col("model_mse_new")[np.isfinite(r.col("model_mse_new"))], ks[r.name])
+                      for r in group]
+            finals.setdefault(label, {})[task] = scores
+            mean, lo, hi = bootstrap_ci(scores, resamples)
+            rows.setdefault(label, {})[task] = Cell(mean, lo, hi, len(scores), fmt=".3g")
+    table = Table(f"Final model MSE on the next window of the stream (lower is better): {rule}, mean over seeds "
+                  f"(95% bootstrap CI)", list(by_task), rows)
+    table.mark_best(lowest=True)
+    md, tex = to_markdown(table), to_latex(table)
+    (out / "tables.md").write_text(md)
+    (out / "tables.tex").write_text(tex)
+    try:
+        agg_md = _lower_error_lines(finals, list(by_task))
+    except ImportError:
+        agg_md = "P(X < Y) needs rliable: pip install 'primacy[report]'\n"
+    (out / "aggregates.md").write_text(agg_md)
+    summary = {"definitions": {"final": f"model_mse_new: {rule}"},
+               "runs": [{"name": r.name, "setting": r.setting, "task": r.task, "seed": r.seed, "dir": str(r.run_dir)}
+                        for r in probes],
+               "final": {label: {t: {"scores": s, "mean": rows[label][t].mean, "lo": rows[label][t].lo,
+                                     "hi": rows[label][t].hi} for t, s in per.items()}
+                         for label, per in finals.items()}}
+    (out / "summary.json").write_text(json.dumps(summary, indent=1, default=float))
+    return write_html(out / "index.html", probes, figures, md, agg_md, rule, resamples,
+                      measure="model MSE on the next window of the stream (lower is better)")

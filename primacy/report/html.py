@@ -41,7 +41,7 @@ def _md_table_to_html(md: str) -> str:
 
 
 def write_html(path: Path, runs: list[RunData], figures: list[tuple[str, Path]], tables_md: str, agg_md: str,
-               rule: str, resamples: int) -> Path:
+               rule: str, resamples: int, measure: str = "eval return") -> Path:
     tasks = sorted({r.task for r in runs})
     settings = sorted({r.setting for r in runs})
     figs = "".join(
@@ -50,7 +50,7 @@ def write_html(path: Path, runs: list[RunData], figures: list[tuple[str, Path]],
         for t, p in figures)
     body = f"""<h1>primacy report</h1>
 <p>{len(runs)} runs, {len(settings)} settings, tasks: {html.escape(", ".join(tasks))}.</p>
-<p><b>Final performance</b> = eval return: {html.escape(rule)}. Each cell is the mean over
+<p><b>Final performance</b> = {html.escape(measure)}: {html.escape(rule)}. Each cell is the mean over
 seeds with a 95% percentile bootstrap CI over seeds ({resamples} resamples). Curves: mean over seeds, shaded 95%
 bootstrap band, at env steps every seed logged.</p>
 <h2>Final performance</h2>{_md_table_to_html(tables_md)}

@@ -16,11 +16,12 @@ class Cell:
     seeds: int
     paper: dict | None = None  # the paper's cell for the same setting and task, if it has one
     best: bool = False
+    fmt: str = ".0f"  # returns as integers; model errors as ".3g"
 
     def text(self) -> str:
         if math.isnan(self.mean):
             return "–"
-        return f"{self.mean:.0f}({self.lo:.0f},{self.hi:.0f})"
+        return f"{self.mean:{self.fmt}}({self.lo:{self.fmt}},{self.hi:{self.fmt}})"
 
     def paper_text(self) -> str:
         p = self.paper
@@ -35,12 +36,12 @@ class Table:
     tasks: list[str]
     rows: dict[str, dict[str, Cell]]
 
-    def mark_best(self) -> None:
-        """Bold the highest mean of each task column."""
+    def mark_best(self, lowest: bool = False) -> None:
+        """Bold the highest (with ``lowest``: the lowest, e.g. an error) mean of each task column."""
         for task in self.tasks:
             cells = [r[task] for r in self.rows.values() if task in r and not math.isnan(r[task].mean)]
             if cells:
-                max(cells, key=lambda c: c.mean).best = True
+                (min if lowest else max)(cells, key=lambda c: c.mean).best = True
 
     @property
     def has_paper(self) -> bool:

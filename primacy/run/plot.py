@@ -1,5 +1,6 @@
 """A learning-curve PNG of one run: evaluation return against env steps, resets marked (for a
-run of stages without evaluations, a controller training: its stage score against stages)."""
+run of stages without evaluations, a controller training: its stage score against stages; for a
+probe of the world model alone: its error on the next window of the stream)."""
 
 from __future__ import annotations
 
@@ -24,16 +25,22 @@ def plot_learning_curve(run_dir: str | Path, out: str | Path | None = None) -> P
     y, x_label, y_label = "eval_return", "env steps", "return"
     if rows and y not in rows[0] and "stage_score" in rows[0]:
         y, x_label, y_label = "stage_score", "stage", "stage score (return above the baseline / scale)"
+    if rows and y not in rows[0] and "model_mse_new" in rows[0]:  # a probe: the model's error, no returns
+        y, x_label, y_label = "model_mse_new", "stream transitions", "model MSE on the next window"
+    every = rows
+    rows = [r for r in rows if r.get(y)]  # a probe's rows before its first training are empty
     steps = [int(float(r["env_step"])) for r in rows]
     ret = [float(r[y]) for r in rows]
-    std = [float(r[f"{y}_std"] or 0) for r in rows]
+    std = [float(r.get(f"{y}_std") or 0) for r in rows]
     fig, ax = plt.subplots(figsize=(6, 3.6), dpi=120)
+    if y == "model_mse_new":
+        ax.set_yscale("log")
     ax.plot(steps, ret, color="C0", lw=1.6, label=y.replace("_", " "))
     lo = [m - s for m, s in zip(ret, std, strict=True)]
     hi = [m + s for m, s in zip(ret, std, strict=True)]
     spread = "± std over episodes" if y == "eval_return" else "± std over runs"
     ax.fill_between(steps, lo, hi, color="C0", alpha=0.2, lw=0, label=spread)
-    resets = [s for s, r in zip(steps, rows, strict=True) if r.get("reset_events")]
+    resets = [int(float(r["env_step"])) for r in every if r.get("reset_events")]
     for i, s in enumerate(resets):
         ax.axvline(s, color="C3", ls="--", lw=0.8, label="reset" if i == 0 else None)
     ax.set_xlabel(x_label)

@@ -127,3 +127,26 @@ def test_bad_streams_are_refused_with_one_line(tmp_path, stream, capsys):
     assert not (tmp_path / "never").exists()
     with pytest.raises(ConfigError, match="reset.layers applies to reset.target=model only"):
         build_config("probe", [f"stream={stream}", "reset.layers=last:1"])
+
+
+def test_the_probe_sweep_records_its_stream_and_reports_error_curves_and_a_table(tmp_path):
+    """``primacy sweep probe-smoke``: the SAC run that records the stream, then the probe at 1x / 10x with and
+    without reset; the report draws the error curves and tables the final error on the next window."""
+    from primacy.api import program
+    from primacy.report.build import write_report
+    from primacy.sweep.runner import run_sweep
+    from primacy.sweep.spec import expand
+
+    status = run_sweep(expand("probe-smoke", sweep_dir=tmp_path), tmp_path, jobs=2, echo=lambda s: None,
+                       lookup=program)
+    assert {s["state"] for s in status.values()} == {"done"} and len(status) == 9
+    write_report([tmp_path], tmp_path / "report", resamples=200)
+    md = (tmp_path / "report" / "tables.md").read_text()
+    assert "Final model MSE on the next window" in md
+    for label in ("model 1× dUTD", "model 1× dUTD + reset", "model 10× dUTD", "model 10× dUTD + reset"):
+        assert f"| {label} |" in md, md
+    agg = (tmp_path / "report" / "aggregates.md").read_text()
+    assert agg.count("| Hopper-v5 |") == 6  # every pair of the 4 settings
+    curves = {p.name for p in (tmp_path / "report" / "curves").iterdir()}
+    assert {"Hopper-v5-mse_new.png", "Hopper-v5-mse_buffer.png"} <= curves
+    assert "model MSE on the next window" in (tmp_path / "report" / "index.html").read_text()
