@@ -73,7 +73,6 @@ class ProbeConfig(RunSettings):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        need(bool(self.stream), "stream= is required: a replay.npz, or a run dir holding one (replay.save=true)")
         at_least("warmup_steps", self.warmup_steps, 1)
         need(self.warmup_steps <= self.total_steps,
              f"warmup_steps={self.warmup_steps} is past total_steps={self.total_steps}: the model would never train")

@@ -79,6 +79,8 @@ def check_probe(cfg: ProbeConfig) -> None:
     """One-line refusals before anything is built: a missing or foreign stream, or one too short."""
     from primacy.data.replay_file import replay_meta
 
+    if not cfg.stream:  # here, not in the config: a sweep checks its configs before the stream is recorded
+        raise ConfigError("stream= is required: a replay.npz, or a run dir holding one (replay.save=true)")
     try:
         meta = replay_meta(cfg.stream, cfg.env)
         if cfg.diag.reserved_buffer:
