@@ -1,4 +1,4 @@
-"""Settings of the diagnostics (``diag.*``; the paper's Appendix A and plasticity probes)."""
+"""Settings of the diagnostics (``diag.*``; the paper's Appendix A and plasticity measures)."""
 
 from __future__ import annotations
 

@@ -53,8 +53,8 @@ def fast_bf16(device_type: str) -> bool:
         # emulate bf16, which torch.cuda.is_bf16_supported() counts by default
         return torch.cuda.is_available() and torch.cuda.get_device_capability()[0] >= 8
     if device_type == "cpu":
-        probes = ("_is_amx_tile_supported", "_is_avx512_bf16_supported")
-        return any(getattr(torch.cpu, name, lambda: False)() for name in probes)
+        flags = ("_is_amx_tile_supported", "_is_avx512_bf16_supported")
+        return any(getattr(torch.cpu, name, lambda: False)() for name in flags)
     return False
 
 

@@ -39,11 +39,11 @@ ERROR_COLUMNS = {
     "model_mmse_reserved": "MMSE (reserved buffer)", "model_vme_recent": "VME (recent D_env)",
     "model_vme_uniform": "VME (uniform D_env)", "model_vme_reserved": "VME (reserved buffer)",
 }  # fmt: skip
-PROBE_COLUMNS = {
+STREAM_ERROR_COLUMNS = {
     "model_mse_new": "model MSE on the next window (not trained on)", "model_mse_buffer": "model MSE on D_env",
     "model_mse_reserved": "model MSE on the reserved buffer",
 }  # fmt: skip
-"""A probe run's error curves (``primacy train probe``: no agent, no returns)."""
+"""The error curves of a run of the world model alone (no agent, no returns; its rows carry ``model_mse_new``)."""
 
 
 def _paper_table(runs: list[RunData]) -> str | None:
@@ -224,11 +224,11 @@ def _paper_name(cell: dict[str, Any]) -> str:
     return "DMC table (main text)" if cell["table"] == "dmc" else f"Table {cell['table']}"
 
 
-def _probe_figures(probes: list[RunData], out: Path) -> list[tuple[str, Path]]:
-    """The error curves of probe runs (log scale), one figure per task and column."""
+def _model_only_figures(model_only: list[RunData], out: Path) -> list[tuple[str, Path]]:
+    """The error curves of runs of the world model alone (log scale), one figure per task and column."""
     figures = []
-    for task, settings in settings_by_task(probes).items():
-        for col, name in PROBE_COLUMNS.items():
+    for task, settings in settings_by_task(model_only).items():
+        for col, name in STREAM_ERROR_COLUMNS.items():
             for p in curve_figure(task, settings, col, name, out / "curves" / f"{task.replace('/', '_')}-{col[6:]}",
                                   log_y=True):
                 if p.suffix == ".png":
@@ -236,7 +236,7 @@ def _probe_figures(probes: list[RunData], out: Path) -> list[tuple[str, Path]]:
     return figures
 
 
-def _figures(runs: list[RunData], trainings: list[RunData], probes: list[RunData], out: Path
+def _figures(runs: list[RunData], trainings: list[RunData], model_only: list[RunData], out: Path
              ) -> list[tuple[str, Path]]:
     """Every figure of the report (PNG paths, titled): controller trainings, the multi-task panels,
     then per task its return and model-error curves."""
@@ -246,7 +246,7 @@ def _figures(runs: list[RunData], trainings: list[RunData], probes: list[RunData
                               f"{task.replace('/', '_')}-controller", xlabel="stage"):
             if p.suffix == ".png":
                 figures.append((f"{task}: controller training", p))
-    figures += _probe_figures(probes, out)
+    figures += _model_only_figures(model_only, out)
     for p in panel_figure(settings_by_task(runs), "eval_return", "eval return", out / "curves" / "panels-return"):
         if p.suffix == ".png":
             figures.append(("all tasks: return", p))
@@ -281,13 +281,13 @@ def write_report(paths: list[str | Path], out: str | Path, last: int | None = No
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     trainings = [r for r in runs if "stage_score" in r.columns]  # controller trainings: no eval returns
-    probes = [r for r in runs if "model_mse_new" in r.columns]  # probes of the world model alone: errors
+    model_only = [r for r in runs if "model_mse_new" in r.columns]  # the world model alone: errors, no returns
     runs = [r for r in runs if "stage_score" not in r.columns and "model_mse_new" not in r.columns]
-    if probes and not runs:
-        return _probe_report(probes, trainings, out, last, resamples)
+    if model_only and not runs:
+        return _model_only_report(model_only, trainings, out, last, resamples)
     if not runs:
         raise ValueError("only controller trainings found: a report needs runs with evaluation returns")
-    figures = _figures(runs, trainings, probes, out)
+    figures = _figures(runs, trainings, model_only, out)
     ks, rule = scoring_rule(runs, last)
     table, finals = _final_table(runs, ks, rule, resamples)
     md, tex = to_markdown(table), to_latex(table)
@@ -327,17 +327,18 @@ def _lower_error_lines(finals: dict[str, dict[str, list[float]]], tasks: list[st
     return "\n".join(lines) + "\n"
 
 
-def _probe_report(probes: list[RunData], trainings: list[RunData], out: Path, last: int | None, resamples: int
+def _model_only_report(model_only: list[RunData], trainings: list[RunData], out: Path, last: int | None, resamples: int
                   ) -> Path:
-    """The report of probe runs: their error curves, and a table of the final error on the next window."""
+    """The report of runs of the world model alone: error curves, and a table of the final error on the next
+    window of their stream."""
     from primacy.report.html import write_html
 
-    figures = _figures([], trainings, probes, out)
-    ks, rule = scoring_rule(probes, last)
+    figures = _figures([], trainings, model_only, out)
+    ks, rule = scoring_rule(model_only, last)
     rule = rule.replace("evaluations", "rows")
     rows: dict[str, dict[str, Cell]] = {}
     finals: dict[str, dict[str, list[float]]] = {}
-    by_task = settings_by_task(probes)
+    by_task = settings_by_task(model_only)
     for task, settings in by_task.items():
         for label, group in settings.items():
             scores = [final_score(r.col("model_mse_new")[np.isfinite(r.col("model_mse_new"))], ks[r.name])
@@ -358,10 +359,10 @@ def _probe_report(probes: list[RunData], trainings: list[RunData], out: Path, la
     (out / "aggregates.md").write_text(agg_md)
     summary = {"definitions": {"final": f"model_mse_new: {rule}"},
                "runs": [{"name": r.name, "setting": r.setting, "task": r.task, "seed": r.seed, "dir": str(r.run_dir)}
-                        for r in probes],
+                        for r in model_only],
                "final": {label: {t: {"scores": s, "mean": rows[label][t].mean, "lo": rows[label][t].lo,
                                      "hi": rows[label][t].hi} for t, s in per.items()}
                          for label, per in finals.items()}}
     (out / "summary.json").write_text(json.dumps(summary, indent=1, default=float))
-    return write_html(out / "index.html", probes, figures, md, agg_md, rule, resamples,
+    return write_html(out / "index.html", model_only, figures, md, agg_md, rule, resamples,
                       measure="model MSE on the next window of the stream (lower is better)")

@@ -1,6 +1,6 @@
 """A learning-curve PNG of one run: evaluation return against env steps, resets marked (for a
 run of stages without evaluations, a controller training: its stage score against stages; for a
-probe of the world model alone: its error on the next window of the stream)."""
+run of the world model alone: its error on the next window of its stream)."""
 
 from __future__ import annotations
 
@@ -25,10 +25,10 @@ def plot_learning_curve(run_dir: str | Path, out: str | Path | None = None) -> P
     y, x_label, y_label = "eval_return", "env steps", "return"
     if rows and y not in rows[0] and "stage_score" in rows[0]:
         y, x_label, y_label = "stage_score", "stage", "stage score (return above the baseline / scale)"
-    if rows and y not in rows[0] and "model_mse_new" in rows[0]:  # a probe: the model's error, no returns
+    if rows and y not in rows[0] and "model_mse_new" in rows[0]:  # the world model alone: its error, no returns
         y, x_label, y_label = "model_mse_new", "stream transitions", "model MSE on the next window"
     every = rows
-    rows = [r for r in rows if r.get(y)]  # a probe's rows before its first training are empty
+    rows = [r for r in rows if r.get(y)]  # such a run's rows before its first training are empty
     steps = [int(float(r["env_step"])) for r in rows]
     ret = [float(r[y]) for r in rows]
     std = [float(r.get(f"{y}_std") or 0) for r in rows]

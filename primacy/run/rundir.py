@@ -235,7 +235,7 @@ def _first_line(exc: BaseException) -> str:
 def check_writable_dir(path: str | Path, what: str) -> None:
     """``path`` is, or can be made as, a writable directory (``ConfigError`` if not).
 
-    Probes with a temporary file in ``path`` or its nearest existing parent, removed at once
+    Tries a temporary file in ``path`` or its nearest existing parent, removed at once
     (``os.access`` says yes to root even where nothing can be created).
     """
     path = Path(path)

@@ -93,9 +93,9 @@ def test_a_killed_probe_resumes_bit_identically(tmp_path, stream):
     run_dir = tmp_path / "run"
     cmd = [sys.executable, "-m", "primacy.cli", "train", "probe", *settings, f"run.dir={run_dir}/s{{seed}}"]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    marker = run_dir / "s0" / "checkpoints"
+    marker = run_dir / "s1" / "checkpoints" / "latest.pt"  # the second seed saves last
     deadline = time.time() + 120
-    while time.time() < deadline and not (marker.exists() and any(marker.iterdir())):
+    while time.time() < deadline and not marker.exists():
         time.sleep(0.05)
     proc.kill()
     proc.wait()

@@ -67,7 +67,7 @@ def test_a_sweep_dir_of_the_old_format_still_reads(tmp_path):
 
 def test_settings_naming_another_runs_files_are_declared_by_the_configs():
     """What ``validate_runs`` leaves for a run's start: fields marked ``setting(..., run_path=True)``."""
-    assert run_path_keys() == {"init.policy", "diag.reserved_buffer", "autombpo.controller"}  # registered algorithms
+    assert run_path_keys() == {"init.policy", "diag.reserved_buffer", "autombpo.controller", "stream"}  # registered
     runs = {r.group: r for r in expand("fig15").runs}
     assert runs["controller"].algo == "autombpo" and runs["reset"].algo == "mbpo"
 
