@@ -38,13 +38,12 @@ from primacy.run.rundir import RunDir
 from primacy.run.seeding import init_per_seed, same_but_seed
 from primacy.run.shell import end_steps, group_shells, start_shells
 
-__all__ = ["MBPO", "METRICS", "train"]
+__all__ = ["MBPO", "METRICS", "MODEL_METRICS", "train"]
 
 _ERR = {"recent": "the newest diag.batch D_env transitions", "uniform": "diag.batch uniform D_env transitions",
         "reserved": "diag.batch fixed transitions of diag.reserved_buffer (Sec. 4.2)"}
 
-METRICS = [
-    *AGENT_METRICS[:3],
+MODEL_METRICS = [
     Metric("model_train_loss", "mean training loss (NLL + bounds + weight decay) of the last epoch"),
     Metric("model_train_nll", "mean Gaussian NLL of the last epoch"),
     Metric("model_holdout_mse", "holdout MSE of the mean prediction, mean over the elites"),
@@ -57,6 +56,12 @@ METRICS = [
     Metric("model_train_size", "training transitions of the last model training"),
     Metric("model_holdout_size", "holdout transitions of the last model training"),
     Metric("model_trainings", "model trainings so far"),
+]
+"""The statistics of a model training (``train_ensemble``'s, and the count), as MBPO and the probe log them."""
+
+METRICS = [
+    *AGENT_METRICS[:3],
+    *MODEL_METRICS,
     *[Metric(f"model_{e}_{name}", f"{e.upper()} (Appendix A) on {where}")
       for name, where in _ERR.items() for e in ("mmse", "vme")],
     *plasticity_metrics("model", "on standardised inputs of a uniform D_env batch"),

@@ -17,7 +17,7 @@ from collections.abc import Callable
 
 import torch
 
-__all__ = ["mmse", "model_errors", "sample_members", "vme"]
+__all__ = ["mmse", "model_errors", "sample_members", "sample_next_obs", "vme"]
 
 
 @torch.no_grad()
@@ -26,6 +26,12 @@ def sample_members(
 ) -> torch.Tensor:
     """``ŝ'`` from every member of seed ``seed``'s ensemble: ``[M, N, obs_dim]`` (obs + sampled Δ)."""
     mean, logvar = model(obs, act, seed=seed)
+    return sample_next_obs(obs, mean, logvar, generator)
+
+
+def sample_next_obs(obs: torch.Tensor, mean: torch.Tensor, logvar: torch.Tensor,
+                    generator: torch.Generator | None = None) -> torch.Tensor:
+    """``ŝ'`` ``[M, N, obs_dim]`` sampled from the members' predicted ``mean``/``logvar`` of ``(r, Δs)``."""
     noise = torch.randn(mean.shape, generator=generator, device=generator.device if generator else mean.device)
     delta = mean + noise.to(mean.device) * (0.5 * logvar).exp()
     return obs.unsqueeze(0) + delta[..., 1:]

@@ -27,13 +27,15 @@ from typing import Any
 
 import torch
 
+from primacy.agents.offpolicy import plasticity_metrics
 from primacy.data.replay import ReplayBuffer
 from primacy.data.replay_file import fixed_subset, load_replay
 from primacy.errors import ArtifactError, ConfigError
 from primacy.mbpo.cadence import Cadence
 from primacy.mbpo.dynamics import ProbabilisticEnsemble
+from primacy.mbpo.loop import MODEL_METRICS
 from primacy.mbpo.trainer import make_optimizer, minibatch_step, train_ensemble
-from primacy.metrics.model_error import mmse, sample_members
+from primacy.metrics.model_error import mmse, sample_next_obs
 from primacy.metrics.plasticity import plasticity
 from primacy.nn.reset import reset_
 from primacy.nn.seed_slices import seed_views
@@ -56,21 +58,8 @@ METRICS = [
       for name, where in _WHERE.items()
       for kind, what in (("mse", "squared error of the members' mean next state, mean over members"),
                          ("mmse", "MMSE (Appendix A: each member samples its next state)"))],
-    Metric("model_train_loss", "mean training loss (NLL + bounds + weight decay) of the last epoch"),
-    Metric("model_train_nll", "mean Gaussian NLL of the last epoch"),
-    Metric("model_holdout_mse", "holdout MSE of the mean prediction, mean over the elites"),
-    Metric("model_holdout_mse_all", "holdout MSE of the mean prediction, mean over all members"),
-    Metric("model_epochs", "epochs of the last model training"),
-    Metric("model_updates", "gradient steps of the last model training"),
-    Metric("model_best_epoch_mean", "members' mean epoch of their kept (best holdout) weights"),
-    Metric("model_max_logvar", "mean learned upper log-variance bound"),
-    Metric("model_min_logvar", "mean learned lower log-variance bound"),
-    Metric("model_train_size", "training transitions of the last model training"),
-    Metric("model_holdout_size", "holdout transitions of the last model training"),
-    Metric("model_trainings", "model trainings so far"),
-    Metric("model_dormant", "fraction of dormant units of the model (ReDo score <= threshold) on the uniform batch"),
-    Metric("model_param_norm", "L2 norm of all model parameters"),
-    Metric("model_srank", "effective rank (srank, delta 0.01) of the model's last hidden features"),
+    *MODEL_METRICS,
+    *plasticity_metrics("model", "on standardised inputs of a uniform D_env batch"),
     Metric("reset_count", "resets so far"),
 ]
 
@@ -185,10 +174,10 @@ class Probe:
         batches = {"new": new, "buffer": uniform, **({"reserved": self.reserved[s]} if self.reserved[s] else {})}
         out: dict[str, float] = {}
         for name, batch in batches.items():
-            mean, _ = self.model(batch["obs"], batch["act"], seed=s)
+            mean, logvar = self.model(batch["obs"], batch["act"], seed=s)
             pred = batch["obs"].unsqueeze(0) + mean[..., 1:]
             out[f"model_mse_{name}"] = float(mmse(pred, batch["next_obs"]))
-            out[f"model_mmse_{name}"] = float(mmse(sample_members(self.model, batch["obs"], batch["act"], gen, s),
+            out[f"model_mmse_{name}"] = float(mmse(sample_next_obs(batch["obs"], mean, logvar, gen),
                                                    batch["next_obs"]))
         if cfg.diag.plasticity:
             x = self.model.standardise(uniform["obs"], uniform["act"], seed=s)
