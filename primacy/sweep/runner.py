@@ -5,7 +5,8 @@ each run's state (``done``, ``failed`` with its error, ``skipped``) and one run 
 per run, with the run's own output beside its files.
 
 Restarting the same sweep skips runs that finished (their ``done.json``), resumes those
-that have a checkpoint (``primacy resume``) and starts the rest. A run that fails is
+that have a checkpoint (``primacy resume``) and starts the rest, seed by seed (every setting's
+first seed before any second seed). A run that fails is
 reported with the last line of its log and does not stop the others. Runs of a group
 with ``after:`` start once those groups are finished; if one of them failed, they are
 marked failed without starting.
@@ -390,6 +391,8 @@ def run_sweep(
                     echo(f"[sweep] reuse  {r.name} <- {other} (identical config and seed)")
                     continue
                 batch.append((r, state))
+            # interrupted runs first, then seed by seed: a sweep stopped part-way has every setting's first seeds
+            batch.sort(key=lambda rs: (rs[1] != "resume", rs[0].seed))
             jobs_ = seed_jobs(sweep_dir, batch, group_new=seed_axis, lookup=lookup)
             for job, code, last in submit([(job, job_command(sweep_dir, job, threads, keep_threads))
                                            for job in jobs_]):
