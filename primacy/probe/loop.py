@@ -198,5 +198,7 @@ class Probe:
         return out
 
     def summary(self, row: dict[str, Any]) -> str:
-        return (f"model mse new {row.get('model_mse_new', math.nan):.4g} | buffer "
-                f"{row.get('model_mse_buffer', math.nan):.4g} | resets {row.get('reset_count', 0)}")
+        new, buffer = row.get("model_mse_new", math.nan), row.get("model_mse_buffer", math.nan)
+        if not math.isfinite(new):  # a row before the first training (warmup_steps)
+            return f"model not trained yet (first training at step {self.cfg.warmup_steps}) | resets 0"
+        return f"model mse new {new:.4g} | buffer {buffer:.4g} | resets {row.get('reset_count', 0)}"

@@ -291,13 +291,17 @@ def write_report(paths: list[str | Path], out: str | Path, last: int | None = No
     ks, rule = scoring_rule(runs, last)
     table, finals = _final_table(runs, ks, rule, resamples)
     md, tex = to_markdown(table), to_latex(table)
-    (out / "tables.md").write_text(md)
-    (out / "tables.tex").write_text(tex)
     try:
         matches = {r.setting: r.match for r in runs}
         agg_md, agg = _aggregates(finals, resamples, matches, runs[0].preset or "")
     except ImportError:
         agg_md, agg = "Aggregates need rliable: pip install 'primacy[report]'\n", {}
+    if model_only:  # runs of the world model alone beside the runs with returns (the probe's stream run)
+        error_table, error_md, _, agg["model_only"] = _model_only_tables(model_only, last, resamples)
+        md, tex = md + "\n" + to_markdown(error_table), tex + "\n" + to_latex(error_table)
+        agg_md += "\n" + error_md
+    (out / "tables.md").write_text(md)
+    (out / "tables.tex").write_text(tex)
     (out / "aggregates.md").write_text(agg_md)
     summary = {
         "definitions": {"final_performance": f"eval_return: {rule}",
@@ -310,7 +314,7 @@ def write_report(paths: list[str | Path], out: str | Path, last: int | None = No
         **agg,
     }
     (out / "summary.json").write_text(json.dumps(summary, indent=1, default=float))
-    return write_html(out / "index.html", runs, figures, md, agg_md, rule, resamples)
+    return write_html(out / "index.html", runs + model_only, figures, md, agg_md, rule, resamples)
 
 
 def _lower_error_lines(finals: dict[str, dict[str, list[float]]], tasks: list[str]) -> str:
@@ -327,13 +331,10 @@ def _lower_error_lines(finals: dict[str, dict[str, list[float]]], tasks: list[st
     return "\n".join(lines) + "\n"
 
 
-def _model_only_report(model_only: list[RunData], trainings: list[RunData], out: Path, last: int | None, resamples: int
-                  ) -> Path:
-    """The report of runs of the world model alone: error curves, and a table of the final error on the next
-    window of their stream."""
-    from primacy.report.html import write_html
-
-    figures = _figures([], trainings, model_only, out)
+def _model_only_tables(model_only: list[RunData], last: int | None, resamples: int
+                       ) -> tuple[Table, str, str, dict[str, Any]]:
+    """The final error on the next window of the stream of runs of the world model alone: its table, the
+    P(X < Y) lines, the scoring rule and the summary's entries."""
     ks, rule = scoring_rule(model_only, last)
     rule = rule.replace("evaluations", "rows")
     rows: dict[str, dict[str, Cell]] = {}
@@ -349,20 +350,31 @@ def _model_only_report(model_only: list[RunData], trainings: list[RunData], out:
     table = Table(f"Final model MSE on the next window of the stream (lower is better): {rule}, mean over seeds "
                   f"(95% bootstrap CI)", list(by_task), rows)
     table.mark_best(lowest=True)
-    md, tex = to_markdown(table), to_latex(table)
-    (out / "tables.md").write_text(md)
-    (out / "tables.tex").write_text(tex)
     try:
         agg_md = _lower_error_lines(finals, list(by_task))
     except ImportError:
         agg_md = "P(X < Y) needs rliable: pip install 'primacy[report]'\n"
-    (out / "aggregates.md").write_text(agg_md)
     summary = {"definitions": {"final": f"model_mse_new: {rule}"},
                "runs": [{"name": r.name, "setting": r.setting, "task": r.task, "seed": r.seed, "dir": str(r.run_dir)}
                         for r in model_only],
-               "final": {label: {t: {"scores": s, "mean": rows[label][t].mean, "lo": rows[label][t].lo,
-                                     "hi": rows[label][t].hi} for t, s in per.items()}
+               "final": {label: {t: {"scores": sc, "mean": rows[label][t].mean, "lo": rows[label][t].lo,
+                                     "hi": rows[label][t].hi} for t, sc in per.items()}
                          for label, per in finals.items()}}
+    return table, agg_md, rule, summary
+
+
+def _model_only_report(model_only: list[RunData], trainings: list[RunData], out: Path, last: int | None, resamples: int
+                       ) -> Path:
+    """The report of runs of the world model alone: error curves, and a table of the final error on the next
+    window of their stream."""
+    from primacy.report.html import write_html
+
+    figures = _figures([], trainings, model_only, out)
+    table, agg_md, rule, summary = _model_only_tables(model_only, last, resamples)
+    md, tex = to_markdown(table), to_latex(table)
+    (out / "tables.md").write_text(md)
+    (out / "tables.tex").write_text(tex)
+    (out / "aggregates.md").write_text(agg_md)
     (out / "summary.json").write_text(json.dumps(summary, indent=1, default=float))
     return write_html(out / "index.html", model_only, figures, md, agg_md, rule, resamples,
                       measure="model MSE on the next window of the stream (lower is better)")

@@ -183,13 +183,17 @@ _RUNNING: set[subprocess.Popen] = set()  # local runs in flight, stopped if the 
 _LOCK = threading.Lock()
 
 
-def _die_with_parent() -> None:
+def _child_setup() -> None:
     """In the child, before exec: SIGKILL when the sweep's thread that started it dies (Linux
-    ``PR_SET_PDEATHSIG``), so a SIGKILLed sweep leaves no run writing behind it."""
+    ``PR_SET_PDEATHSIG``), so a SIGKILLed sweep leaves no run writing behind it; and SIGINT back to its
+    default, so a sweep started in the background (``&`` ignores SIGINT, and children inherit that) can
+    still stop its runs the way Ctrl-C does."""
     try:
         import ctypes
 
-        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG = 1
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG = 1
+        libc.signal(signal.SIGINT, 0)  # SIG_DFL (in C: this is not the main thread, so Python's signal refuses)
     except (OSError, AttributeError):  # not Linux: the run outlives a SIGKILLed sweep
         pass
 
@@ -206,7 +210,7 @@ def _execute(args: list[str], threads: int, log_path: str) -> tuple[int, str]:
         log.write(f"\n$ {' '.join(cmd)}\n".encode())
         log.flush()
         proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=env,
-                                preexec_fn=_die_with_parent)
+                                preexec_fn=_child_setup)
         with _LOCK:
             _RUNNING.add(proc)
         try:

@@ -84,6 +84,9 @@ def test_the_newest_window_is_the_next_stretch_of_the_stream(tmp_path, stream):
     expected = (window["obs"].unsqueeze(0) + mean[..., 1:] - window["next_obs"]).square().sum(-1).mean()
     row = read_metrics(tmp_path / "metrics.csv")[-1]
     assert float(row["model_mse_new"]) == pytest.approx(float(expected), rel=1e-6)
+    assert run.summary({"model_mse_new": float(row["model_mse_new"]), "model_mse_buffer": 0.5, "reset_count": 0}
+                       ).startswith("model mse new ")
+    assert run.summary({}).startswith("model not trained yet (first training at step ")  # no "nan" before it
 
 
 def test_a_killed_probe_resumes_bit_identically(tmp_path, stream):
@@ -143,10 +146,14 @@ def test_the_probe_sweep_records_its_stream_and_reports_error_curves_and_a_table
     write_report([tmp_path], tmp_path / "report", resamples=200)
     md = (tmp_path / "report" / "tables.md").read_text()
     assert "Final model MSE on the next window" in md
+    assert "| SAC (the recorded stream) |" in md, md  # the stream's own run is tabled by its return
+    assert set(json.loads((tmp_path / "report" / "summary.json").read_text())["model_only"]["final"]) == {
+        "model 1× dUTD", "model 1× dUTD + reset", "model 10× dUTD", "model 10× dUTD + reset"}
     for label in ("model 1× dUTD", "model 1× dUTD + reset", "model 10× dUTD", "model 10× dUTD + reset"):
         assert f"| {label} |" in md, md
     agg = (tmp_path / "report" / "aggregates.md").read_text()
     assert agg.count("| Hopper-v5 |") == 6  # every pair of the 4 settings
     curves = {p.name for p in (tmp_path / "report" / "curves").iterdir()}
     assert {"Hopper-v5-mse_new.png", "Hopper-v5-mse_buffer.png"} <= curves
-    assert "model MSE on the next window" in (tmp_path / "report" / "index.html").read_text()
+    page = (tmp_path / "report" / "index.html").read_text()
+    assert "Final model MSE on the next window" in page and "9 runs" in page

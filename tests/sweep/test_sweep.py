@@ -135,6 +135,25 @@ def test_failed_runs_are_reported_and_do_not_stop_the_others_then_restart_skips(
         run_sweep(expand(str(preset), ["eval.episodes=1"], sweep_dir=sweep_dir), sweep_dir, ["eval.episodes=1"])
 
 
+def test_runs_start_seed_by_seed_so_a_stopped_sweep_has_every_setting(tmp_path):
+    preset = tmp_path / "order.yaml"
+    preset.write_text("""
+seeds: [0, 1]
+settings: [overlay=tiny, "init.policy={sweep}/runs/nothing"]   # every run fails at once: only the order counts
+groups:
+  a: {algo: sac, tasks: [InvertedPendulum-v5]}
+  b: {algo: sac, tasks: [InvertedPendulum-v5]}
+""")
+    sweep_dir, lines = tmp_path / "sweep", []
+    run_sweep(expand(str(preset), sweep_dir=sweep_dir), sweep_dir, jobs=1, threads=1, echo=lines.append)
+    started = [ln.split()[-1] for ln in lines if ln.startswith("[sweep] start")]
+    assert started == ["a-InvertedPendulum-v5-s0", "b-InvertedPendulum-v5-s0", "a-InvertedPendulum-v5-s1",
+                       "b-InvertedPendulum-v5-s1"], lines
+    manifest = json.loads((sweep_dir / "manifest.json").read_text())  # the manifest keeps the preset's order
+    assert [r["name"] for r in manifest["runs"]] == ["a-InvertedPendulum-v5-s0", "a-InvertedPendulum-v5-s1",
+                                                     "b-InvertedPendulum-v5-s0", "b-InvertedPendulum-v5-s1"]
+
+
 def test_after_waits_for_its_dependency_and_skips_when_it_failed(tmp_path):
     preset = tmp_path / "chain.yaml"
     preset.write_text("""
@@ -193,6 +212,28 @@ def test_killed_sweep_resumes_its_interrupted_run(tmp_path):
     assert " resume " in (run / "log.txt").read_text()
     rows = (run / "metrics.csv").read_text().splitlines()
     assert [r.split(",")[0] for r in rows[1:]] == [str(s) for s in range(200, 1201, 200)]
+
+
+def test_sigterm_stops_the_runs_of_a_sweep_started_in_the_background(tmp_path):
+    """A shell's ``sweep ... &`` starts the sweep with SIGINT ignored, which its runs would inherit: SIGTERM
+    must still interrupt them as Ctrl-C does (at once, "interrupted at env step"), not wait 30 s to kill them."""
+    preset = tmp_path / "one.yaml"
+    preset.write_text("seeds: [0]\nsettings: [overlay=tiny, run.tensorboard=false, total_steps=5000, agent.utd=8]\n"
+                      "groups:\n  ok:\n    algo: sac\n    tasks: [InvertedPendulum-v5]\n")
+    sweep_dir = tmp_path / "sweep"
+    run = sweep_dir / "runs" / "ok-InvertedPendulum-v5-s0"
+    cmd = [sys.executable, "-m", "primacy.cli", "sweep", str(preset), "--dir", str(sweep_dir),
+           "--jobs", "1", "--threads", "1"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            env={**os.environ, "OMP_NUM_THREADS": "1"},
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN))
+    deadline = time.time() + 120
+    while time.time() < deadline and not (run / "metrics.csv").exists():
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGTERM)
+    proc.wait(timeout=60)
+    assert "interrupted at env step" in (run / "log.txt").read_text()  # not SIGKILLed after the 30 s wait
+    assert not (run / "done.json").exists()
 
 
 def _alive(pid: int) -> bool:

@@ -25,6 +25,6 @@ smoke:
   tasks: [Hopper-v5]
   settings: [overlay=tiny]
   groups:
-    stream: [total_steps=600, warmup_steps=200]
+    stream: [total_steps=600, warmup_steps=200, eval.every=300, eval.episodes=1]
     probe: [total_steps=400, warmup_steps=100, "model.hidden=[32,32]", reset.interval=200, diag.every=100,
             diag.window=50]
