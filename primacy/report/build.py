@@ -296,7 +296,7 @@ def write_report(paths: list[str | Path], out: str | Path, last: int | None = No
         agg_md, agg = _aggregates(finals, resamples, matches, runs[0].preset or "")
     except ImportError:
         agg_md, agg = "Aggregates need rliable: pip install 'primacy[report]'\n", {}
-    if model_only:  # runs of the world model alone beside the runs with returns (the probe's stream run)
+    if model_only:  # runs of the world model alone beside runs with returns (a recorded stream's own run)
         error_table, error_md, _, agg["model_only"] = _model_only_tables(model_only, last, resamples)
         md, tex = md + "\n" + to_markdown(error_table), tex + "\n" + to_latex(error_table)
         agg_md += "\n" + error_md

@@ -31,7 +31,7 @@ from primacy.run.rundir import RunDir, result_key
 from primacy.sweep.spec import RunSpec, SweepSpec
 from primacy.sweep.sweepdir import SweepDir
 
-__all__ = ["command_for", "job_command", "plan", "run_sweep", "seed_jobs", "validate_runs"]
+__all__ = ["command_for", "job_command", "launch_order", "plan", "run_sweep", "seed_jobs", "validate_runs"]
 
 
 def run_dir(sweep_dir: Path, run: RunSpec) -> Path:
@@ -162,6 +162,12 @@ def _reuse(sweep_dir: Path, run: RunSpec, index: dict[str, Path], lookup: Lookup
 def plan(spec: SweepSpec, sweep_dir: Path) -> list[tuple[RunSpec, str]]:
     """Each run with what a start of the sweep would do to it: ``done``, ``resume`` or ``new``."""
     return [(r, state_of(sweep_dir, r)) for r in spec.runs]
+
+
+def launch_order(runs: list[tuple[RunSpec, str]]) -> list[tuple[RunSpec, str]]:
+    """Interrupted runs first, then seed by seed (stable within a seed): a sweep stopped part-way has
+    every setting's first seeds rather than every seed of its first settings."""
+    return sorted(runs, key=lambda rs: (rs[1] != "resume", rs[0].seed))
 
 
 def _stages(runs: list[RunSpec]) -> list[list[RunSpec]]:
@@ -395,9 +401,7 @@ def run_sweep(
                     echo(f"[sweep] reuse  {r.name} <- {other} (identical config and seed)")
                     continue
                 batch.append((r, state))
-            # interrupted runs first, then seed by seed: a sweep stopped part-way has every setting's first seeds
-            batch.sort(key=lambda rs: (rs[1] != "resume", rs[0].seed))
-            jobs_ = seed_jobs(sweep_dir, batch, group_new=seed_axis, lookup=lookup)
+            jobs_ = seed_jobs(sweep_dir, launch_order(batch), group_new=seed_axis, lookup=lookup)
             for job, code, last in submit([(job, job_command(sweep_dir, job, threads, keep_threads))
                                            for job in jobs_]):
                 for r in job:

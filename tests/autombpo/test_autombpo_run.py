@@ -197,8 +197,8 @@ def baseline(tmp_path_factory):
 
 
 def _train_controller(baseline: Path, run_dir: Path) -> Path:
-    return api.train("autombpo", [f"env={ENV}", "overlay=tiny", f"baseline={baseline}", "epochs=2",
-                                  f"run.dir={run_dir}", "jobs=2", "run.tensorboard=false"])
+    return api.train("autombpo", [f"env={ENV}", "overlay=tiny", f"baseline={baseline}", "epochs=2", "runs=1",
+                                  f"run.dir={run_dir}", "jobs=1", "run.tensorboard=false"])
 
 
 @pytest.fixture(scope="module")

@@ -73,7 +73,10 @@ class Point:
         self.t, self.x, self.rng.bit_generator.state = state["t"], state["x"], state["rng"]
 
 
-@pytest.mark.parametrize("seed", [0, 1])
+SLOW = pytest.mark.slow  # the second seeds: make test-slow
+
+
+@pytest.mark.parametrize("seed", [0, pytest.param(1, marks=SLOW)])
 def test_dreamer_learns_to_steer_a_point_to_the_origin(tmp_path, monkeypatch, seed):
     monkeypatch.setattr(loop, "make_env", lambda cfg, s: Point(s))
     monkeypatch.setattr(snapshot, "BACKENDS", [*snapshot.BACKENDS, snapshot.OwnSnapshotBackend("test")])
@@ -87,8 +90,8 @@ def test_dreamer_learns_to_steer_a_point_to_the_origin(tmp_path, monkeypatch, se
     assert final >= 14.0, final  # random 8.6, zero actions 10.1, best 19.4
 
 
-@pytest.mark.parametrize("discrete, actor_lr, seed", [(False, 1e-4, 0), (False, 1e-4, 1), (True, 1e-3, 0),
-                                                      (True, 1e-3, 1)])
+@pytest.mark.parametrize("discrete, actor_lr, seed", [(False, 1e-4, 0), pytest.param(False, 1e-4, 1, marks=SLOW),
+                                                      (True, 1e-3, 0), pytest.param(True, 1e-3, 1, marks=SLOW)])
 def test_dreamer_learns_the_best_action(tmp_path, monkeypatch, discrete, actor_lr, seed):
     monkeypatch.setattr(loop, "make_env", lambda cfg, s: OneStateTask(discrete))
     monkeypatch.setattr(snapshot, "BACKENDS", [*snapshot.BACKENDS, snapshot.OwnSnapshotBackend("test")])

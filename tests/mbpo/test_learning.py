@@ -1,27 +1,26 @@
-"""MBPO learns InvertedPendulum-v5 on CI-sized settings, with and without model reset.
+"""MBPO learns InvertedPendulum-v5 on CI-sized settings (`overlay=ci`, the demo's), through the real CLI.
 
-Both runs go in parallel, one torch thread each, through the real CLI.
+With the world model reset (the demo) in every suite; without it behind ``slow`` (``make test-slow``).
 """
 
 import os
 import subprocess
 import sys
 
+import pytest
+
 from primacy.run.logger import read_metrics
 
 
-def test_mbpo_learns_inverted_pendulum_with_and_without_model_reset(tmp_path):
+@pytest.mark.parametrize("target", ["model", pytest.param("none", marks=pytest.mark.slow)])
+def test_mbpo_learns_inverted_pendulum(tmp_path, target):
     env = {**os.environ, "OMP_NUM_THREADS": "1"}
-    procs = {}
-    for target in ("none", "model"):
-        cmd = [sys.executable, "-m", "primacy.cli", "train", "mbpo", "env=InvertedPendulum-v5", "overlay=ci",
-               f"reset.target={target}", f"run.dir={tmp_path / target}", "run.threads=1", "seed=0"]
-        procs[target] = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    for target, proc in procs.items():
-        out, _ = proc.communicate(timeout=900)
-        assert proc.returncode == 0, out[-2000:]
-        rows = read_metrics(tmp_path / target / "metrics.csv")
-        returns = [float(r["eval_return"]) for r in rows]
-        assert max(returns) >= 900, (target, returns)
-        if target == "model":
-            assert int(rows[-1]["reset_count"]) == 5  # every 1000 env steps
+    cmd = [sys.executable, "-m", "primacy.cli", "train", "mbpo", "env=InvertedPendulum-v5", "overlay=ci",
+           f"reset.target={target}", f"run.dir={tmp_path}", "run.threads=1", "run.tensorboard=false", "seed=0"]
+    out = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=900)
+    assert out.returncode == 0, (out.stdout + out.stderr)[-2000:]
+    rows = read_metrics(tmp_path / "metrics.csv")
+    returns = [float(r["eval_return"]) for r in rows]
+    assert returns[0] < 100, "the random initial policy should fail: the test must measure learning"
+    assert max(returns) >= 900, (target, returns)
+    assert int(rows[-1]["reset_count"]) == (5 if target == "model" else 0)  # every 1000 env steps

@@ -141,7 +141,7 @@ def test_the_probe_sweep_records_its_stream_and_reports_error_curves_and_a_table
     from primacy.sweep.spec import expand
 
     status = run_sweep(expand("probe-smoke", sweep_dir=tmp_path), tmp_path, jobs=2, echo=lambda s: None,
-                       lookup=program)
+                       lookup=program, seed_axis=True)  # both seeds of a setting in one process
     assert {s["state"] for s in status.values()} == {"done"} and len(status) == 9
     write_report([tmp_path], tmp_path / "report", resamples=200)
     md = (tmp_path / "report" / "tables.md").read_text()

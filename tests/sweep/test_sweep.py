@@ -44,12 +44,12 @@ def test_every_paper_preset_and_its_smoke_variant_expand_and_validate():
 
 def test_fig15_smoke_chains_baseline_controller_training_and_driven_runs(tmp_path):
     status = run_sweep(expand("fig15-smoke", sweep_dir=tmp_path), tmp_path, jobs=2, echo=lambda s: None, lookup=program)
-    assert {s["state"] for s in status.values()} == {"done"} and len(status) == 6
+    assert {s["state"] for s in status.values()} == {"done"} and len(status) == 4
     runs = tmp_path / "runs"
     assert (runs / "controller-Hopper-v5-s0" / "controller.pt").exists()
-    for seed in (0, 1):
-        decisions = json.loads((runs / f"autombpo-Hopper-v5-s{seed}" / "autombpo_decisions.json").read_text())
-        assert decisions["decisions"] and decisions["horizon"] == 600  # the training runs' length
+    assert [p.name for p in (runs / "controller-Hopper-v5-s0" / "stages" / "stage-01" / "runs").iterdir()] == ["run00"]
+    decisions = json.loads((runs / "autombpo-Hopper-v5-s0" / "autombpo_decisions.json").read_text())
+    assert decisions["decisions"] and decisions["horizon"] == 600  # the training runs' length
     assert (runs / "reset-Hopper-v5-s0" / "reset_events.jsonl").read_text().strip()
 
 
@@ -135,23 +135,18 @@ def test_failed_runs_are_reported_and_do_not_stop_the_others_then_restart_skips(
         run_sweep(expand(str(preset), ["eval.episodes=1"], sweep_dir=sweep_dir), sweep_dir, ["eval.episodes=1"])
 
 
-def test_runs_start_seed_by_seed_so_a_stopped_sweep_has_every_setting(tmp_path):
-    preset = tmp_path / "order.yaml"
-    preset.write_text("""
-seeds: [0, 1]
-settings: [overlay=tiny, "init.policy={sweep}/runs/nothing"]   # every run fails at once: only the order counts
-groups:
-  a: {algo: sac, tasks: [InvertedPendulum-v5]}
-  b: {algo: sac, tasks: [InvertedPendulum-v5]}
-""")
-    sweep_dir, lines = tmp_path / "sweep", []
-    run_sweep(expand(str(preset), sweep_dir=sweep_dir), sweep_dir, jobs=1, threads=1, echo=lines.append)
-    started = [ln.split()[-1] for ln in lines if ln.startswith("[sweep] start")]
-    assert started == ["a-InvertedPendulum-v5-s0", "b-InvertedPendulum-v5-s0", "a-InvertedPendulum-v5-s1",
-                       "b-InvertedPendulum-v5-s1"], lines
-    manifest = json.loads((sweep_dir / "manifest.json").read_text())  # the manifest keeps the preset's order
-    assert [r["name"] for r in manifest["runs"]] == ["a-InvertedPendulum-v5-s0", "a-InvertedPendulum-v5-s1",
-                                                     "b-InvertedPendulum-v5-s0", "b-InvertedPendulum-v5-s1"]
+def test_runs_start_seed_by_seed_so_a_stopped_sweep_has_every_setting():
+    from primacy.sweep.runner import launch_order
+
+    spec = expand("table9-smoke")  # preset order: every seed of a setting, then the next setting
+    assert [r.seed for r in spec.runs[:4]] == [0, 1, 0, 1]
+    states = ["new"] * len(spec.runs)
+    states[-1] = "resume"  # an interrupted run goes first
+    order = [r for r, _ in launch_order(list(zip(spec.runs, states, strict=True)))]
+    assert order[0] is spec.runs[-1]
+    seeds = [r.seed for r in order[1:]]
+    assert seeds == sorted(seeds)  # then seed 0 of every setting before any seed 1
+    assert [r.name for r in order[1:] if r.seed == 0] == [r.name for r in spec.runs[:-1] if r.seed == 0]
 
 
 def test_after_waits_for_its_dependency_and_skips_when_it_failed(tmp_path):
@@ -191,7 +186,7 @@ groups:
 
 def test_killed_sweep_resumes_its_interrupted_run(tmp_path):
     preset = tmp_path / "one.yaml"
-    preset.write_text("seeds: [0]\nsettings: [overlay=tiny, run.tensorboard=false, total_steps=1200, agent.utd=8]\n"
+    preset.write_text("seeds: [0]\nsettings: [overlay=tiny, run.tensorboard=false, total_steps=1200, agent.utd=2]\n"
                       "groups:\n  ok:\n    algo: sac\n    tasks: [InvertedPendulum-v5]\n")
     sweep_dir = tmp_path / "sweep"
     run = sweep_dir / "runs" / "ok-InvertedPendulum-v5-s0"

@@ -24,8 +24,9 @@ labels:           # how reports name each setting (the paper's wording)
   autombpo: "AutoMBPO"
   reset: "MBPO 10× dUTD + reset"
 smoke:
-  seeds: [0, 1]
+  seeds: [0]      # one seed and one run per controller stage: the whole chain, in about a minute on 2 cores
   tasks: [Hopper-v5]
   settings: [overlay=tiny]
   groups:
+    controller: [runs=1]
     reset: [reset.interval=300]
