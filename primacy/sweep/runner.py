@@ -377,7 +377,7 @@ def run_sweep(
     else:
         raise ConfigError(f"unknown backend {backend!r}; choose local or ray")
     failed_groups: set[str] = set()
-    total, finished = len(spec.runs), 0
+    total, finished, trained, started = len(spec.runs), 0, 0, time.monotonic()
     index = finished_runs(sweep_dir) if reuse else {}
     try:
         for stage in _stages(spec.runs):
@@ -404,9 +404,10 @@ def run_sweep(
             jobs_ = seed_jobs(sweep_dir, launch_order(batch), group_new=seed_axis, lookup=lookup)
             for job, code, last in submit([(job, job_command(sweep_dir, job, threads, keep_threads))
                                            for job in jobs_]):
+                finished, trained = finished + len(job), trained + len(job)
+                progress = f"{finished}/{total}{_eta(time.monotonic() - started, trained, total - finished)}"
                 for r in job:
-                    finished += 1
-                    if not _settle(sweep_dir, status, r, code, last, f"{finished}/{total}", echo):
+                    if not _settle(sweep_dir, status, r, code, last, progress, echo):
                         failed_groups.add(r.group)
     finally:
         close()
@@ -414,6 +415,19 @@ def run_sweep(
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
     return status.data
+
+
+def _clock(seconds: float) -> str:
+    minutes, sec = divmod(int(seconds), 60)
+    return f"{minutes // 60}:{minutes % 60:02d}:{sec:02d}"
+
+
+def _eta(elapsed: float, trained: int, left: int) -> str:
+    """``, H:MM:SS elapsed, about H:MM:SS left``: the runs left at the rate this invocation has run them so
+    far (runs at once included; it assumes the runs left take as long as those done)."""
+    if not left:
+        return f", {_clock(elapsed)} elapsed"
+    return f", {_clock(elapsed)} elapsed, about {_clock(elapsed / trained * left)} left"
 
 
 def _settle(sweep_dir: Path, status: _Status, r: RunSpec, code: int, last: str, progress: str,

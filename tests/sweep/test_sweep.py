@@ -381,3 +381,10 @@ def test_seed_axis_sweep_trains_the_seeds_of_a_setting_in_one_process(tmp_path, 
     status = run_sweep(expand(str(preset), sweep_dir=sweep_dir), sweep_dir, jobs=2, threads=1, echo=lines.append)
     assert all(v["state"] == "done" for v in status.values())
     assert [ln.split()[1] for ln in lines if "resume" in ln and "sweep]" in ln] == ["resume"]
+
+
+def test_a_finished_run_prints_the_sweeps_elapsed_time_and_what_is_left():
+    from primacy.sweep.runner import _eta
+
+    assert _eta(100.0, 2, 3) == ", 0:01:40 elapsed, about 0:02:30 left"  # 50 s a run so far, 3 runs left
+    assert _eta(3725.0, 4, 0) == ", 1:02:05 elapsed"
