@@ -100,6 +100,12 @@ def _print_plan(spec, sweep_dir: Path, seed_axis: bool) -> None:
             print(f"  [done  ] {run.name}")
 
 
+def _echo(line: str) -> None:
+    """One line of a sweep's progress, written whole: the pool's threads print at the same time."""
+    sys.stdout.write(line + "\n")
+    sys.stdout.flush()
+
+
 def cmd_sweep(args: argparse.Namespace) -> None:
     from primacy.run.lock import DirectoryBusy
     from primacy.run.rundir import check_writable_dir
@@ -129,7 +135,7 @@ def cmd_sweep(args: argparse.Namespace) -> None:
         return
     try:
         status = run_sweep(spec, sweep_dir, args.settings, backend=args.backend, jobs=args.jobs, lookup=program,
-                           address=args.address, threads=args.threads, echo=lambda line: print(line, flush=True),
+                           address=args.address, threads=args.threads, echo=_echo,
                            reuse=not args.no_reuse, seed_axis=args.seed_axis)
     except (ConfigError, DirectoryBusy) as exc:
         _fail(str(exc))
