@@ -194,12 +194,12 @@ def _child_setup() -> None:
     ``PR_SET_PDEATHSIG``), so a SIGKILLed sweep leaves no run writing behind it; and SIGINT back to its
     default, so a sweep started in the background (``&`` ignores SIGINT, and children inherit that) can
     still stop its runs the way Ctrl-C does."""
-    try:
-        import ctypes
+    import ctypes
 
+    try:
         libc = ctypes.CDLL(None, use_errno=True)
-        libc.prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG = 1
         libc.signal(signal.SIGINT, 0)  # SIG_DFL (in C: this is not the main thread, so Python's signal refuses)
+        libc.prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG = 1
     except (OSError, AttributeError):  # not Linux: the run outlives a SIGKILLed sweep
         pass
 
