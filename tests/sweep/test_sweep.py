@@ -6,6 +6,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 
@@ -184,14 +185,19 @@ groups:
         assert not (tmp_path / "s2" / "runs" / name).exists()
 
 
-def test_killed_sweep_resumes_its_interrupted_run(tmp_path):
+def _one_run_sweep(tmp_path, settings: str) -> tuple[Path, list[str]]:
+    """A sweep of one tiny SAC run with ``settings``: its run directory and the CLI command that starts it."""
     preset = tmp_path / "one.yaml"
-    preset.write_text("seeds: [0]\nsettings: [overlay=tiny, run.tensorboard=false, total_steps=1200, agent.utd=2]\n"
+    preset.write_text(f"seeds: [0]\nsettings: [overlay=tiny, run.tensorboard=false, {settings}]\n"
                       "groups:\n  ok:\n    algo: sac\n    tasks: [InvertedPendulum-v5]\n")
     sweep_dir = tmp_path / "sweep"
-    run = sweep_dir / "runs" / "ok-InvertedPendulum-v5-s0"
     cmd = [sys.executable, "-m", "primacy.cli", "sweep", str(preset), "--dir", str(sweep_dir),
            "--jobs", "1", "--threads", "1"]
+    return sweep_dir / "runs" / "ok-InvertedPendulum-v5-s0", cmd
+
+
+def test_killed_sweep_resumes_its_interrupted_run(tmp_path):
+    run, cmd = _one_run_sweep(tmp_path, "total_steps=1200, agent.utd=2")
     proc = subprocess.Popen(cmd, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                             env={**os.environ, "OMP_NUM_THREADS": "1"})
     deadline = time.time() + 120
@@ -212,13 +218,7 @@ def test_killed_sweep_resumes_its_interrupted_run(tmp_path):
 def test_sigterm_stops_the_runs_of_a_sweep_started_in_the_background(tmp_path):
     """A shell's ``sweep ... &`` starts the sweep with SIGINT ignored, which its runs would inherit: SIGTERM
     must still interrupt them as Ctrl-C does (at once, "interrupted at env step"), not wait 30 s to kill them."""
-    preset = tmp_path / "one.yaml"
-    preset.write_text("seeds: [0]\nsettings: [overlay=tiny, run.tensorboard=false, total_steps=5000, agent.utd=8]\n"
-                      "groups:\n  ok:\n    algo: sac\n    tasks: [InvertedPendulum-v5]\n")
-    sweep_dir = tmp_path / "sweep"
-    run = sweep_dir / "runs" / "ok-InvertedPendulum-v5-s0"
-    cmd = [sys.executable, "-m", "primacy.cli", "sweep", str(preset), "--dir", str(sweep_dir),
-           "--jobs", "1", "--threads", "1"]
+    run, cmd = _one_run_sweep(tmp_path, "total_steps=5000, agent.utd=8")
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                             env={**os.environ, "OMP_NUM_THREADS": "1"},
                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN))
@@ -242,16 +242,10 @@ def _alive(pid: int) -> bool:
 def test_sigkill_of_the_sweep_alone_ends_its_run_and_a_locked_run_is_reported(tmp_path):
     from primacy.run.lock import hold_lock
 
-    preset = tmp_path / "one.yaml"
     # eval.every=5000: the run prints nothing for a long while, so only PR_SET_PDEATHSIG (not a broken
     # pipe at its next print) can end it in time
-    preset.write_text("seeds: [0]\nsettings: [overlay=tiny, run.tensorboard=false, total_steps=5000, agent.utd=8, "
-                      "eval.every=5000]\n"
-                      "groups:\n  ok:\n    algo: sac\n    tasks: [InvertedPendulum-v5]\n")
-    sweep_dir = tmp_path / "sweep"
-    run = sweep_dir / "runs" / "ok-InvertedPendulum-v5-s0"
-    cmd = [sys.executable, "-m", "primacy.cli", "sweep", str(preset), "--dir", str(sweep_dir),
-           "--jobs", "1", "--threads", "1"]
+    run, cmd = _one_run_sweep(tmp_path, "total_steps=5000, agent.utd=8, eval.every=5000")
+    sweep_dir = run.parent.parent
     env = {**os.environ, "OMP_NUM_THREADS": "1"}
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
     deadline = time.time() + 120
