@@ -14,10 +14,7 @@ __all__ = ["plot_learning_curve"]
 
 def plot_learning_curve(run_dir: str | Path, out: str | Path | None = None) -> Path:
     """Write ``learning_curve.png`` (or ``out``) for ``run_dir``; returns its path."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure  # not pyplot: no global figure state, and faster to import
 
     run_dir = Path(run_dir)
     rows = read_metrics(run_dir / RunDir.METRICS)
@@ -32,7 +29,8 @@ def plot_learning_curve(run_dir: str | Path, out: str | Path | None = None) -> P
     steps = [int(float(r["env_step"])) for r in rows]
     ret = [float(r[y]) for r in rows]
     std = [float(r.get(f"{y}_std") or 0) for r in rows]
-    fig, ax = plt.subplots(figsize=(6, 3.6), dpi=120)
+    fig = Figure(figsize=(6, 3.6), dpi=120)
+    ax = fig.subplots()
     if y == "model_mse_new":
         ax.set_yscale("log")
     ax.plot(steps, ret, color="C0", lw=1.6, label=y.replace("_", " "))
@@ -50,5 +48,4 @@ def plot_learning_curve(run_dir: str | Path, out: str | Path | None = None) -> P
     ax.legend(fontsize=8, loc="lower right")
     fig.tight_layout()
     fig.savefig(out)
-    plt.close(fig)
     return out
