@@ -134,7 +134,8 @@ def test_bad_streams_are_refused_with_one_line(tmp_path, stream, capsys):
 
 def test_the_probe_sweep_records_its_stream_and_reports_error_curves_and_a_table(tmp_path):
     """``primacy sweep probe-smoke``: the SAC run that records the stream, then the probe at 1x / 10x with and
-    without reset; the report draws the error curves and tables the final error on the next window."""
+    without reset and the two reset variants at 10x; the report draws the error curves and tables the final
+    error on the next window under the preset's labels."""
     from primacy.api import program
     from primacy.report.build import write_report
     from primacy.sweep.runner import run_sweep
@@ -142,18 +143,19 @@ def test_the_probe_sweep_records_its_stream_and_reports_error_curves_and_a_table
 
     status = run_sweep(expand("probe-smoke", sweep_dir=tmp_path), tmp_path, jobs=2, echo=lambda s: None,
                        lookup=program, seed_axis=True)  # both seeds of a setting in one process
-    assert {s["state"] for s in status.values()} == {"done"} and len(status) == 9
+    assert {s["state"] for s in status.values()} == {"done"} and len(status) == 13
     write_report([tmp_path], tmp_path / "report", resamples=200)
     md = (tmp_path / "report" / "tables.md").read_text()
     assert "Final model MSE on the next window" in md
     assert "| SAC (the recorded stream) |" in md, md  # the stream's own run is tabled by its return
-    assert set(json.loads((tmp_path / "report" / "summary.json").read_text())["model_only"]["final"]) == {
-        "model 1× dUTD", "model 1× dUTD + reset", "model 10× dUTD", "model 10× dUTD + reset"}
-    for label in ("model 1× dUTD", "model 1× dUTD + reset", "model 10× dUTD", "model 10× dUTD + reset"):
+    labels = {"model 1× dUTD", "model 1× dUTD + reset", "model 10× dUTD", "model 10× dUTD + reset",
+              "model 10× dUTD + reset of all layers", "model 10× dUTD + EMA reset (α = 0.8)"}
+    assert set(json.loads((tmp_path / "report" / "summary.json").read_text())["model_only"]["final"]) == labels
+    for label in labels:
         assert f"| {label} |" in md, md
     agg = (tmp_path / "report" / "aggregates.md").read_text()
-    assert agg.count("| Hopper-v5 |") == 6  # every pair of the 4 settings
+    assert agg.count("| Hopper-v5 |") == 15  # every pair of the 6 settings
     curves = {p.name for p in (tmp_path / "report" / "curves").iterdir()}
     assert {"Hopper-v5-mse_new.png", "Hopper-v5-mse_buffer.png"} <= curves
     page = (tmp_path / "report" / "index.html").read_text()
-    assert "Final model MSE on the next window" in page and "9 runs" in page
+    assert "Final model MSE on the next window" in page and "13 runs" in page
