@@ -79,13 +79,16 @@ def _flat(d: dict[str, Any], prefix: str = "") -> dict[str, Any]:
     return out
 
 
-def _from_sweep(sweep_dir: Path) -> list[RunData]:
+def _from_sweep(sweep_dir: Path, only: set[str] | None = None) -> list[RunData]:
+    """The runs of a sweep, named as its preset names them (all of them, or those in ``only``)."""
     sweep = SweepDir(sweep_dir)
     manifest = sweep.read_manifest()
     overlays = [o.split("=", 1)[1] for o in manifest.get("overrides", []) if o.startswith("overlay=")]
     suffix = f" (overlay={','.join(overlays)})" if overlays else ""  # which overlay every cell used
     runs = []
     for r in manifest["runs"]:
+        if only is not None and r["name"] not in only:
+            continue
         d = sweep.run_dir(r["name"])
         cols, resets = _metrics(d)
         if not cols:
@@ -115,23 +118,42 @@ def _from_run_dirs(dirs: list[Path]) -> list[RunData]:
     return runs
 
 
+def _sweep_holding(run_dir: Path) -> Path | None:
+    """The sweep directory whose manifest lists ``run_dir`` as one of its runs, if any."""
+    root = run_dir.parent.parent
+    if run_dir.parent.name != SweepDir.RUNS or not SweepDir.holds_sweep(root):
+        return None
+    names = {r["name"] for r in SweepDir(root).read_manifest().get("runs", [])}
+    return root if run_dir.name in names else None
+
+
 def load_runs(paths: list[str | Path], partial: bool = False) -> list[RunData]:
     """Runs of every sweep directory and run directory in ``paths``.
 
-    Runs without metrics are skipped, and so are unfinished ones (no ``done.json``: still
-    running, interrupted or failed) unless ``partial``: their "final" evaluations would be
-    wherever they stopped.
+    A run directory of a sweep (``SWEEP/runs/NAME``, listed in its manifest) is named as its
+    sweep names it, so a report of some of a sweep's runs keeps the preset's labels; other run
+    directories are labelled by the config keys in which they differ. Runs without metrics are
+    skipped, and so are unfinished ones (no ``done.json``: still running, interrupted or failed)
+    unless ``partial``: their "final" evaluations would be wherever they stopped.
     """
     runs: list[RunData] = []
     loose: list[Path] = []
+    picked: dict[Path, set[str]] = {}  # sweep directory -> the names of its runs given one by one
     for p in map(Path, paths):
         if SweepDir.holds_sweep(p):
             runs += _from_sweep(p)
         elif (p / RunDir.CONFIG).exists():
-            loose.append(p)
+            root = _sweep_holding(p)
+            if root is None:
+                loose.append(p)
+            else:
+                picked.setdefault(root, set()).add(p.name)
         else:
             raise FileNotFoundError(f"{p} is not a sweep directory ({SweepDir.MANIFEST}) or a run directory "
                                     f"({RunDir.CONFIG})")
+    seen = {r.run_dir.resolve() for r in runs}
+    for root, names in picked.items():
+        runs += [r for r in _from_sweep(root, names) if r.run_dir.resolve() not in seen]
     if loose:
         runs += _from_run_dirs(loose)
     return runs if partial else [r for r in runs if r.finished]

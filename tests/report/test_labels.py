@@ -75,6 +75,29 @@ def test_the_report_uses_the_presets_labels_and_marks_resets(tmp_path):
     plt.close(fig)
 
 
+def test_run_directories_of_a_sweep_keep_its_labels_when_reported_one_by_one(tmp_path):
+    """``primacy report SWEEP/runs/NAME ...``: a sweep's runs keep the preset's labels; a run directory that
+    no manifest lists keeps the key=value label; a run given twice (its sweep and itself) counts once."""
+    from primacy.report.load import load_runs
+
+    root = tmp_path / "sweep"
+    runs = [r for r in expand("table9-smoke").runs if r.axes["model.utd_mult"] == 10]
+    _synthetic_sweep(root, runs)
+    for r in runs:
+        (root / "runs" / r.name / "config.yaml").write_text(f"env: {r.task}\nseed: {r.seed}\n")
+    stray = root / "runs" / "by-hand"  # beside the sweep's runs, in no manifest
+    stray.mkdir()
+    (stray / "config.yaml").write_text("env: Hopper-v5\nseed: 0\nreset:\n  target: model\n")
+    (stray / "metrics.csv").write_text("env_step,eval_return\n100,1\n")
+    (stray / "done.json").write_text("{}")
+    with_reset = [root / "runs" / r.name for r in runs if r.axes["reset.target"] == "model"]
+    loaded = load_runs([*with_reset, stray])
+    assert sorted(r.setting for r in loaded if r.run_dir != stray) == ["MBPO 10× dUTD + reset"] * len(with_reset)
+    assert [r.setting for r in loaded if r.run_dir == stray] == ["run"]  # no key differs among loose dirs
+    again = load_runs([root, *with_reset])
+    assert len(again) == len(runs) and {r.setting for r in again} == {"MBPO 10× dUTD", "MBPO 10× dUTD + reset"}
+
+
 def test_the_best_over_utd_rows_join_the_settings_labels(tmp_path):
     root = tmp_path / "sweep"
     _synthetic_sweep(root, expand("table9-smoke").runs)
