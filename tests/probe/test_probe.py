@@ -89,6 +89,24 @@ def test_the_newest_window_is_the_next_stretch_of_the_stream(tmp_path, stream):
     assert run.summary({}).startswith("model not trained yet (first training at step ")  # no "nan" before it
 
 
+def test_the_reserved_buffer_is_scored_on_the_same_fixed_transitions_every_row(tmp_path, stream):
+    """diag.reserved_buffer (Sec. 4.2): model_mse_reserved is the model's error on diag.batch transitions of that
+    buffer drawn once from the run's seed; without it the column stays empty."""
+    from primacy.data.replay_file import fixed_subset
+
+    run = _probe(tmp_path / "with", stream, "total_steps=200", f"diag.reserved_buffer={stream.parent}")
+    fixed = fixed_subset(stream.parent, "Hopper-v5", (11, 3), run.cfg.seed, run.cfg.diag.batch)
+    with torch.no_grad():
+        mean, _ = run.model(fixed["obs"], fixed["act"], seed=0)
+    expected = (fixed["obs"].unsqueeze(0) + mean[..., 1:] - fixed["next_obs"]).square().sum(-1).mean()
+    rows = read_metrics(tmp_path / "with" / "metrics.csv")
+    assert len(rows) == 2 and all(float(r["model_mmse_reserved"]) > 0 for r in rows)
+    assert float(rows[-1]["model_mse_reserved"]) == pytest.approx(float(expected), rel=1e-6)
+    assert rows[-1]["model_mse_reserved"] != rows[-1]["model_mse_buffer"]  # its own fixed draw, not D_env's
+    _probe(tmp_path / "without", stream, "total_steps=200")
+    assert {r.get("model_mse_reserved", "") for r in read_metrics(tmp_path / "without" / "metrics.csv")} == {""}
+
+
 def test_a_killed_probe_resumes_bit_identically(tmp_path, stream):
     ref = tmp_path / "ref"
     settings = [*TINY, f"stream={stream}", "reset.target=model", "seeds=0,1", "run.checkpoint_every=100"]
