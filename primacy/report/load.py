@@ -118,15 +118,6 @@ def _from_run_dirs(dirs: list[Path]) -> list[RunData]:
     return runs
 
 
-def _sweep_holding(run_dir: Path) -> Path | None:
-    """The sweep directory whose manifest lists ``run_dir`` as one of its runs, if any."""
-    root = run_dir.parent.parent
-    if run_dir.parent.name != SweepDir.RUNS or not SweepDir.holds_sweep(root):
-        return None
-    names = {r["name"] for r in SweepDir(root).read_manifest().get("runs", [])}
-    return root if run_dir.name in names else None
-
-
 def load_runs(paths: list[str | Path], partial: bool = False) -> list[RunData]:
     """Runs of every sweep directory and run directory in ``paths``.
 
@@ -138,21 +129,24 @@ def load_runs(paths: list[str | Path], partial: bool = False) -> list[RunData]:
     """
     runs: list[RunData] = []
     loose: list[Path] = []
-    picked: dict[Path, set[str]] = {}  # sweep directory -> the names of its runs given one by one
+    in_sweep: dict[Path, list[Path]] = {}  # a sweep directory -> run directories under its runs/, given one by one
     for p in map(Path, paths):
         if SweepDir.holds_sweep(p):
             runs += _from_sweep(p)
         elif (p / RunDir.CONFIG).exists():
-            root = _sweep_holding(p)
-            if root is None:
-                loose.append(p)
+            root = p.parent.parent
+            if p.parent.name == SweepDir.RUNS and SweepDir.holds_sweep(root):
+                in_sweep.setdefault(root, []).append(p)
             else:
-                picked.setdefault(root, set()).add(p.name)
+                loose.append(p)
         else:
             raise FileNotFoundError(f"{p} is not a sweep directory ({SweepDir.MANIFEST}) or a run directory "
                                     f"({RunDir.CONFIG})")
     seen = {r.run_dir.resolve() for r in runs}
-    for root, names in picked.items():
+    for root, dirs in in_sweep.items():
+        listed = {r["name"] for r in SweepDir(root).read_manifest().get("runs", [])}
+        loose += [d for d in dirs if d.name not in listed]  # beside the sweep's runs, but not one of them
+        names = {d.name for d in dirs} & listed
         runs += [r for r in _from_sweep(root, names) if r.run_dir.resolve() not in seen]
     if loose:
         runs += _from_run_dirs(loose)
