@@ -78,8 +78,8 @@ class SavedPolicy:
         """Actions for ``obs`` ``[B, o]`` (→ ``[B, a]``) or ``[o]`` (→ ``[a]``); samples use the global RNG."""
         obs = obs.to(self.device, torch.float32)
         single = obs.dim() == 1
-        action, _ = squashed_gaussian(self.actor, obs.unsqueeze(0) if single else obs, deterministic,
-                                      self.meta.get("precision", "fp32"))
+        out = self.actor.mixed(obs.unsqueeze(0) if single else obs, self.meta.get("precision", "fp32"))
+        action, _ = squashed_gaussian(out, deterministic)
         action = action.squeeze(0)  # the actor's one member
         return action.squeeze(0) if single else action
 

@@ -25,6 +25,7 @@ from __future__ import annotations
 import copy
 import math
 from dataclasses import dataclass
+from enum import Enum
 from typing import Any
 
 import torch
@@ -32,14 +33,19 @@ import torch.nn.functional as F
 from torch import Tensor
 
 from primacy.fields import at_least, in_range, positive, setting, widths
-from primacy.nn import backprop
 from primacy.nn.adam_step import adam_step
+from primacy.nn.backprop import FusedMLP
 from primacy.nn.ensemble import AUTO_DEFAULT, PRECISION_HELP, Activation, EnsembleMLP, Precision, init_block_
 from primacy.nn.reset import ResetSpec, reset_
 from primacy.nn.seed_slices import cut_module, cut_optimizer, join_modules, join_optimizers
 from primacy.nn.step_graph import StepGraph
 
-__all__ = ["SAC", "SACConfig", "squashed_gaussian", "tanh_gaussian_log_prob"]
+__all__ = ["SAC", "Backprop", "SACConfig", "squashed_gaussian", "squashed_log_prob", "tanh_gaussian_log_prob"]
+
+
+class Backprop(str, Enum):
+    fused = "fused"  # nn/backprop.py: each EnsembleMLP one autograd node, its backward written once by hand
+    autograd = "autograd"  # the module's own forward, recorded op by op
 
 
 @dataclass(frozen=True)
@@ -57,6 +63,9 @@ class SACConfig:
         None, "entropy target; null = the algorithm's rule (MBPO: official per-env values, REFERENCE §2; SAC: -|A|)")
     init_alpha: float = setting(1.0, "initial temperature")
     precision: Precision = setting(Precision.auto, PRECISION_HELP + AUTO_DEFAULT)
+    backprop: Backprop = setting(
+        Backprop.fused, "how the networks are differentiated: fused (each MLP one autograd node with a hand-written "
+        "backward; fast at small sizes) | autograd (the networks' own forward under autograd: any layer)")
 
     def __post_init__(self) -> None:
         widths("agent.hidden", self.hidden)
@@ -103,30 +112,35 @@ def _adam(params: list[Tensor], lr: float) -> torch.optim.Adam:
 
 
 def squashed_gaussian(
-    actor: EnsembleMLP, obs: Tensor, deterministic: bool = False, precision: str = "fp32",
-    members: Tensor | None = None, generator: torch.Generator | None = None,
+    out: Tensor, deterministic: bool = False, noise: Tensor | None = None, generator: torch.Generator | None = None,
 ) -> tuple[Tensor, Tensor | None]:
-    """The tanh-Gaussian policy of ``actor`` (an MLP that outputs mean and log-std), per member.
+    """The tanh-Gaussian policy on an actor's output ``out [..., 2a]`` (mean ‖ log-std): acting, training and
+    AutoMBPO's measures all sample here.
 
-    ``obs`` is ``[M, B, o]`` (one batch per member; with ``members``, one per chosen member) or
-    ``[B, o]`` (the same batch for every member). Returns an action ``[M, B, a]`` in ``[-1, 1]``
-    and its log-prob ``[M, B]`` (``None`` when ``deterministic``: then the action is ``tanh(mean)``).
-    The noise comes from ``generator`` when one is given, else from the global RNG.
+    Returns an action ``[..., a]`` in ``[-1, 1]`` and its log-prob ``[...]`` (``None`` when
+    ``deterministic``: then the action is ``tanh(mean)``). The log-std is clamped to
+    ``[LOG_STD_MIN, LOG_STD_MAX]``. The standard-normal noise is ``noise`` when given, else drawn from
+    ``generator``, else from the global RNG. Both outputs are differentiable in ``out``
+    (reparameterisation).
     """
-    out = actor.mixed(obs, precision, members)  # the output layer in fp32 (EnsembleMLP.mixed)
     mean, log_std = out.chunk(2, dim=-1)
     if deterministic:
         return torch.tanh(mean), None
     log_std = log_std.clamp(LOG_STD_MIN, LOG_STD_MAX)
-    eps = torch.randn_like(mean) if generator is None else torch.randn(
-        mean.shape, generator=generator, device=mean.device, dtype=mean.dtype)
-    pre_tanh = mean + log_std.exp() * eps
-    return torch.tanh(pre_tanh), tanh_gaussian_log_prob(eps, log_std, pre_tanh)
+    if noise is None:
+        noise = torch.randn_like(mean) if generator is None else torch.randn(
+            mean.shape, generator=generator, device=mean.device, dtype=mean.dtype)
+    pre_tanh = mean + log_std.exp() * noise
+    return torch.tanh(pre_tanh), tanh_gaussian_log_prob(noise, log_std, pre_tanh)
 
 
-def _flat(grads: list[tuple[Tensor, Tensor]]) -> list[Tensor]:
-    """Layer gradients ``[(d weight, d bias), ...]`` in the network's parameter order."""
-    return [g for pair in grads for g in pair]
+def squashed_log_prob(out: Tensor, action: Tensor, edge: float = 1.0 - 1e-6) -> Tensor:
+    """Log-density ``[...]`` of given actions ``[..., a]`` in ``(-1, 1)`` under the policy of ``out [..., 2a]``
+    (:func:`squashed_gaussian`'s density); actions are first clipped to ``±edge`` so ``atanh`` stays finite."""
+    mean, log_std = out.chunk(2, dim=-1)
+    log_std = log_std.clamp(LOG_STD_MIN, LOG_STD_MAX)
+    pre_tanh = torch.atanh(action.clamp(-edge, edge))
+    return tanh_gaussian_log_prob((pre_tanh - mean) / log_std.exp(), log_std, pre_tanh)
 
 
 class SAC:
@@ -176,6 +190,12 @@ class SAC:
             self.log_alpha = torch.full((seeds,), math.log(cfg.init_alpha), requires_grad=True)
         self.critic_target.load_state_dict(self.critic.state_dict())
         self.critic_target.requires_grad_(False)
+        # The fused passes (nn/backprop.py), built now so that a network they cannot differentiate is refused
+        # here; with backprop=autograd the networks' own forward runs under autograd.
+        self._fused = {id(net): FusedMLP(net, f"agent.{name}") for name, net in
+                       (("actor", self.actor), ("critic", self.critic), ("critic_target", self.critic_target))
+                       } if cfg.backprop == Backprop.fused else None
+        self._actor_params = list(self.actor.parameters())
         self._critic_params = list(self.critic.parameters())
         self._target_params = list(self.critic_target.parameters())
         self._make_optimizers()
@@ -213,7 +233,7 @@ class SAC:
         single = obs.dim() == (1 if seed is not None else 2)
         x = obs.unsqueeze(-2) if single else obs
         members = None if seed is None else self._members(seed, 1)
-        action, logp = squashed_gaussian(self.actor, x, deterministic, self.cfg.precision, members)
+        action, logp = squashed_gaussian(self.actor.mixed(x, self.cfg.precision, members), deterministic)
         if seed is not None:
             action = action.squeeze(0)
             logp = None if logp is None else logp.squeeze(0)
@@ -221,46 +241,101 @@ class SAC:
             return action.squeeze(-2), None if logp is None else logp.squeeze(-1)
         return action, logp
 
+    def _net(self, net: EnsembleMLP, *xs: Tensor, weights: bool = True, split: tuple[int, ...] | None = None,
+             repeat: int = 1) -> Any:
+        """``net``'s fp32 output for ``xs`` joined on the last axis (matmuls in ``cfg.precision``), each
+        member-row of the input to ``repeat`` members, differentiable as ``cfg.backprop`` says;
+        ``weights=False`` passes gradients to the inputs only, ``split`` cuts the batch axis into parts
+        (:class:`~primacy.nn.backprop.FusedMLP`)."""
+        if self._fused is not None:
+            return self._fused[id(net)](*xs, precision=self.cfg.precision, weights=weights, split=split,
+                                        repeat=repeat)
+        x = xs[0] if len(xs) == 1 else torch.cat(xs, -1)
+        if repeat > 1:
+            m, b, d = x.shape
+            x = x.unsqueeze(1).expand(m, repeat, b, d).reshape(m * repeat, b, d)
+        out = net.mixed(x, self.cfg.precision)  # weights=False holds: update asks autograd for other gradients
+        return out if split is None else tuple(out.split(split, dim=1))
+
     def _policy(self, obs: Tensor, generator: torch.Generator | None = None) -> tuple[Tensor, Tensor]:
         """A sampled action ``[S, B, a]`` and its log-prob ``[S, B]`` for ``obs [S, B, o]`` (noise from
         ``generator``, else the global RNG)."""
-        return squashed_gaussian(self.actor, obs, False, self.cfg.precision, generator=generator)
+        action, logp = squashed_gaussian(self._net(self.actor, obs), generator=generator)
+        assert logp is not None
+        return action, logp
 
-    @staticmethod
-    def _twin_input(obs: Tensor, act: Tensor) -> Tensor:
-        """``obs ‖ act`` of ``[S, B, ...]`` as the critics' ``[2S, B, o + a]`` input: seed s's batch to its twins."""
-        x = torch.cat([obs, act], -1)
-        s, b, d = x.shape
-        return x.unsqueeze(1).expand(s, 2, b, d).reshape(2 * s, b, d)
-
-    def _q(self, net: EnsembleMLP, obs: Tensor, act: Tensor) -> Tensor:
-        """``[S, 2, B]`` values of ``net`` (critic or target) for ``[S, B, ...]``, matmuls in ``cfg.precision``."""
+    def _q(self, net: EnsembleMLP, obs: Tensor, act: Tensor, weights: bool = True) -> Tensor:
+        """``[S, 2, B]`` values of ``net`` (critic or target) for ``[S, B, ...]``: seed s's ``obs ‖ act`` to its
+        twins, matmuls in ``cfg.precision``, an fp32 output layer."""
         s, b = obs.shape[:2]
-        return net.mixed(self._twin_input(obs, act), self.cfg.precision).view(s, 2, b)  # fp32 output layer
+        return self._net(net, obs, act, weights=weights, repeat=2).view(s, 2, b)
 
     @torch.no_grad()
     def q_value(self, obs: Tensor, act: Tensor, seed: int | None = None) -> Tensor:
-        """Both online critics' values (no grad): ``[S, 2, B]`` for ``[S, B, ...]``; with ``seed``, that
-        seed's ``[2, B]`` for ``obs [B, o]`` and ``act [B, a]``."""
-        if seed is None:
-            return self._q(self.critic, obs, act)
+        """Both online critics' values (no grad, the module's own forward): ``[S, 2, B]`` for ``[S, B, ...]``;
+        with ``seed``, that seed's ``[2, B]`` for ``obs [B, o]`` and ``act [B, a]``."""
         x = torch.cat([obs, act], -1)
-        return self.critic.mixed(x, self.cfg.precision, self._members(seed, 2)).squeeze(-1)
+        if seed is not None:
+            return self.critic.mixed(x, self.cfg.precision, self._members(seed, 2)).squeeze(-1)
+        s, b, d = x.shape
+        return self.critic.mixed(x.unsqueeze(1).expand(s, 2, b, d).reshape(2 * s, b, d), self.cfg.precision
+                                 ).view(s, 2, b)
 
     @torch.no_grad()
     def min_q(self, obs: Tensor, act: Tensor, seed: int | None = None) -> Tensor:
         """The clipped double-Q value ``min(Q1, Q2)``: ``[S, B]``, or ``[B]`` with ``seed`` (no grad)."""
         return self.q_value(obs, act, seed).amin(-2)
 
+    # ------------------------------------------------------------------ losses
     @torch.no_grad()
+    def td_target(self, batch: dict[str, Tensor], next_act: Tensor, next_logp: Tensor, alpha: Tensor) -> Tensor:
+        """The clipped double-Q soft target ``y = r + γ (1 − done) (min_twins Q_target(s', a') − α log π(a'|s'))``
+        ``[S, B]`` (no gradient), for ``a' ~ π(·|s')`` ``[S, B, a]``, ``log π(a'|s')`` ``[S, B]`` and the
+        temperatures ``alpha [S]``."""
+        rew, done = batch["rew"], batch["done"]
+        q_next = self._q(self.critic_target, batch["next_obs"], next_act).amin(-2)
+        return rew + self.cfg.gamma * (1.0 - done.to(rew.dtype)) * (q_next - alpha.unsqueeze(-1) * next_logp)
+
+    def critic_loss(self, batch: dict[str, Tensor], next_act: Tensor, next_logp: Tensor, alpha: Tensor
+                    ) -> tuple[Tensor, Tensor]:
+        """The TD loss ``0.5 · Σ_twins mean_B (Q(s, a) − y)²`` per seed ``[S]`` with ``y`` the :meth:`td_target`,
+        and the online values ``Q(s, a) [S, 2, B]``.
+
+        Args:
+            batch: ``obs``, ``act``, ``rew``, ``next_obs``, ``done`` as in :meth:`update`.
+            next_act, next_logp: ``a' ~ π(·|s')`` ``[S, B, a]`` and ``log π(a'|s')`` ``[S, B]``.
+            alpha: the temperatures ``[S]``.
+        """
+        target = self.td_target(batch, next_act, next_logp, alpha)
+        q = self._q(self.critic, batch["obs"], batch["act"])
+        return 0.5 * (q - target.unsqueeze(-2)).square().mean(-1).sum(-1), q
+
+    def actor_loss(self, obs: Tensor, action: Tensor, logp: Tensor, alpha: Tensor) -> Tensor:
+        """``mean_B (α log π(a|s) − min_twins Q(s, a))`` per seed ``[S]`` for ``a ~ π(·|s)`` (``[S, B, a]``,
+        ``logp [S, B]``): its gradient reaches the actor through the action and ``logp``, never the critics'
+        weights; ``alpha [S]`` is a constant."""
+        q = self._q(self.critic, obs, action, weights=False).amin(-2)
+        return (alpha.unsqueeze(-1) * logp - q).mean(-1)
+
+    def alpha_loss(self, logp: Tensor) -> Tensor:
+        """The temperature loss ``−log α · mean_B (log π + target entropy)`` per seed ``[S]`` (``logp`` a
+        constant), written in ``log_alpha`` as in softlearning."""
+        return -self.log_alpha * (logp.detach() + self.target_entropy).mean(-1)
+
+    @torch.no_grad()
+    def td_loss(self, batch: dict[str, Tensor], generator: torch.Generator | None = None) -> Tensor:
+        """:meth:`critic_loss` of a batch ``[S, B, ...]`` without a step, the next actions drawn from the
+        current policy (noise from ``generator``, else the global RNG): ``[S]``."""
+        next_act, next_logp = self._policy(batch["next_obs"], generator)
+        return self.critic_loss(batch, next_act, next_logp, self.alpha)[0]
+
     def update(self, batch: dict[str, Tensor]) -> dict[str, Tensor]:
         """One gradient step of every seed: critics, then actor and temperature, then Polyak targets.
 
-        The gradients are written out (``nn/backprop.py``) rather than recorded by autograd, and each
-        of the two steps is one fused Adam call (``nn/adam_step.py``): at small sizes on a CPU that
-        framework work, not arithmetic, is what an update costs (issue 23). One actor pass serves both
-        the target's next actions and the actor loss (the actor does not change between them), with
-        one noise draw, next-state rows first.
+        Each loss is :meth:`critic_loss`, :meth:`actor_loss` or :meth:`alpha_loss`, summed over the seeds, and
+        its gradient comes from autograd; each of the two steps is one fused Adam call
+        (``nn/adam_step.py``). One actor pass serves both the target's next actions and the actor loss (the
+        actor does not change between them), with one noise draw, next-state rows first.
 
         Args:
             batch: ``obs [S, B, o]``, ``act [S, B, a]``, ``rew [S, B]``, ``next_obs [S, B, o]``,
@@ -270,53 +345,25 @@ class SAC:
             Detached ``[S]`` tensors, one value per seed: ``critic_loss``, ``actor_loss``, ``alpha``
             (used in this step), ``entropy`` (``-mean log_pi`` of the actor's sample) and ``q_mean``.
         """
-        obs, rew, done, next_obs = batch["obs"], batch["rew"], batch["done"], batch["next_obs"]
-        s, b, o = obs.shape
-        precision = self.cfg.precision
-        alpha = self.alpha
-        a = alpha.unsqueeze(-1)  # [S, 1] against [S, B]
-        out, actor_tape = backprop.forward(self.actor, torch.cat([next_obs, obs], 1), precision)
-        mean, raw_log_std = out.chunk(2, dim=-1)
-        log_std = raw_log_std.clamp(LOG_STD_MIN, LOG_STD_MAX)
-        std = log_std.exp()
-        eps = torch.randn_like(mean)
-        pre_tanh = mean + std * eps
-        action = torch.tanh(pre_tanh)
-        all_logp = tanh_gaussian_log_prob(eps, log_std, pre_tanh)  # [S, 2B]: next-state rows, then obs rows
-        next_logp, logp, act_pi = all_logp[:, :b], all_logp[:, b:], action[:, b:]
+        with torch.enable_grad():
+            obs = batch["obs"]
+            b = obs.shape[1]
+            alpha = self.alpha
+            next_out, out = self._net(self.actor, torch.cat([batch["next_obs"], obs], 1), split=(b, b))
+            noise = torch.randn(*out.shape[:1], 2 * b, out.shape[-1] // 2, device=out.device, dtype=out.dtype)
+            with torch.no_grad():
+                next_act, next_logp = squashed_gaussian(next_out, noise=noise[:, :b])
+            action, logp = squashed_gaussian(out, noise=noise[:, b:])
 
-        q_next = backprop.forward(self.critic_target, self._twin_input(next_obs, action[:, :b]), precision)[0]
-        q_next = q_next.view(s, 2, b).amin(-2)
-        target = rew + self.cfg.gamma * (1.0 - done.to(rew.dtype)) * (q_next - a * next_logp)
-        q, tape = backprop.forward(self.critic, self._twin_input(obs, batch["act"]), precision)
-        diff = q.view(s, 2, b) - target.unsqueeze(-2)
-        critic_losses = 0.5 * diff.square().mean(-1).sum(-1)  # [S]
-        grads, _ = backprop.backward(self.critic, tape, (diff / b).view(2 * s, b, 1))
-        adam_step([self.critic_optim], [_flat(grads)])
+            critic_loss, q = self.critic_loss(batch, next_act, next_logp, alpha)
+            adam_step([self.critic_optim], [torch.autograd.grad(critic_loss.sum(), self._critic_params)])
 
-        # The actor loss mean_B(alpha * log_pi - min Q) through the freshly stepped critics: only the action
-        # gradient passes through them. min splits its gradient evenly between ties, as autograd's amin does.
-        q_pi_twins, critic_tape = backprop.forward(self.critic, self._twin_input(obs, act_pi), precision)
-        q_pi_twins = q_pi_twins.view(s, 2, b)
-        q_pi = q_pi_twins.amin(-2)
-        ties = (q_pi_twins == q_pi.unsqueeze(-2)).to(q_pi.dtype)
-        grad_q = (ties / (-b * ties.sum(-2, keepdim=True))).view(2 * s, b, 1)
-        _, grad_x = backprop.backward(self.critic, critic_tape, grad_q, weights=False, input_cols=slice(o, None))
-        grad_act = grad_x.view(s, 2, b, -1).sum(1)
-        a3 = a.unsqueeze(-1)  # [S, 1, 1] against [S, B, a]
-        # d log_pi / d u = 2 tanh(u) (the log-det term), and log_std enters log_pi once more on its own (-1);
-        # clamp passes the gradient inside its bounds only.
-        grad_pre = a3 * (2.0 / b) * act_pi + grad_act * (1.0 - act_pi.square())
-        inside = (raw_log_std[:, b:] >= LOG_STD_MIN) & (raw_log_std[:, b:] <= LOG_STD_MAX)
-        grad_log_std = (grad_pre * std[:, b:] * eps[:, b:] - a3 / b) * inside
-        actor_grads, _ = backprop.backward(self.actor, actor_tape.rows(slice(b, None)),
-                                           torch.cat([grad_pre, grad_log_std], -1))
-        alpha_grad = -(logp + self.target_entropy).mean(-1)  # of -mean_B(log_alpha * (log_pi + target entropy))
-        adam_step([self.actor_optim, self.alpha_optim], [_flat(actor_grads), [alpha_grad]])
-
+            actor_loss, alpha_loss = self.actor_loss(obs, action, logp, alpha), self.alpha_loss(logp)
+            grads = torch.autograd.grad((actor_loss + alpha_loss).sum(), [*self._actor_params, self.log_alpha])
+            adam_step([self.actor_optim, self.alpha_optim], [grads[:-1], grads[-1:]])
         self.update_target()
-        return {"critic_loss": critic_losses, "actor_loss": (a * logp - q_pi).mean(-1), "alpha": alpha,
-                "entropy": -logp.mean(-1), "q_mean": q.view(s, 2, b).mean((-2, -1))}
+        return {"critic_loss": critic_loss.detach(), "actor_loss": actor_loss.detach(), "alpha": alpha,
+                "entropy": -logp.detach().mean(-1), "q_mean": q.detach().mean((-2, -1))}
 
     def updates(self, batch: dict[str, Tensor]) -> dict[str, Tensor]:
         """``n`` :meth:`update` steps, the ``i``-th on ``batch[k][i]`` (``[n, S, B, ...]``); returns the

@@ -13,36 +13,26 @@ from __future__ import annotations
 
 import torch
 
-from primacy.agents.sac import LOG_STD_MAX, LOG_STD_MIN, SAC, tanh_gaussian_log_prob
+from primacy.agents.sac import SAC, squashed_log_prob
 from primacy.nn.ensemble import EnsembleMLP
 
 __all__ = ["SHIFT_CAP", "action_log_prob", "policy_shift", "q_loss"]
 
-_EDGE = 1.0 - 1e-6
 SHIFT_CAP = 100.0
 """The original's cap on each sample's density difference (and its clip of the log-densities)."""
 
 
 @torch.no_grad()
 def q_loss(agent: SAC, batch: dict[str, torch.Tensor], generator: torch.Generator) -> float:
-    """``mean_critics 0.5 · mean (Q(s, a) − y)²`` with SAC's target ``y`` (as in :meth:`SAC.update`), of a
-    one-seed agent on ``batch [B, ...]``; the next actions' noise comes from ``generator``."""
-    b = {k: v.unsqueeze(0) for k, v in batch.items()}  # the agent's seed axis of one
-    obs, rew, done, next_obs = b["obs"], b["rew"], b["done"], b["next_obs"]
-    next_act, next_logp = agent._policy(next_obs, generator)
-    q_next = agent._q(agent.critic_target, next_obs, next_act).amin(-2)
-    target = rew + agent.cfg.gamma * (1.0 - done.to(rew.dtype)) * (q_next - agent.alpha.unsqueeze(-1) * next_logp)
-    q = agent._q(agent.critic, obs, b["act"])
-    return float(0.5 * (q - target.unsqueeze(-2)).square().mean(-1).mean())
+    """The mean over the two critics of ``0.5 · mean (Q(s, a) − y)²``: :meth:`SAC.td_loss` (their sum) halved,
+    of a one-seed agent on ``batch [B, ...]``; the next actions' noise comes from ``generator``."""
+    return float(agent.td_loss({k: v.unsqueeze(0) for k, v in batch.items()}, generator)[0]) / 2
 
 
 @torch.no_grad()
 def action_log_prob(actor: EnsembleMLP, obs: torch.Tensor, act: torch.Tensor) -> torch.Tensor:
     """Log-density ``[B]`` of the actions ``act`` in (−1, 1) under the tanh-Gaussian ``actor`` at ``obs``."""
-    mean, log_std = actor(obs).float().squeeze(0).chunk(2, dim=-1)
-    log_std = log_std.clamp(LOG_STD_MIN, LOG_STD_MAX)
-    pre_tanh = torch.atanh(act.clamp(-_EDGE, _EDGE))
-    return tanh_gaussian_log_prob((pre_tanh - mean) / log_std.exp(), log_std, pre_tanh)
+    return squashed_log_prob(actor(obs).float().squeeze(0), act)
 
 
 def _density(log_prob: torch.Tensor) -> torch.Tensor:

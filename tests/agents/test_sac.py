@@ -1,3 +1,4 @@
+import dataclasses
 import io
 import math
 
@@ -237,51 +238,14 @@ def test_runs_on_cuda():
     assert all(torch.equal(a[k], b[k]) for k in a)
 
 
-def _autograd_update(agent: SAC, batch: dict[str, torch.Tensor], eps: torch.Tensor) -> None:
-    """SAC's update written with autograd, the noise ``eps [S, 2B, a]`` given (next-state rows first): the
-    reference the hand-written gradients of SAC.update must match."""
-    obs, rew, next_obs = batch["obs"], batch["rew"], batch["next_obs"]
-    s, b, _ = obs.shape
-    alpha = agent.log_alpha.detach().exp().unsqueeze(-1)
-
-    def policy(x: torch.Tensor, e: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        mean, log_std = agent.actor(x).chunk(2, -1)
-        log_std = log_std.clamp(-20.0, 2.0)
-        u = mean + log_std.exp() * e
-        return torch.tanh(u), tanh_gaussian_log_prob(e, log_std, u)
-
-    def q(net: nn.Module, o: torch.Tensor, a: torch.Tensor) -> torch.Tensor:
-        x = torch.cat([o, a], -1)
-        return net(x.unsqueeze(1).expand(s, 2, b, x.shape[-1]).reshape(2 * s, b, -1)).view(s, 2, b)
-
-    with torch.no_grad():
-        next_act, next_logp = policy(next_obs, eps[:, :b])
-        target = rew + agent.cfg.gamma * (1.0 - batch["done"].float()) * (
-            q(agent.critic_target, next_obs, next_act).amin(-2) - alpha * next_logp)
-    loss = 0.5 * (q(agent.critic, obs, batch["act"]) - target.unsqueeze(-2)).square().mean(-1).sum()
-    agent.critic_optim.zero_grad()
-    loss.backward()
-    agent.critic_optim.step()
-    agent.critic.requires_grad_(False)
-    act, logp = policy(obs, eps[:, b:])
-    actor_loss = (alpha * logp - q(agent.critic, obs, act).amin(-2)).mean(-1).sum()
-    agent.critic.requires_grad_(True)
-    alpha_loss = -(agent.log_alpha.unsqueeze(-1) * (logp.detach() + agent.target_entropy)).mean(-1).sum()
-    agent.actor_optim.zero_grad()
-    agent.alpha_optim.zero_grad()
-    (actor_loss + alpha_loss).backward()
-    agent.actor_optim.step()
-    agent.alpha_optim.step()
-    agent.update_target()
-
-
 @pytest.mark.parametrize("case", ["relu", "silu", "clamped log-std", "tied twins"])
-def test_update_equals_the_autograd_update(case: str):
-    """Three updates of a 2-seed agent from the same state (the first creates Adam's state, the later ones
-    take the fused path) end where autograd's updates end: actor, critics, targets and temperature."""
+def test_fused_update_equals_the_autograd_update(case: str):
+    """Three updates of a 2-seed agent with fused networks (the first creates Adam's state, the later ones take
+    the fused Adam path) end where ``backprop=autograd`` (the modules' own forward under autograd, the same
+    losses) ends: actor, critics, targets and temperature."""
     torch.manual_seed(0)
-    agent = SAC(OBS, ACT, SACConfig(hidden=[16, 16], precision="fp32", act="silu" if case == "silu" else "relu"),
-                target_entropy=-float(ACT), seeds=2)
+    cfg = SACConfig(hidden=[16, 16], precision="fp32", act="silu" if case == "silu" else "relu")
+    agent = SAC(OBS, ACT, cfg, target_entropy=-float(ACT), seeds=2)
     with torch.no_grad():
         if case == "clamped log-std":  # some rows' log-std beyond the clamp: no gradient there
             agent.actor.head.bias[:, :, ACT:] = torch.tensor([2.5, -1.0])
@@ -289,7 +253,7 @@ def test_update_equals_the_autograd_update(case: str):
             for p in agent.critic.parameters():
                 p[1::2] = p[0::2]
             agent.critic_target.load_state_dict(agent.critic.state_dict())
-    ref = SAC(OBS, ACT, agent.cfg, target_entropy=-float(ACT), seeds=2)
+    ref = SAC(OBS, ACT, dataclasses.replace(cfg, backprop="autograd"), target_entropy=-float(ACT), seeds=2)
     ref.load_state_dict(agent.state_dict())
     start = params(agent)
     for step in range(3):
@@ -297,10 +261,70 @@ def test_update_equals_the_autograd_update(case: str):
         batch = {"obs": torch.randn(2, B, OBS, generator=g), "act": torch.rand(2, B, ACT, generator=g) * 2 - 1,
                  "rew": torch.randn(2, B, generator=g), "next_obs": torch.randn(2, B, OBS, generator=g),
                  "done": torch.rand(2, B, generator=g) < 0.3}
-        torch.manual_seed(10 + step)
-        agent.update(batch)
-        torch.manual_seed(10 + step)
-        _autograd_update(ref, batch, torch.randn(2, 2 * B, ACT))
+        outs = []
+        for a in (agent, ref):
+            torch.manual_seed(10 + step)
+            outs.append(a.update(batch))
+        for k in outs[0]:
+            torch.testing.assert_close(outs[0][k], outs[1][k], rtol=1e-5, atol=1e-6)
     for mine, theirs in zip(params(agent), params(ref), strict=True):
         torch.testing.assert_close(mine, theirs, rtol=1e-5, atol=1e-6)
     assert all(not torch.equal(p, p0) for p, p0 in zip(params(agent), start, strict=True))  # every tensor moved
+
+
+class _BehaviourCloned(SAC):
+    """A researcher's change: a behaviour-cloning term added to the actor loss."""
+
+    def actor_loss(self, obs, action, logp, alpha):
+        return super().actor_loss(obs, action, logp, alpha) + 10.0 * action.square().mean((-2, -1))
+
+
+class _HuberCritic(SAC):
+    """A researcher's change: a Huber critic loss in place of the squared error."""
+
+    def critic_loss(self, batch, next_act, next_logp, alpha):
+        _, q = super().critic_loss(batch, next_act, next_logp, alpha)
+        target = self.td_target(batch, next_act, next_logp, alpha).unsqueeze(-2).expand_as(q)
+        return torch.nn.functional.huber_loss(q, target, reduction="none", delta=0.1).mean(-1).sum(-1), q
+
+
+@pytest.mark.parametrize("backprop", ["fused", "autograd"])
+@pytest.mark.parametrize(("changed", "moved"), [(_BehaviourCloned, "actor"), (_HuberCritic, "critic")])
+def test_a_loss_changed_in_a_subclass_changes_training(changed, moved: str, backprop: str):
+    """The loss that is logged is the loss that is differentiated: a term added in a subclass trains the
+    networks differently (and the other network not at all before the next update)."""
+    trained = []
+    for cls in (SAC, changed):
+        torch.manual_seed(0)
+        agent = cls(OBS, ACT, SACConfig(hidden=[16, 16], precision="fp32", backprop=backprop), target_entropy=-2.0)
+        torch.manual_seed(1)
+        agent.update(make_batch())
+        trained.append(agent)
+    base, other = (dict(a.__getattribute__(moved).named_parameters()) for a in trained)
+    assert any(not torch.equal(base[k], other[k]) for k in base)
+    if moved == "critic":  # the first update's actor step runs after the critic step: it moves too
+        return
+    for p, q in zip(trained[0].critic.parameters(), trained[1].critic.parameters(), strict=True):
+        assert torch.equal(p, q)
+
+
+def test_a_network_the_fused_path_cannot_differentiate_is_refused_at_build(monkeypatch):
+    from primacy.agents import sac as sac_module
+    from primacy.nn.backprop import UnfusableNetwork
+    from primacy.nn.ensemble import EnsembleMLP
+
+    class Normed(EnsembleMLP):
+        def __init__(self, *args, **kwargs):
+            super().__init__(*args, **kwargs)
+            self.norm = nn.LayerNorm(self.head.in_features)
+
+        def features(self, x, members=None):
+            return self.norm(super().features(x, members))
+
+    monkeypatch.setattr(sac_module, "EnsembleMLP", Normed)
+    with pytest.raises(UnfusableNetwork, match=r"^agent\.actor: Normed overrides features\(\)"):
+        make_agent()
+    agent = make_agent(backprop="autograd")  # the module's own forward: the norm is trained
+    before = agent.actor.norm.weight.detach().clone()
+    agent.update(make_batch())
+    assert not torch.equal(agent.actor.norm.weight, before)

@@ -3,6 +3,7 @@
 import pytest
 import torch
 
+from primacy.agents import sac as sac_module
 from primacy.agents.sac import SAC, SACConfig
 
 CFG = SACConfig(hidden=[32, 32], batch_size=16)
@@ -34,7 +35,9 @@ def test_each_seed_of_a_stacked_sac_learns_as_its_own_agent(monkeypatch):
     stacked = SAC(OBS, A, CFG, target_entropy=-2.0, seeds=S)
     _stack_into(stacked, singles)
     # the policy noise is drawn per call, in a different order for S agents than for one stacked one: use the mean
-    monkeypatch.setattr(torch, "randn_like", torch.zeros_like)
+    policy = sac_module.squashed_gaussian
+    monkeypatch.setattr(sac_module, "squashed_gaussian", lambda out, deterministic=False, noise=None, generator=None:
+                        policy(out, deterministic, torch.zeros(*out.shape[:-1], out.shape[-1] // 2)))
     gen = torch.Generator().manual_seed(1)
     for _ in range(5):
         batch = _batch(gen, (S,))

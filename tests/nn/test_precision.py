@@ -84,7 +84,7 @@ def test_bf16_sac_keeps_the_output_layers_of_actor_and_critics_in_fp32():
     assert q.dtype == torch.float32 and torch.equal(q, agent.critic.head(h.float()).squeeze(-1))
     assert not torch.equal(q, q_all_bf16)
     assert torch.equal(agent.q_value(obs.unsqueeze(0), act.unsqueeze(0)), q.unsqueeze(0))  # [S, 2, B], the same
-    action, _ = squashed_gaussian(agent.actor, obs, deterministic=True, precision="bf16")
+    action, _ = squashed_gaussian(agent.actor.mixed(obs, "bf16"), deterministic=True)
     assert action.shape == (1, 8, 2)  # the member axis
     assert torch.equal(action, torch.tanh(agent.actor.mixed(obs, "bf16")[..., :2]))
     assert not torch.equal(action.squeeze(0), a_all_bf16)
