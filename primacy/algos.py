@@ -135,7 +135,7 @@ def _registry() -> dict[str, Algorithm]:
                              DreamerConfig, "primacy.dreamer.loop:Dreamer", "dreamer", domain_preset_name,
                              _check_dreamer, utd_axis="utd_mult"),
         "probe": Algorithm("probe", "the world model alone on a recorded stream: its primacy bias and the reset's "
-                           "effect, no agent (issue 24)", ProbeConfig, "primacy.probe.loop:Probe", "probe",
+                           "effect, no agent", ProbeConfig, "primacy.probe.loop:Probe", "probe",
                            gym_preset_name, _check_probe, seed_axis=True, utd_axis="model.utd_mult"),
     }
 

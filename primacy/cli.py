@@ -196,8 +196,11 @@ def cmd_bench(args: argparse.Namespace) -> None:
             build_config("mbpo", ["env=Hopper-v5", *args.settings], check=False)  # refused before any work
     except ConfigError as exc:
         _fail(str(exc))
+    if args.precision and any(p not in ("fp32", "bf16") for p in args.precision):
+        _fail(f"--precision takes fp32 and/or bf16, got {' '.join(args.precision)}")
     run_benchmarks(args.only, threads=args.threads, device=str(device) if args.device == "cpu" else args.device,
-                   seconds=args.seconds, loop_settings=tuple(args.settings))
+                   seconds=args.seconds, precisions=tuple(args.precision) if args.precision else None,
+                   loop_settings=tuple(args.settings))
 
 
 class _OneLineParser(argparse.ArgumentParser):
@@ -257,6 +260,8 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--threads", type=int, default=0, help="torch threads (0 = all cores)")
     b.add_argument("--device", default="cpu")
     b.add_argument("--seconds", type=float, default=5.0, help="time per benchmark")
+    b.add_argument("--precision", nargs="+", default=None, metavar="P",
+                   help="fp32 and/or bf16 (default: fp32, and bf16 where the device has fast bf16 matmuls)")
     b.add_argument("settings", nargs="*", help="key=value MBPO settings the loop benchmark adds to the Hopper "
                    "preset, e.g. overlay=paper_code 'agent.hidden=[256,256]' (the paper code's config); "
                    "the precision is each column's")

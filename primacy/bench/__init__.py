@@ -44,22 +44,38 @@ from primacy.bench.loop import print_loop
 from primacy.bench.memory import print_memory
 from primacy.bench.seeds import bench_seeds, seeds_table
 from primacy.bench.steps import print_steps, step_benches
+from primacy.nn.ensemble import fast_bf16
 
-__all__ = ["BENCHMARKS", "run_benchmarks"]
+__all__ = ["BENCHMARKS", "bench_precisions", "run_benchmarks"]
 
 BENCHMARKS = ("sac", "model", "rollout", "loop", "eager", "memory", "dreamer", "seeds")
 
 
+def bench_precisions(dev: torch.device, asked: tuple[str, ...] | None) -> tuple[tuple[str, ...], str | None]:
+    """The precisions to time: ``asked``, else fp32 and, where the device has fast bf16 matmuls
+    (:func:`~primacy.nn.ensemble.fast_bf16`), bf16; with the line that says why bf16 was left out."""
+    if asked:
+        return asked, None
+    if fast_bf16(dev.type):
+        return ("fp32", "bf16"), None
+    return ("fp32",), (f"bf16 columns skipped: this {dev.type} has no fast bf16 matmuls (AMX, AVX512-BF16 or an "
+                       "Ampere+ GPU), where bf16 emulated runs many times slower; --precision fp32 bf16 times them")
+
+
 def run_benchmarks(only: list[str] | None, threads: int = 0, device: str = "cpu", seconds: float = 5.0,
-                   precisions: tuple[str, ...] = ("fp32", "bf16"), loop_settings: tuple[str, ...] = ()) -> None:
-    """Print the benchmarks named in ``only`` (default: all but memory), in each precision;
-    ``loop_settings``: MBPO settings the loop benchmark runs with on top of the Hopper preset."""
+                   precisions: tuple[str, ...] | None = None, loop_settings: tuple[str, ...] = ()) -> None:
+    """Print the benchmarks named in ``only`` (default: all but memory), in each precision (default: fp32,
+    and bf16 where the device has fast bf16, :func:`bench_precisions`); ``loop_settings``: MBPO settings
+    the loop benchmark runs with on top of the Hopper preset."""
     if threads > 0:
         torch.set_num_threads(threads)
     torch.set_flush_denormal(True)
     dev = torch.device(device)
     names = only or ["sac", "model", "rollout", "loop"]
+    precisions, skipped = bench_precisions(dev, precisions)
     print(f"torch {torch.__version__} | device {dev} | threads {torch.get_num_threads()}")
+    if skipped:
+        print(skipped)
     print_steps(step_benches(names, dev), dev, seconds, precisions)
     if "eager" in names:
         print_eager(dev, seconds)

@@ -1,4 +1,4 @@
-"""Step several ``torch.optim.Adam`` optimizers with given gradients in one fused call (issue 23).
+"""Step several ``torch.optim.Adam`` optimizers with given gradients in one fused call.
 
 ``optimizer.step()`` spends about 0.15 ms of Python per call on a CPU, three times per SAC update,
 around a fused kernel that takes a tenth of that. :func:`adam_step` hands the gradients of every

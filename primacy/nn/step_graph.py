@@ -1,4 +1,4 @@
-"""CUDA-graph capture of a training step (issue 12, "GPU-ready").
+"""CUDA-graph capture of a training step.
 
 :class:`StepGraph` wraps a step ``fn(**inputs) -> {name: tensor}`` that reads and updates some
 modules and optimizers. On CUDA it records ``fn`` once per input signature into a

@@ -1,4 +1,4 @@
-"""The config of a model-only primacy-bias probe (issue 24): a dynamics ensemble fed a recorded stream.
+"""The config of a model-only primacy-bias probe: a dynamics ensemble fed a recorded stream.
 
 No agent acts: the env transitions of a recorded run (its ``replay.npz``, oldest first) arrive one
 per step, as MBPO's D_env grows, and the ensemble trains on them with MBPO's training rule and
@@ -54,7 +54,7 @@ class ProbeDiagConfig(PlasticityDiagConfig):
 
 @dataclass(frozen=True)
 class ProbeConfig(RunSettings):
-    """A dynamics ensemble trained on a recorded stream of env transitions, as MBPO trains it (issue 24).
+    """A dynamics ensemble trained on a recorded stream of env transitions, as MBPO trains it.
 
     ``total_steps`` counts stream transitions fed (the stream must hold ``diag.window`` more, the
     last window the model is scored on); ``warmup_steps`` is where the first training happens, as at

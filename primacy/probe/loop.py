@@ -1,4 +1,4 @@
-"""The primacy-bias probe (issue 24): a dynamics ensemble trained along a recorded stream, no agent.
+"""The primacy-bias probe: a dynamics ensemble trained along a recorded stream, no agent.
 
 :class:`Probe` feeds each seed's D_env one transition of the stream per step and trains the
 ensemble with MBPO's own trainer and cadence (``mbpo/trainer.py``, ``mbpo/cadence.py``: at the end

@@ -1,4 +1,4 @@
-description: "bf16 parity at the paper's SAC size - SAC alone (3x256 actor and critics) on Hopper in fp32 and in bf16 (not in the paper; the check for precision=auto at preset size, issue 12)"
+description: "bf16 parity at the paper's SAC size - SAC alone (3x256 actor and critics) on Hopper in fp32 and in bf16 (not in the paper; the check for precision=auto at preset size)"
 seeds: [0, 1, 2, 3, 4]
 tasks: [Hopper-v5]
 groups:

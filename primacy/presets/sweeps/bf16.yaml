@@ -1,4 +1,4 @@
-description: "bf16 parity - MBPO learning with agent and model matmuls in fp32 and in bf16 (not in the paper; the check for precision=auto, issue 12)"
+description: "bf16 parity - MBPO learning with agent and model matmuls in fp32 and in bf16 (not in the paper; the check for precision=auto)"
 seeds: [0, 1, 2, 3, 4]
 tasks: [InvertedPendulum-v5, Hopper-v5]
 groups:

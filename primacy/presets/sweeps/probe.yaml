@@ -1,4 +1,4 @@
-description: "Issue 24 - the world model's primacy bias without an agent: a dynamics ensemble fed a recorded Hopper stream at model UTD 1x / 5x / 10x, with and without the world model reset, and two variants of the reset at 10x (reduced scale)"
+description: "Model-only probe - the world model's primacy bias without an agent: a dynamics ensemble fed a recorded Hopper stream at model UTD 1x / 5x / 10x, with and without the world model reset, and two variants of the reset at 10x (reduced scale)"
 seeds: [0, 1, 2]
 tasks: [Hopper-v5]
 groups:

@@ -1,4 +1,4 @@
-description: "Issue 24 - MBPO at 10x dUTD with small networks on Hopper (8k steps): no reset, the world model reset, the agent reset; 5 seeds (reduced scale: about 15 min a run on one core, 15 runs)"
+description: "Reduced RL comparison - MBPO at 10x dUTD with small networks on Hopper (8k steps): no reset, the world model reset, the agent reset; 5 seeds (reduced scale: about 15 min a run on one core, 15 runs)"
 seeds: [0, 1, 2, 3, 4]
 tasks: [Hopper-v5]
 groups:
