@@ -159,8 +159,8 @@ class Dreamer:
         self.counters = Counters(updates=0, resets=0, episodes=0, evaluations=0)
         self.reset_spec = ResetSpec(cfg.reset.layers, cfg.reset.members, cfg.reset.alpha, cfg.reset.optimizer)
         self.update_rate = Ratio(cfg.train_every, cfg.utd_mult)
-        self.reset_schedule: ResetSchedule = cfg.reset.schedule(factor=cfg.reset.unit.per_step(cfg.action_repeat),
-                                                                last=cfg.total_steps)  # none at the last step
+        self.reset_schedule: ResetSchedule = cfg.reset.schedule(cfg.total_steps,  # none at the last step
+                                                                factor=cfg.reset.unit.per_step(cfg.action_repeat))
         self.probe = Probe()
         shell.declare(world_model=self.wm, model_optim=self.wm_optim, behaviour=self.ac, replay=self.replay,
                       acting=self.acting, counters=self.counters, probe=self.probe)

@@ -98,7 +98,7 @@ def train(run: MBPO) -> None:
             metrics |= run.rollout()  # k-step branched rollouts from D_env into D_model
         if when.learning(step):
             metrics |= run.update_agent(run.agent_utd)  # U_a SAC updates on D_env ∪ D_model
-        if when.reset(step):
+        if when.reset(step, run.learner.counters[0].resets):  # never at the last step
             metrics |= run.reset()  # the paper's world model reset (or the agent reset)
         end_steps(run.shells, metrics, run.evaluate)  # evaluation, metrics row, checkpoint, progress
     run.learner.finish()
@@ -133,7 +133,7 @@ class MBPO:
         model_every = cfg.model.interval
         reset_every = cfg.reset.every  # 0 (never) with reset.target=none
         rollout_every = cfg.rollout_interval
-        self.cadence = Cadence.build(cfg.warmup_steps, model_every, rollout_every, reset_every)
+        self.cadence = Cadence.build(cfg.warmup_steps, model_every, rollout_every, reset_every, cfg.total_steps)
         capacity = model_buffer_capacity(cfg.rollout.max_length, cfg.rollout, rollout_every)
         self.model_buffers = [ReplayBuffer(o, a, capacity, dev) for _ in cfgs]
         per = transition_bytes(o, a)

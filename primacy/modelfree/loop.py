@@ -38,7 +38,7 @@ def train(run: SACAlone) -> None:
         step = run.step
         if step >= run.learning_starts:
             metrics |= run.learner.update(cfg.agent.utd)
-        if run.reset_due(step):
+        if run.reset_due(step, run.learner.counters[0].resets):
             metrics |= run.learner.reset_agent()
         end_steps(run.shells, metrics, run.evaluate)
     run.learner.finish()
@@ -63,7 +63,7 @@ class SACAlone:
         init_per_seed([c.seed for c in cfgs], self.learner.agent.init_seed)
         shells[0].notes.append(precision_note({"agent": cfg.agent.precision}, shells[0].device))
         self.learning_starts = max(cfg.warmup_steps, 1)  # the first step after the warm-up learns
-        self.reset_due: ResetSchedule = cfg.reset.schedule(start=self.learning_starts)  # multiples of reset.interval
+        self.reset_due: ResetSchedule = cfg.reset.schedule(cfg.total_steps, start=self.learning_starts)  # none last
         for shell in shells:
             shell.summary = lambda row: (f"return {row['eval_return']:9.1f} ± {row['eval_return_std']:7.1f} | "
                                          f"resets {row['reset_count']}")

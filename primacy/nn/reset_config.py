@@ -45,9 +45,9 @@ class ResetConfig:
         """``interval`` when there is a target, else 0 (never)."""
         return 0 if self.target.value == "none" else self.interval
 
-    def schedule(self, start: int = 1, factor: int = 1, last: int | None = None) -> ResetSchedule:
-        """The run's reset schedule (see :class:`ResetSchedule` for ``start``, ``factor`` and ``last``)."""
-        return ResetSchedule(self.every, factor=factor, start=start, last=last)
+    def schedule(self, last: int, start: int = 1, factor: int = 1) -> ResetSchedule:
+        """The run's reset schedule (see :class:`ResetSchedule` for ``last``, ``start`` and ``factor``)."""
+        return ResetSchedule(self.every, last, factor=factor, start=start)
 
 
 @dataclass(frozen=True)

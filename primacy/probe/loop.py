@@ -90,7 +90,7 @@ def train(run: Probe) -> None:
         step = run.step
         if when.model(step):
             metrics |= run.train_model()  # MBPO's training rule on all of D_env, then the measurements
-        if when.reset(step):
+        if when.reset(step, run.counters[0].resets):  # never at the last step
             metrics |= run.reset()  # the paper's world model reset, last, as in MBPO's loop
         end_steps(run.shells, metrics, lambda s: {})
 
@@ -124,7 +124,7 @@ class Probe:
         self.model_graph = StepGraph(minibatch_step(self.model, self.model_optim, cfg.model), [self.model],
                                      [self.model_optim], enabled=False)
         init_per_seed([c.seed for c in cfgs], self.model.init_seed)
-        self.cadence = Cadence.build(cfg.warmup_steps, cfg.model.interval, 0, cfg.reset.every)
+        self.cadence = Cadence.build(cfg.warmup_steps, cfg.model.interval, 0, cfg.reset.every, cfg.total_steps)
         self.reserved = [fixed_subset(c.diag.reserved_buffer, c.env, (o, a), c.seed, c.diag.batch, dev)
                          if cfg.diag.reserved_buffer else None for c in cfgs]
         self.counters = [Counters(trainings=0, resets=0) for _ in cfgs]

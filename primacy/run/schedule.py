@@ -9,7 +9,7 @@ checked right after that step.
   never fires (model trainings, evaluations, checkpoints).
 - :class:`ResetSchedule` says when every algorithm resets: every ``interval`` units of
   :class:`ResetUnit`, aligned to the multiples of the interval (Algorithm 1's
-  ``step % I_r == 0``), from a first step on, optionally never at the run's last step.
+  ``step % I_r == 0``), from a first step on, never at the run's last step.
 - :class:`Ratio` is an update rate, ``utd_mult`` updates per ``every`` steps: the base rate
   ``1 / every`` times the UTD multiplier (the paper's model UTD, Sec. 4 and Appendix C.1).
 - :class:`Linear` is a schedule of a value, a function of an index the algorithm chooses
@@ -72,15 +72,15 @@ class ResetSchedule:
         interval: units between resets; 0 never resets.
         factor: units per loop step (``ResetUnit.per_step(action_repeat)`` where actions repeat; else 1).
         start: the first step that may reset (e.g. the first learning step).
-        last: the run's last step, where a reset would be used by nothing, so none fires there
-            (e.g. 2e5 frames fire once in Atari 100k); ``None``: a reset may fire at any
-            step, the last included (as the state-based algorithms' papers' code does).
+        last: the run's last step, where a reset would be used by nothing, so none fires there, in
+            every algorithm (e.g. 2e5 frames fire once in Atari 100k; an MBPO run of 600 steps
+            with a reset every 300 resets once).
     """
 
     interval: int
+    last: int
     factor: int = 1
     start: int = 1
-    last: int | None = None
 
     def count(self, step: int) -> int:
         """Resets due by ``step`` (the last-step rule aside): multiples of ``interval`` passed from ``start`` on."""
@@ -97,7 +97,7 @@ class ResetSchedule:
                 rule withheld is then made up at the next step of a run resumed past it);
                 ``None``: the resets due by ``step - 1``, the stateless rule.
         """
-        if self.last is not None and step >= self.last:
+        if step >= self.last:
             return False
         return self.count(step) > (self.count(step - 1) if done is None else done)
 

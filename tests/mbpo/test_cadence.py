@@ -7,7 +7,7 @@ def _cadence(*overrides: str) -> Cadence:
     cfg = build_config("mbpo", ["env=Hopper-v5", *overrides], check=False)
     model = cfg.model.interval
     reset = 0 if cfg.reset.target == "none" else cfg.reset.interval
-    return Cadence.build(cfg.warmup_steps, model, cfg.rollout_interval, reset)
+    return Cadence.build(cfg.warmup_steps, model, cfg.rollout_interval, reset, cfg.total_steps)
 
 
 def test_model_trains_at_warmup_end_then_every_interval():
@@ -32,8 +32,8 @@ def test_coupled_rollouts_follow_model_training():
 def test_reset_every_interval_only_when_enabled():
     off = _cadence()
     assert not any(off.reset(s) for s in range(1, 100_001))
-    c = _cadence("reset.target=model", "reset.interval=20000")
-    assert [s for s in range(1, 100_001) if c.reset(s)] == [20000, 40000, 60000, 80000, 100000]
+    c = _cadence("reset.target=model", "reset.interval=20000", "total_steps=100000")
+    assert [s for s in range(1, 100_001) if c.reset(s)] == [20000, 40000, 60000, 80000]  # none at the last step
 
 
 def test_reset_never_during_warmup():
@@ -46,7 +46,7 @@ def test_the_run_builds_the_same_cadence(tmp_path):
     run = open_run("mbpo", ["overlay=tiny", "reset.target=model", "reset.interval=130", f"run.dir={tmp_path}",
                             "run.tensorboard=false"])
     run.shells[0].close()
-    assert run.cadence == Cadence.build(200, 100, 100, 130)
+    assert run.cadence == Cadence.build(200, 100, 100, 130, run.cfg.total_steps)
 
 
 def test_humanoid_rolls_out_at_every_model_training_with_official_mbpos_model_buffer():

@@ -25,4 +25,4 @@ def test_mbpo_learns_inverted_pendulum(tmp_path, target):
     returns = [float(r["eval_return"]) for r in rows]
     assert returns[0] < 100, "the random initial policy should fail: the test must measure learning"
     assert max(returns) >= 900, (target, returns)
-    assert len(rows) == 8 and int(rows[-1]["reset_count"]) == (4 if target == "model" else 0)  # every 1000 steps
+    assert len(rows) == 8 and int(rows[-1]["reset_count"]) == (3 if target == "model" else 0)  # every 1000, not at 4000

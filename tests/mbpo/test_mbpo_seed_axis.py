@@ -50,7 +50,7 @@ def test_mbpo_seed_axis_resumes_bit_identically_after_a_crash(reference, tmp_pat
             assert_same_state(a[part], b[part], part)
     assert _rows(reference[0]) != _rows(reference[1])
     events = [json.loads(ln) for ln in (reference[1] / "reset_events.jsonl").read_text().splitlines()]
-    assert [(e["env_step"], e["target"]) for e in events] == [(200, "model"), (400, "model"), (600, "model")]
+    assert [(e["env_step"], e["target"]) for e in events] == [(200, "model"), (400, "model")]  # none at 600, the last
 
 
 def test_the_first_model_training_of_a_seed_is_its_single_run_s(tmp_path):

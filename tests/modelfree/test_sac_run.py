@@ -86,7 +86,7 @@ def test_resets_happen_on_schedule_and_are_logged(reference):
     ref_dir, _ = reference
     rows = read_metrics(ref_dir / "metrics.csv")
     assert [int(r["env_step"]) for r in rows] == [200, 400, 600]
-    assert [int(r["reset_count"]) for r in rows] == [0, 1, 2]  # tiny: a reset every 300 steps
+    assert [int(r["reset_count"]) for r in rows] == [0, 1, 1]  # tiny: a reset every 300 steps, none at the last (600)
     assert rows[0]["critic_srank"] and rows[0]["actor_dormant"]  # plasticity at every evaluation
 
 

@@ -45,5 +45,5 @@ def test_targets_are_enums_of_each_algorithm():
 
 
 def test_the_schedule_never_fires_without_a_target():
-    assert ModelResetConfig(interval=10).schedule().interval == 0
-    assert AgentResetConfig(target=AgentResetTarget.agent, interval=10).schedule(start=5).interval == 10
+    assert ModelResetConfig(interval=10).schedule(100).interval == 0
+    assert AgentResetConfig(target=AgentResetTarget.agent, interval=10).schedule(100, start=5).interval == 10

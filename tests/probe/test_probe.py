@@ -47,7 +47,7 @@ def test_the_probe_trains_the_model_as_mbpo_does_on_the_same_d_env(tmp_path, str
     run = _probe(tmp_path, stream, "reset.target=model")
     cfg = run.cfg
     mbpo = MBPOConfig(warmup_steps=cfg.warmup_steps, model=cfg.model)
-    cadence = Cadence.build(mbpo.warmup_steps, mbpo.model.interval, 0, cfg.reset.every)
+    cadence = Cadence.build(mbpo.warmup_steps, mbpo.model.interval, 0, cfg.reset.every, cfg.total_steps)
     data, _ = load_replay(stream)
     model = ProbabilisticEnsemble(data["obs"].shape[1], data["act"].shape[1], cfg.model, seeds=1)
     optim = make_optimizer(model, cfg.model)
@@ -61,13 +61,14 @@ def test_the_probe_trains_the_model_as_mbpo_does_on_the_same_d_env(tmp_path, str
         if cadence.reset(step):
             reset_(model.net, cfg.reset, generator=gen, optimizer=optim, block=(0, cfg.model.members))
             resets += 1
-    assert (trainings, resets) == (4, 2)  # at 100, 200, 300, 400; resets at 200 and 400
+    assert (trainings, resets) == (4, 1)  # at 100, 200, 300, 400; a reset at 200 (none at the last step, 400)
     mine, theirs = run.model.state_dict(), model.state_dict()
     assert mine.keys() == theirs.keys() and all(torch.equal(mine[k], theirs[k]) for k in mine)
     rows = read_metrics(tmp_path / "metrics.csv")
     assert [int(r["env_step"]) for r in rows] == [100, 200, 300, 400]
     assert [int(r["model_trainings"]) for r in rows] == [1, 2, 3, 4]
-    assert rows[-1]["reset_count"] == "2" and rows[1]["reset_events"] and not rows[2]["reset_events"]
+    assert rows[-1]["reset_count"] == "1" and rows[1]["reset_events"] and not rows[2]["reset_events"]
+    assert not rows[3]["reset_events"]
     for r in rows:
         for key in ("model_mse_new", "model_mmse_new", "model_mse_buffer", "model_mmse_buffer", "model_srank"):
             assert float(r[key]) > 0, key

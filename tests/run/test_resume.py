@@ -244,9 +244,13 @@ def test_a_checkpoint_written_before_every_network_had_a_seed_axis_resumes_exact
     """``tests/fixtures/mbpo-2834f29``: a tiny MBPO run (model resets) that the code of commit 2834f29, before
     the seed axis became a dimension of every run, checkpointed at step 400 and was then killed, and the
     ``metrics.csv`` of that code's uninterrupted run. Today's code resumes it to the same rows: bit for bit
-    until issue 23's hand-written SAC gradients, which round differently in the 8th digit (the agent's actions,
+    until the SAC gradients of later code, which round differently in the 8th digit (the agent's actions,
     so the data, drift by as much); since then the same to 1e-5 relative in every column, and the same
-    integers, returns and reset events exactly. A wrong mapping of the old layout misses by far more."""
+    integers, returns and reset events exactly. A wrong mapping of the old layout misses by far more.
+
+    One rule changed since: no reset fires at a run's last step (that code reset at 600, the last step),
+    so the last row has one reset less and its model measurements (taken after that reset then) are not
+    compared."""
     from primacy import api
 
     fixture = Path(__file__).parent.parent / "fixtures" / "mbpo-2834f29"
@@ -255,12 +259,17 @@ def test_a_checkpoint_written_before_every_network_had_a_seed_axis_resumes_exact
     api.resume(run_dir, ["run.progress=false"])
     mine, theirs = _metrics(run_dir), _metrics(fixture / "uninterrupted")
     assert len(mine) == len(theirs) == 6 and all(r.keys() == t.keys() for r, t in zip(mine, theirs, strict=True))
+    after_last_reset = {"model_dormant", "model_param_norm", "model_srank", "reset_count", "reset_events"}
+    assert int(mine[-1]["reset_count"]) == int(theirs[-1]["reset_count"]) - 1
     for r, t in zip(mine, theirs, strict=True):
         for key, value in r.items():
+            if r is mine[-1] and key in after_last_reset:
+                continue
             if not re.fullmatch(r"-?[\d.]+(e-?\d+)?", t[key]) or re.fullmatch(r"-?\d+", t[key]) \
                     or key.startswith("eval_return"):  # text, integers and returns: exactly
                 assert value == t[key], (r["env_step"], key)
             else:
                 assert math.isclose(float(value), float(t[key]), rel_tol=1e-5, abs_tol=1e-7), (r["env_step"], key)
-    events = (fixture / "uninterrupted" / "reset_events.jsonl").read_text()
-    assert (run_dir / "reset_events.jsonl").read_text() == events
+    events = (fixture / "uninterrupted" / "reset_events.jsonl").read_text().splitlines(keepends=True)
+    assert '"env_step": 600' in events[-1]
+    assert (run_dir / "reset_events.jsonl").read_text() == "".join(events[:-1])

@@ -26,17 +26,18 @@ def _dreamer_before(interval: int, factor: int, total: int) -> list[int]:
     return fired
 
 
-def test_mbpo_and_sac_reset_at_the_multiples_from_the_first_learning_step_the_last_included():
+def test_mbpo_and_sac_reset_at_the_multiples_from_the_first_learning_step_never_at_the_last():
     for interval, warmup, total in itertools.product(INTERVALS, WARMUPS, TOTALS):
-        when = ResetSchedule(interval, start=max(warmup, 1))
+        when = ResetSchedule(interval, total, start=max(warmup, 1))
         fired = [s for s in range(1, total + 1) if when(s)]
-        assert fired == _mbpo_and_sac_before(interval, warmup, total), (interval, warmup, total)
-    assert ResetSchedule(300, start=200)(600)  # the tiny runs' last step
+        expected = [s for s in _mbpo_and_sac_before(interval, warmup, total) if s < total]
+        assert fired == expected, (interval, warmup, total)
+    assert ResetSchedule(300, 900, start=200)(600) and not ResetSchedule(300, 600, start=200)(600)
 
 
 def test_dreamer_resets_in_its_unit_never_at_the_last_step():
     for interval, factor, total in itertools.product(INTERVALS, [1, 2, 4], TOTALS):
-        when = ResetSchedule(interval, factor=factor, last=total)
+        when = ResetSchedule(interval, total, factor=factor)
         stateless = [s for s in range(1, total + 1) if when(s)]
         counted, resets = [], 0
         for step in range(1, total + 1):
@@ -47,15 +48,15 @@ def test_dreamer_resets_in_its_unit_never_at_the_last_step():
 
 
 def test_a_reset_withheld_at_the_last_step_comes_at_the_next_step_of_a_resumed_run():
-    first = ResetSchedule(100, factor=2, last=100)  # due at agent steps 50 and 100; 100 is the last step
+    first = ResetSchedule(100, 100, factor=2)  # due at agent steps 50 and 100; 100 is the last step
     assert first(50, done=0) and not first(100, done=1)
-    resumed = ResetSchedule(100, factor=2, last=200)  # resumed with total_steps=200, the counter at 1
+    resumed = ResetSchedule(100, 200, factor=2)  # resumed with total_steps=200, the counter at 1
     assert resumed(101, done=1) and not resumed(101)  # made up at once, as Dreamer's counter rule always did
 
 
 def test_never_without_an_interval_and_nothing_before_start():
-    assert not any(ResetSchedule(0)(s) for s in range(1, 1000))
-    when = ResetSchedule(1000, start=5000)
+    assert not any(ResetSchedule(0, 1000)(s) for s in range(1, 1000))
+    when = ResetSchedule(1000, 9000, start=5000)
     assert when.count(4999) == 0 and [s for s in range(1, 8001) if when(s)] == [5000, 6000, 7000, 8000]
 
 

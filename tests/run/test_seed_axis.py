@@ -64,7 +64,7 @@ def test_each_seed_has_a_run_directory_of_its_own(reference):
         assert RunDir(d).read_config()["seed"] == seed and (d / "done.json").exists() and (d / "policy.pt").exists()
         assert [int(float(r["env_step"])) for r in read_metrics(d / "metrics.csv")] == [200, 400, 600, 800]
         events = [json.loads(ln)["env_step"] for ln in (d / "reset_events.jsonl").read_text().splitlines()]
-        assert events == [300, 600, 900]  # where a single run resets
+        assert events == [300, 600]  # where a single run resets (none at the last step, 900)
     assert _metrics(s0) != _metrics(s1)
     runs = load_runs(reference)
     assert sorted(r.seed for r in runs) == SEEDS and len({r.setting for r in runs}) == 1
