@@ -320,7 +320,7 @@ class SAC:
     def alpha_loss(self, logp: Tensor) -> Tensor:
         """The temperature loss ``−log α · mean_B (log π + target entropy)`` per seed ``[S]`` (``logp`` a
         constant), written in ``log_alpha`` as in softlearning."""
-        return -self.log_alpha * (logp.detach() + self.target_entropy).mean(-1)
+        return -(logp.detach() + self.target_entropy).mean(-1) * self.log_alpha
 
     @torch.no_grad()
     def td_loss(self, batch: dict[str, Tensor], generator: torch.Generator | None = None) -> Tensor:
