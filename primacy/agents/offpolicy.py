@@ -194,7 +194,7 @@ class OffPolicyLearner:
     def evaluate(self, s: int) -> dict[str, Any]:
         """Seed ``s``'s deterministic-policy returns and the counters every row carries."""
         out = self.steppers[s].evaluate(lambda obs: self.agent.act(obs, deterministic=True, seed=s),
-                                        self.cfg.eval.episodes)
+                                        self.cfg.eval.episodes, self.shells[s].step)
         return {**out, "reset_count": self.counters[s].resets, "sac_updates": self.counters[s].updates}
 
     def save_policy(self, s: int) -> None:

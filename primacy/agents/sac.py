@@ -87,8 +87,9 @@ _LOG_2 = math.log(2.0)
 def tanh_gaussian_log_prob(eps: Tensor, log_std: Tensor, pre_tanh: Tensor) -> Tensor:
     """Log-density of ``tanh(u)`` for ``u = mean + exp(log_std) * eps``, summed over the last axis.
 
-    Uses ``log(1 - tanh(u)^2) = 2 * (log 2 - u - softplus(-2u))``, which stays finite where
-    ``tanh(u)`` rounds to ±1.
+    ``log N(u) − log(1 − tanh(u)²)`` with ``log(1 − tanh(u)²) = 2 (log 2 − u − softplus(−2u))``, which stays
+    finite where ``tanh(u)`` rounds to ±1; the terms of ``eps`` alone are gathered apart (as few autograd
+    nodes as the formula allows: each costs about 10 µs on a CPU).
 
     Args:
         eps: standard-normal noise ``[..., a]``.
@@ -98,9 +99,9 @@ def tanh_gaussian_log_prob(eps: Tensor, log_std: Tensor, pre_tanh: Tensor) -> Te
     Returns:
         ``[...]``: log-density of the squashed action.
     """
-    gauss = -0.5 * eps.square() - log_std - _HALF_LOG_2PI
-    log_det = 2.0 * (_LOG_2 - pre_tanh - F.softplus(-2.0 * pre_tanh))
-    return (gauss - log_det).sum(-1)
+    minus_2u = -2.0 * pre_tanh
+    rest = torch.sub(log_std + minus_2u, F.softplus(minus_2u), alpha=2.0)  # log_std − 2u − 2 softplus(−2u)
+    return (-0.5 * eps.square() - (_HALF_LOG_2PI + 2.0 * _LOG_2)).sum(-1) - rest.sum(-1)
 
 
 def _adam(params: list[Tensor], lr: float) -> torch.optim.Adam:
@@ -130,7 +131,7 @@ def squashed_gaussian(
     if noise is None:
         noise = torch.randn_like(mean) if generator is None else torch.randn(
             mean.shape, generator=generator, device=mean.device, dtype=mean.dtype)
-    pre_tanh = mean + log_std.exp() * noise
+    pre_tanh = torch.addcmul(mean, log_std.exp(), noise)  # mean + std * noise
     return torch.tanh(pre_tanh), tanh_gaussian_log_prob(noise, log_std, pre_tanh)
 
 
@@ -308,7 +309,7 @@ class SAC:
         """
         target = self.td_target(batch, next_act, next_logp, alpha)
         q = self._q(self.critic, batch["obs"], batch["act"])
-        return 0.5 * (q - target.unsqueeze(-2)).square().mean(-1).sum(-1), q
+        return 0.5 * F.mse_loss(q, target.unsqueeze(-2).expand_as(q), reduction="none").mean(-1).sum(-1), q
 
     def actor_loss(self, obs: Tensor, action: Tensor, logp: Tensor, alpha: Tensor) -> Tensor:
         """``mean_B (α log π(a|s) − min_twins Q(s, a))`` per seed ``[S]`` for ``a ~ π(·|s)`` (``[S, B, a]``,

@@ -13,6 +13,7 @@ from functools import cache
 from typing import Any
 
 import gymnasium
+import numpy as np
 from gymnasium import spaces
 
 from primacy.envs.entry_point import import_named, is_entry_point_spec
@@ -135,16 +136,45 @@ def target_entropy(env_id: str, act_dim: int) -> float:
     return MBPO_TARGET_ENTROPY.get(family, -float(act_dim))
 
 
+def _built(env_id: str) -> tuple[gymnasium.Env | None, str]:
+    """``make_env(env_id)``, or ``None`` and one line saying what building it raised."""
+    try:
+        with warnings.catch_warnings():  # e.g. gymnasium's "out of date" warning: the checks print one line at most
+            warnings.simplefilter("ignore")
+            return make_env(env_id), ""
+    except Exception as exc:  # a user's factory may raise anything: one line, not its traceback
+        text = " ".join(str(exc).split()) or "(no message)"
+        return None, f"env={env_id}: building it raised {type(exc).__name__}: {text}"
+
+
+def _first_step_problem(env: gymnasium.Env, env_id: str) -> str:
+    """One line if ``reset()`` or one ``step()`` with a sampled action returns an observation of another shape
+    than the observation space's, or a non-finite one ("" when both fit)."""
+    space = env.observation_space
+    for call in ("reset", "step"):
+        try:
+            obs = env.reset()[0] if call == "reset" else env.step(env.action_space.sample())[0]
+        except Exception as exc:
+            return f"env={env_id}: {call}() raised {type(exc).__name__}: {' '.join(str(exc).split())}"
+        shape = np.shape(obs)
+        if shape != space.shape:
+            return (f"{env_id}: {call}() returned an observation of shape {shape}, but its observation_space "
+                    f"is {space.shape}")
+        if not np.isfinite(np.asarray(obs, dtype=np.float64)).all():
+            return f"{env_id}: {call}() returned a non-finite observation (NaN or inf)"
+    return ""
+
+
 @cache
 def box_env_facts(env_id: str) -> tuple[int, int, str]:
-    """``(obs_dim, act_dim, problem)`` of ``make_env(env_id)``; ``problem`` is ``""`` when the env
-    has flat Box observations and Box actions, else a one-line reason (cached). An env that cannot be
+    """``(obs_dim, act_dim, problem)`` of ``make_env(env_id)``; ``problem`` is ``""`` when the env builds,
+    has flat Box observations and Box actions and its first ``reset()`` and ``step()`` return finite
+    observations of the observation space's shape, else a one-line reason (cached). An env that cannot be
     snapshotted is accepted: a resume restarts its interrupted episode (``envs/snapshot.py``)."""
-    with warnings.catch_warnings():  # e.g. gymnasium's "out of date" warning: the checks print one line at most
-        warnings.simplefilter("ignore")
-        env = make_env(env_id)
+    env, problem = _built(env_id)
+    if env is None:
+        return 0, 0, problem
     try:
-        problem = ""
         obs_space = env.observation_space
         if not isinstance(obs_space, spaces.Box) or len(obs_space.shape) != 1:
             what = type(obs_space).__name__ + (f" {obs_space.shape}" if isinstance(obs_space, spaces.Box) else "")
@@ -153,6 +183,8 @@ def box_env_facts(env_id: str) -> tuple[int, int, str]:
         elif not isinstance(env.action_space, spaces.Box):
             problem = (f"{env_id} has {type(env.action_space).__name__} actions; "
                        "SAC and MBPO need continuous (Box) actions")
+        else:
+            problem = _first_step_problem(env, env_id)
         return spaces.flatdim(env.observation_space), spaces.flatdim(env.action_space), problem
     finally:
         env.close()

@@ -84,6 +84,7 @@ class BoxStepper:
         if not np.isfinite(act).all():
             raise DivergenceError("action", env_step)
         next_obs, rew, terminated, truncated, _ = self.env.step(self.scale(act))
+        self._check_finite(next_obs, "step()", env_step)  # before it enters D_env
         self.ep_return += float(rew)
         self.ep_length += 1
         truncated = truncated or self.ep_length >= self.max_episode_steps
@@ -93,12 +94,19 @@ class BoxStepper:
         if terminated or truncated:
             metrics["train_return"] = self.ep_return
             self.obs, _ = self.env.reset()
+            self._check_finite(self.obs, "reset()", env_step)
             self.ep_return, self.ep_length = 0.0, 0
         return transition, metrics
 
+    def _check_finite(self, obs: np.ndarray, call: str, env_step: int) -> None:
+        """Stop the run (exit 3, the last good checkpoint kept) at a NaN or infinite observation of the env."""
+        if not np.isfinite(np.asarray(obs, dtype=np.float64)).all():
+            raise DivergenceError(f"observation from {self._name()}'s {call}", env_step)
+
     @torch.no_grad()
-    def evaluate(self, policy: Policy, episodes: int) -> dict[str, float]:
-        """Mean and std of the return of ``episodes`` episodes of ``policy`` (deterministic, usually)."""
+    def evaluate(self, policy: Policy, episodes: int, env_step: int = 0) -> dict[str, float]:
+        """Mean and std of the return of ``episodes`` episodes of ``policy`` (deterministic, usually), the
+        evaluation of env step ``env_step`` (named if the env returns a non-finite observation)."""
         returns = []
         obs, _ = self.eval_env.reset(seed=self.seed + 1_000_000 + self.evals)
         for _ in range(episodes):
@@ -106,6 +114,7 @@ class BoxStepper:
             while not done:
                 act = policy(self.tensor(obs)).cpu().numpy()
                 obs, rew, term, trunc, _ = self.eval_env.step(self.scale(act))
+                self._check_finite(obs, "step() in the evaluation", env_step)
                 total, t = total + float(rew), t + 1
                 done = term or trunc or t >= self.max_episode_steps
             returns.append(total)

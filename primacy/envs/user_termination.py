@@ -2,7 +2,8 @@
 
 The function takes batched torch tensors ``(obs [N, o], act [N, a], next_obs [N, o])`` and returns
 ``[N]`` booleans: whether the real env would return ``terminated=True`` for the transition into
-``next_obs`` (not ``truncated``: time limits are the env's, never the model's). It is called on
+``next_obs`` (not ``truncated``: time limits are the env's, never the model's). An integer or float
+tensor of 0s and 1s is taken as booleans (1: terminated); other values are refused. It is called on
 the dynamics model's predictions, float32, on the run's device.
 
 :func:`load_termination` imports it; :func:`check_termination` runs it once, before anything of
@@ -33,14 +34,21 @@ def is_function_spec(value: str) -> bool:
 
 
 def load_termination(spec: str) -> TerminationFn:
-    """The function named by ``module:function``; :class:`ConfigError` (one line) if it cannot be used."""
+    """The function named by ``module:function``, its 0/1 results read as booleans; :class:`ConfigError`
+    (one line) if it cannot be used."""
     where = f"termination={spec}"
     if not is_function_spec(spec):
         raise ConfigError(f"{where}: expected auto, never, learned or module:function (e.g. mytask.terms:done)")
     fn, problem = import_named(spec, where, "function")
     if fn is None:
         raise ConfigError(problem)
-    return fn
+
+    def terminated(obs: torch.Tensor, act: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:
+        out = fn(obs, act, next_obs)
+        return out if not isinstance(out, torch.Tensor) or out.dtype == torch.bool else out != 0
+
+    terminated.__wrapped__ = fn  # type: ignore[attr-defined]
+    return terminated
 
 
 def random_transitions(env_id: str, seed: int, steps: int) -> dict[str, np.ndarray]:
@@ -65,8 +73,9 @@ def random_transitions(env_id: str, seed: int, steps: int) -> dict[str, np.ndarr
 
 def _call(fn: TerminationFn, where: str, obs: torch.Tensor, act: torch.Tensor, next_obs: torch.Tensor
           ) -> torch.Tensor:
+    """The user's function (the one :func:`load_termination` wraps) on one batch, its result checked."""
     try:
-        out = fn(obs, act, next_obs)
+        out = getattr(fn, "__wrapped__", fn)(obs, act, next_obs)
     except Exception as exc:
         raise ConfigError(f"{where}: raised {type(exc).__name__} on a batch of {len(obs)} transitions "
                           f"of shape obs {tuple(obs.shape)}, act {tuple(act.shape)}: {exc}") from None
@@ -75,7 +84,13 @@ def _call(fn: TerminationFn, where: str, obs: torch.Tensor, act: torch.Tensor, n
     if tuple(out.shape) != (len(obs),):
         raise ConfigError(f"{where}: returned shape {tuple(out.shape)} for {len(obs)} transitions; "
                           f"it must return [N] = ({len(obs)},)")
-    return out.bool()
+    if out.dtype == torch.bool:
+        return out
+    other = out[(out != 0) & (out != 1)]  # 0/1 of another dtype reads as booleans; any other value is refused
+    if other.numel():
+        raise ConfigError(f"{where}: returned {out.dtype} values other than 0 and 1 (e.g. {other[0].item():g}); "
+                          "it must return booleans, or 0/1 for terminated")
+    return out != 0
 
 
 def check_termination(fn: TerminationFn, spec: str, env_id: str, seed: int, steps: int = CHECK_STEPS) -> int:

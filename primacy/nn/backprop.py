@@ -113,8 +113,8 @@ def _backward(params: Sequence[Tensor], act: nn.Module, tape: _Tape, grad: Tenso
     for i in range(layers - 1, -1, -1):
         w, h = params[2 * i], tape.inputs[i]
         if weights:
-            grads[2 * i] = _mm(h.transpose(1, 2), grad).to(w.dtype).contiguous()
-            grads[2 * i + 1] = grad.sum(1, keepdim=True).to(w.dtype)
+            grads[2 * i] = _cast(_mm(h.transpose(1, 2), grad), w.dtype).contiguous()
+            grads[2 * i + 1] = _cast(grad.sum(1, keepdim=True), w.dtype)
         if i == 0:
             if input_cols is None:
                 return grads, None
@@ -126,54 +126,60 @@ def _backward(params: Sequence[Tensor], act: nn.Module, tape: _Tape, grad: Tenso
 
 class _Node(torch.autograd.Function):
     """The whole MLP as one autograd node (see :class:`FusedMLP`): inputs ``xs`` joined on the last axis
-    (each to ``repeat`` consecutive members), outputs the rows ``split`` of the batch axis."""
+    (each to ``repeat`` consecutive members), outputs the rows ``split`` of the batch axis. The parameters
+    are inputs of the node only where they take gradients (``weights``); else it reads the frozen views."""
 
     @staticmethod
-    def forward(ctx, mlp: FusedMLP, dtype: torch.dtype | None, split: tuple[int, ...], repeat: int, n_xs: int,
-                *tensors: Tensor) -> tuple[Tensor, ...]:
-        xs, params = tensors[:n_xs], tensors[n_xs:]
+    def forward(ctx, mlp: FusedMLP, dtype: torch.dtype | None, split: tuple[int, ...], repeat: int,
+                weights: bool, *tensors: Tensor) -> tuple[Tensor, ...]:
+        n_xs = len(tensors) - len(mlp.params) if weights else len(tensors)
+        xs = tensors[:n_xs]
+        params = tensors[n_xs:] if weights else mlp.frozen
         out, tape = _forward(params, mlp.act, _joined(xs, repeat), dtype)
-        ctx.mlp, ctx.tape, ctx.split, ctx.repeat = mlp, tape, split, repeat
+        ctx.mlp, ctx.tape, ctx.split, ctx.repeat, ctx.n_xs = mlp, tape, split, repeat, n_xs
         ctx.widths = [x.shape[-1] for x in xs]
         ctx.save_for_backward(*params)  # an in-place change of a weight before backward is then an error
         ctx.set_materialize_grads(False)  # a part of the batch no loss uses gets None, and no backward
-        return tuple(out.split(split, dim=1))
+        return tuple(out.split(split, dim=1)) if len(split) > 1 else out
 
     @staticmethod
     def backward(ctx, *grad_parts: Tensor | None) -> tuple[Tensor | None, ...]:
-        params, tape, n_xs = ctx.saved_tensors, ctx.tape, len(ctx.widths)
-        none = (None,) * (5 + n_xs + len(params))
+        params, tape, n_xs, split = ctx.saved_tensors, ctx.tape, ctx.n_xs, ctx.split
+        n_in = 5 + len(ctx.needs_input_grad[5:])
         used = [i for i, g in enumerate(grad_parts) if g is not None]
         if not used:
-            return none
+            return (None,) * n_in
         starts = [0]
-        for n in ctx.split:
+        for n in split:
             starts.append(starts[-1] + n)
         if len(used) == 1:  # one part of the batch: back-propagate its rows only
             k = used[0]
-            grad, tape = grad_parts[k], tape.rows(slice(starts[k], starts[k + 1]))
+            grad = grad_parts[k]
+            if len(split) > 1:
+                tape = tape.rows(slice(starts[k], starts[k + 1]))
         else:
             first = grad_parts[used[0]]
             grad = torch.cat([g if g is not None else first.new_zeros(first.shape[0], n, first.shape[2])
-                              for g, n in zip(grad_parts, ctx.split, strict=True)], 1)
+                              for g, n in zip(grad_parts, split, strict=True)], 1)
         want_x = ctx.needs_input_grad[5:5 + n_xs]
+        wanted = [i for i, want in enumerate(want_x) if want]
         bounds = [0]
         for width in ctx.widths:
             bounds.append(bounds[-1] + width)
-        wanted = [i for i, want in enumerate(want_x) if want]
         cols = slice(bounds[wanted[0]], bounds[wanted[-1] + 1]) if wanted else None  # only the columns asked for
         grads, grad_x = _backward(params, ctx.mlp.act, tape, grad, any(ctx.needs_input_grad[5 + n_xs:]), cols)
         x_grads: list[Tensor | None] = [None] * n_xs
-        if grad_x is not None:
+        if grad_x is not None and cols is not None:
             if ctx.repeat > 1:  # each input went to `repeat` members: their gradients add up
                 grad_x = grad_x.view(-1, ctx.repeat, *grad_x.shape[1:]).sum(1)
-            if len(used) == 1 and len(ctx.split) > 1:  # the input's other rows get zeros
+            if len(used) == 1 and len(split) > 1:  # the input's other rows get zeros
                 full = grad_x.new_zeros(grad_x.shape[0], starts[-1], grad_x.shape[2])
                 full[:, starts[used[0]]:starts[used[0] + 1]] = grad_x
                 grad_x = full
             for i in wanted:
-                x_grads[i] = grad_x[..., bounds[i] - cols.start:bounds[i + 1] - cols.start]
-        return (None, None, None, None, None, *x_grads, *grads)
+                x_grads[i] = grad_x if len(wanted) == n_xs == 1 else \
+                    grad_x[..., bounds[i] - cols.start:bounds[i + 1] - cols.start]
+        return (None, None, None, None, None, *x_grads, *(grads if n_in > 5 + n_xs else ()))
 
 
 def _joined(xs: Sequence[Tensor], repeat: int) -> Tensor:
@@ -228,13 +234,13 @@ class FusedMLP:
             a gradient (``torch.no_grad()``, or nothing requiring one) no autograd node is recorded.
         """
         dtype = torch.bfloat16 if uses_bf16(precision, xs[0].device) else None
-        params = self.params if weights else self.frozen
-        parts = tuple(split) if split is not None else (xs[0].shape[1],)
-        if torch.is_grad_enabled() and ((weights and params[0].requires_grad) or any(x.requires_grad for x in xs)):
-            out = _Node.apply(self, dtype, parts, repeat, len(xs), *xs, *params)
-        else:
-            out = tuple(_forward(params, self.act, _joined(xs, repeat), dtype)[0].split(parts, dim=1))
-        return out if split is not None else out[0]
+        parts = (xs[0].shape[1],) if split is None else tuple(split)
+        if torch.is_grad_enabled() and ((weights and self.params[0].requires_grad)
+                                        or any(x.requires_grad for x in xs)):
+            out = _Node.apply(self, dtype, parts, repeat, weights, *xs, *(self.params if weights else ()))
+            return out if split is None or len(parts) > 1 else (out,)
+        out = _forward(self.params, self.act, _joined(xs, repeat), dtype)[0]
+        return out if split is None else tuple(out.split(parts, dim=1))
 
 
 def require_fusable(net: nn.Module, name: str) -> None:

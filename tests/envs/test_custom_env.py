@@ -44,6 +44,25 @@ class DictObs(PointMass):
         self.observation_space = gym.spaces.Dict({"x": gym.spaces.Box(-10.0, 10.0, (2,), np.float64)})
 
 
+def broken():
+    raise RuntimeError("no licence for the simulator\\nsee the log")
+
+
+class WrongShape(PointMass):
+    def step(self, action):
+        obs, *rest = super().step(action)
+        return np.append(obs, 0.0), *rest
+
+
+class NaNAt250(PointMass):
+    """Returns a NaN observation at its 250th step (past the checks and the first checkpoints)."""
+
+    def step(self, action):
+        obs, *rest = super().step(action)
+        self.steps = getattr(self, "steps", 0) + 1
+        return (obs * np.nan if self.steps == 250 else obs), *rest
+
+
 class Holds:
     def __init__(self, thing):
         self.thing = thing
@@ -126,9 +145,29 @@ def test_an_env_that_cannot_be_snapshotted_resumes_by_restarting_its_episode(use
 def test_bad_user_envs_are_one_line_exit_2(user_envs, tmp_path, capsys):
     for env, needle in [("user_envs:Missing", "user_envs has no class or factory Missing"),
                         ("no_such_module_xyz:Env", "cannot import no_such_module_xyz"),
-                        ("user_envs:DictObs", "has Dict observations; SAC and MBPO need a flat Box")]:
+                        ("user_envs:DictObs", "has Dict observations; SAC and MBPO need a flat Box"),
+                        ("user_envs:broken", "env=user_envs:broken: building it raised RuntimeError: no licence for "
+                                             "the simulator see the log"),
+                        ("user_envs:WrongShape", "user_envs:WrongShape: step() returned an observation of shape (3,), "
+                                                 "but its observation_space is (2,)")]:
         with pytest.raises(SystemExit) as exc:
             main(["train", "mbpo", f"env={env}", "termination=never", "overlay=tiny", f"run.dir={tmp_path}/x"])
         err = capsys.readouterr().err
         assert exc.value.code == 2 and len(err.strip().splitlines()) == 1 and needle in err, err
         assert not (tmp_path / "x").exists()
+
+
+def test_a_nan_observation_stops_the_run_at_its_step_naming_the_env(user_envs, tmp_path, capsys):
+    """Exit 3 at the step the env returned it, before it enters D_env; the last good checkpoint (step 200)
+    is kept and no done.json is written. (Evaluations at step 1000 only: the eval env is a copy that
+    would reach its own 250th step first.)"""
+    with pytest.raises(SystemExit) as exc:
+        main(["train", "sac", "env=user_envs:NaNAt250", "overlay=tiny", "max_episode_steps=60", "total_steps=1000",
+              "eval.every=1000", "run.checkpoint_every=100", "run.tensorboard=false", f"run.dir={tmp_path}/run"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert exc.value.code == 3
+    assert "non-finite observation from NaNAt250's step() at env step 250" in err[-1], err
+    from primacy.run.rundir import RunDir
+
+    run = RunDir(tmp_path / "run")
+    assert run.load_checkpoint()["step"] == 200 and not (tmp_path / "run" / "done.json").exists()

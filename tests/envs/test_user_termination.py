@@ -5,6 +5,7 @@ import sys
 import textwrap
 
 import pytest
+import torch
 
 from primacy.cli import main
 from primacy.envs.user_termination import check_termination, load_termination
@@ -35,6 +36,17 @@ def raises(obs, act, next_obs):
 
 def wrong_shape(obs, act, next_obs):
     return torch.zeros(len(obs), 1, dtype=torch.bool)
+
+
+def hopper_done_float(obs, act, next_obs):
+    """The same rule returning 0./1. floats, as a user porting a NumPy function may write it."""
+    global calls
+    calls += 1
+    return hopper_done(obs, act, next_obs).float()
+
+
+def halves(obs, act, next_obs):
+    return torch.full((len(obs),), 0.5)
 
 
 not_a_function = 3
@@ -74,6 +86,7 @@ def test_a_function_that_disagrees_with_the_env_is_refused_naming_the_first_disa
 @pytest.mark.parametrize("spec, needle", [
     ("user_terms:raises", "raised RuntimeError on a batch of 2000 transitions"),
     ("user_terms:wrong_shape", "returned shape (2000, 1) for 2000 transitions"),
+    ("user_terms:halves", "returned torch.float32 values other than 0 and 1 (e.g. 0.5)"),
     ("user_terms:missing", "user_terms has no function missing"),
     ("user_terms:not_a_function", "is a int, not a function"),
     ("no_such_module_xyz:fn", "cannot import no_such_module_xyz"),
@@ -106,3 +119,15 @@ def test_pendulum_trains_with_termination_never(tmp_path):
     main(["train", "mbpo", "env=Pendulum-v1", "termination=never", "overlay=tiny", "total_steps=300",
           f"run.dir={tmp_path}/run", "run.tensorboard=false"])
     assert (tmp_path / "run" / "done.json").exists()
+
+
+def test_a_function_returning_0_and_1_as_floats_is_read_as_booleans_in_the_check_and_the_rollouts(user_terms,
+                                                                                               tmp_path):
+    fn = load_termination("user_terms:hopper_done_float")
+    assert check_termination(fn, "user_terms:hopper_done_float", "Hopper-v5", seed=0) > 20
+    out = fn(torch.zeros(3, 11), torch.zeros(3, 3), torch.zeros(3, 11))
+    assert out.dtype == torch.bool and out.all()  # height 0: fallen
+    main(["train", "mbpo", "env=Hopper-v5", "overlay=tiny", "total_steps=300",
+          "termination=user_terms:hopper_done_float", f"run.dir={tmp_path}/run", "run.tensorboard=false"])
+    assert (tmp_path / "run" / "done.json").exists()
+    assert user_terms.calls > 2
