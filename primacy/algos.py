@@ -39,7 +39,11 @@ class Algorithm:
             seed (``shell``, ``train()``).
         presets: folder under ``primacy/presets/`` with ``<preset>.yaml`` and ``overlays/``.
         preset_for: env id → preset stem.
-        check: env-dependent checks before anything is built (raises ``ConfigError``).
+        check: env-dependent checks before anything is built (raises ``ConfigError``); ``primacy config``
+            runs them too.
+        check_inputs: checks of what a run reads from other runs (a baseline's run directory), made when
+            training starts or resumes, before anything is written, but not by ``primacy config``, which
+            prints the resolved settings before those inputs exist.
         seed_axis: whether one run may train several seeds in one process (``seeds=0,1,2``).
         utd_axis: the config key of the model UTD ratio (what a report's best-over-ratios view
             maximises over); empty without a model.
@@ -52,6 +56,7 @@ class Algorithm:
     presets: str
     preset_for: Callable[[str], str]
     check: Callable[[Any], None]
+    check_inputs: Callable[[Any], None] | None = None
     seed_axis: bool = False
     utd_axis: str = ""
 

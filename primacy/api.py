@@ -100,6 +100,13 @@ def _members(algo: str, entry: Algorithm, cfg: Any) -> tuple[list[Any], list[Run
     return cfgs, dirs
 
 
+def _check_inputs(entry: Algorithm, cfgs: list[Any]) -> None:
+    """The entry's checks of what its runs read from other runs (``Algorithm.check_inputs``)."""
+    if entry.check_inputs is not None:
+        for cfg in cfgs:
+            entry.check_inputs(cfg)
+
+
 def train(algo: str, settings: list[str] | None = None) -> Path | list[Path]:
     """Run ``algo`` with ``key=value`` settings to the end; returns the run directory, or with ``seeds=``
     (several seeds in one process) each seed's, in seed order.
@@ -113,6 +120,7 @@ def train(algo: str, settings: list[str] | None = None) -> Path | list[Path]:
     entry = program(algo)
     cfg = build_config(entry, settings)
     cfgs, dirs = _members(algo, entry, cfg)
+    _check_inputs(entry, cfgs)
     _declare_artifacts(entry)
     launch.start(algo, entry.build, cfgs, [to_yaml(c) for c in cfgs], dirs, [{FIXED: fixed_settings(c)} for c in cfgs])
     return [d.path for d in dirs] if getattr(cfg, "seeds", None) else dirs[0].path
@@ -136,6 +144,7 @@ def resume(run_dir: str | Path, settings: list[str] | None = None) -> Path:
     cfgs = [build_config(entry, settings, base=m.read_config()) for m in members]
     for m, c in zip(members, cfgs, strict=True):
         check_unedited(m, c)
+    _check_inputs(entry, cfgs)
     launch.resume(entry.build, cfgs, [to_yaml(c) for c in cfgs], members)
     return rd.path
 
@@ -149,6 +158,7 @@ def open_run(algo: str, settings: list[str] | None = None, resume: bool = False)
     """
     entry = program(algo)
     cfg = build_config(entry, settings)
+    _check_inputs(entry, [cfg])
     run_dir = RunDir(cfg.run.dir or default_run_dir(algo, cfg))
     run = entry.build([cfg], [run_dir], [run_dir.load_checkpoint()] if resume else None)
     run.start()

@@ -47,6 +47,14 @@ def test_config_prints_every_key_with_help(capsys):
     assert all("#" in line for line in out.splitlines())
 
 
+def test_config_of_the_controller_training_needs_no_finished_baseline(capsys):
+    """``primacy config autombpo`` prints the resolved settings before the baseline run exists; training
+    checks the baseline when it starts (tests/test_bad_input.py)."""
+    main(["config", "autombpo", "env=Hopper-v5"])
+    out = capsys.readouterr().out
+    assert 'env="Hopper-v5"' in out and 'baseline=""' in out and "ppo.clip=" in out
+
+
 def test_seeds_is_a_config_value(capsys):
     main(["config", "sac", "seeds=3,4"])
     out = capsys.readouterr().out

@@ -53,8 +53,8 @@ from primacy.sweep.runner import run_sweep
 from primacy.sweep.spec import RunSpec, SweepSpec
 from primacy.sweep.sweepdir import SweepDir
 
-__all__ = ["CONTROLLER_TRAINING", "METRICS", "STAGES", "ControllerTraining", "check_autombpo", "episode_settings",
-           "minibatch", "trained_heads"]
+__all__ = ["CONTROLLER_TRAINING", "METRICS", "STAGES", "ControllerTraining", "check_autombpo", "check_baseline",
+           "episode_settings", "minibatch", "trained_heads"]
 
 STAGES = RunDir.declare("stages")
 """The run dir's folder of stage sweeps, ``stages/stage-NN/`` (each a sweep directory)."""
@@ -89,12 +89,17 @@ def _episode_budget(cfg: AutoMBPOTrainConfig) -> tuple[int, int]:
 
 
 def check_autombpo(cfg: AutoMBPOTrainConfig) -> None:
-    """The MBPO settings resolve (and fit the env), and the baseline covers the training runs."""
+    """The MBPO settings resolve (and fit the env)."""
+    settings = episode_settings(cfg)  # every setting resolves (autombpo.* with a controller to come)
+    build_config("mbpo", [s for s in settings if not s.startswith("autombpo.")], check=True)  # fits the env
+
+
+def check_baseline(cfg: AutoMBPOTrainConfig) -> None:
+    """The baseline is a finished MBPO run on the env whose curve covers the training runs (checked when
+    training starts, so ``primacy config autombpo`` prints the settings before the baseline exists)."""
     if not cfg.baseline:
         raise ConfigError("baseline is required: the run dir of a finished MBPO run on this env "
                           f"(e.g. `primacy train mbpo env={cfg.env} model.utd_mult=10`)")
-    settings = episode_settings(cfg)  # every setting resolves (autombpo.* with a controller to come)
-    build_config("mbpo", [s for s in settings if not s.startswith("autombpo.")], check=True)  # fits the env
     _, steps = _episode_budget(cfg)
     baseline_curve(cfg.baseline, cfg.env, steps)
 
@@ -224,6 +229,6 @@ class ControllerTraining:
 
 CONTROLLER_TRAINING = Algorithm(
     "autombpo", "AutoMBPO controller training, the scheduling baseline (Sec. 4.3, Fig. 15)", AutoMBPOTrainConfig,
-    ControllerTraining, "autombpo", lambda env: "default", check_autombpo)
+    ControllerTraining, "autombpo", lambda env: "default", check_autombpo, check_inputs=check_baseline)
 """The controller training as the command line runs it (``primacy train autombpo``): a driver of MBPO
 sweeps, so not in the algorithm registry, which it depends on (``api.program`` finds it)."""
