@@ -23,7 +23,7 @@ from primacy.data.replay_file import REPLAY_FILE, save_replay
 from primacy.envs import box_env_facts, known_env, unknown_env_message
 from primacy.envs.stepper import BoxStepper
 from primacy.errors import ConfigError
-from primacy.metrics.plasticity import plasticity
+from primacy.metrics.plasticity import plasticity, plasticity_metrics
 from primacy.nn.ensemble import resolve_precision
 from primacy.nn.seed_slices import seed_views
 from primacy.run.counters import Counters
@@ -31,15 +31,9 @@ from primacy.run.memory import check_memory
 from primacy.run.metrics import Metric, PerSeed
 from primacy.run.shell import RunShell, resolve_device
 
-__all__ = ["AGENT_METRICS", "OffPolicyLearner", "check_offpolicy", "plasticity_metrics", "transition_bytes"]
+__all__ = ["AGENT_METRICS", "OffPolicyLearner", "check_offpolicy", "transition_bytes"]
 
 Batches = Callable[[int, torch.Generator], dict[str, torch.Tensor]]
-
-
-def plasticity_metrics(net: str, where: str) -> list[Metric]:
-    return [Metric(f"{net}_dormant", f"fraction of dormant units of the {net} (ReDo score <= threshold) {where}"),
-            Metric(f"{net}_param_norm", f"L2 norm of all {net} parameters"),
-            Metric(f"{net}_srank", f"effective rank (srank, delta 0.01) of the {net}'s last hidden features {where}")]
 
 
 AGENT_METRICS = [

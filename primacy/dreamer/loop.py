@@ -118,7 +118,7 @@ class Acting:
         self.episode_return, self.episode_length = float(state["episode_return"]), int(state["episode_length"])
 
 
-class Probe:
+class PlasticityBatch:
     """Deterministic states of the last training batch, on which the transition predictor's
     plasticity is measured (checkpointed, so a resumed run logs the same numbers)."""
 
@@ -161,9 +161,10 @@ class Dreamer:
         self.update_rate = Ratio(cfg.train_every, cfg.utd_mult)
         self.reset_schedule: ResetSchedule = cfg.reset.schedule(cfg.total_steps,  # none at the last step
                                                                 factor=cfg.reset.unit.per_step(cfg.action_repeat))
-        self.probe = Probe()
+        self.plasticity_batch = PlasticityBatch()
         shell.declare(world_model=self.wm, model_optim=self.wm_optim, behaviour=self.ac, replay=self.replay,
-                      acting=self.acting, counters=self.counters, probe=self.probe)
+                      acting=self.acting, counters=self.counters,
+                      probe=self.plasticity_batch)  # its checkpoint key from before the rename
         shell.watch("world model", self.wm.parameters)
         shell.watch("actor-critic", self.ac.parameters)
         shell.after_save.append(self.replay.prune)  # chunks dropped for capacity go once no checkpoint needs them
@@ -253,7 +254,7 @@ class Dreamer:
         loss.backward()
         metrics["model_grad_norm"] = clip_decay_step(self.wm_optim, cfg.model.clip, cfg.model.weight_decay)
         metrics |= self.ac.update(self.wm, post, data["is_terminal"], self.gen)
-        self.probe.deter = post.deter.detach().reshape(-1, post.deter.shape[-1])[:1024].clone()
+        self.plasticity_batch.deter = post.deter.detach().reshape(-1, post.deter.shape[-1])[:1024].clone()
         self.counters.updates += 1
         return {**metrics, "updates": self.counters.updates}
 
@@ -278,10 +279,10 @@ class Dreamer:
     @torch.no_grad()
     def predictor_plasticity(self) -> dict[str, float]:
         """Dormant fraction, effective rank and norm of the transition predictor on the last batch's states."""
-        if not self.cfg.plasticity or self.probe.deter is None:
+        if not self.cfg.plasticity or self.plasticity_batch.deter is None:
             return {}
         hidden = self.wm.rssm.transition_predictor.hidden
-        x, acts = self.probe.deter, []
+        x, acts = self.plasticity_batch.deter, []
         for layer in hidden:
             x = layer(x)
             if isinstance(layer, torch.nn.ELU):

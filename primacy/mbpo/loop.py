@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from primacy.agents.offpolicy import AGENT_METRICS, OffPolicyLearner, plasticity_metrics, transition_bytes
+from primacy.agents.offpolicy import AGENT_METRICS, OffPolicyLearner, transition_bytes
 from primacy.data.replay import ReplayBuffer
 from primacy.data.replay_file import fixed_subset
 from primacy.envs import target_entropy, termination_fn
@@ -26,7 +26,7 @@ from primacy.mbpo.rollout import branched_rollout, model_buffer_capacity, rollou
 from primacy.mbpo.schedule_hook import ScheduleHook, SchedulePlugin
 from primacy.mbpo.trainer import make_optimizer, minibatch_step, train_ensemble
 from primacy.metrics.model_error import model_errors
-from primacy.metrics.plasticity import plasticity
+from primacy.metrics.plasticity import plasticity, plasticity_metrics
 from primacy.nn.ensemble import precision_note
 from primacy.nn.reset import reset_
 from primacy.nn.seed_slices import seed_views

@@ -13,8 +13,17 @@ from __future__ import annotations
 import torch
 
 from primacy.nn.ensemble import EnsembleMLP
+from primacy.run.metrics import Metric
 
-__all__ = ["dormant_fraction", "effective_rank", "hidden_activations", "parameter_norm", "plasticity"]
+__all__ = ["dormant_fraction", "effective_rank", "hidden_activations", "parameter_norm", "plasticity",
+           "plasticity_metrics"]
+
+
+def plasticity_metrics(net: str, where: str) -> list[Metric]:
+    """The three declared metrics :func:`plasticity` gives for network ``net``, measured ``where``."""
+    return [Metric(f"{net}_dormant", f"fraction of dormant units of the {net} (ReDo score <= threshold) {where}"),
+            Metric(f"{net}_param_norm", f"L2 norm of all {net} parameters"),
+            Metric(f"{net}_srank", f"effective rank (srank, delta 0.01) of the {net}'s last hidden features {where}")]
 
 
 @torch.no_grad()

@@ -27,7 +27,6 @@ from typing import Any
 
 import torch
 
-from primacy.agents.offpolicy import plasticity_metrics
 from primacy.data.replay import ReplayBuffer
 from primacy.data.replay_file import fixed_subset, load_replay
 from primacy.errors import ArtifactError, ConfigError
@@ -36,7 +35,7 @@ from primacy.mbpo.dynamics import ProbabilisticEnsemble
 from primacy.mbpo.loop import MODEL_METRICS
 from primacy.mbpo.trainer import make_optimizer, minibatch_step, train_ensemble
 from primacy.metrics.model_error import mmse, sample_next_obs
-from primacy.metrics.plasticity import plasticity
+from primacy.metrics.plasticity import plasticity, plasticity_metrics
 from primacy.nn.reset import reset_
 from primacy.nn.seed_slices import seed_views
 from primacy.nn.step_graph import StepGraph
