@@ -73,8 +73,8 @@ class ResetSchedule:
         factor: units per loop step (``ResetUnit.per_step(action_repeat)`` where actions repeat; else 1).
         start: the first step that may reset (e.g. the first learning step).
         last: the run's last step, where a reset would be used by nothing, so none fires there, in
-            every algorithm (e.g. 2e5 frames fire once in Atari 100k; an MBPO run of 600 steps
-            with a reset every 300 resets once).
+            every algorithm (e.g. 2e5 frames fire once in Atari 100k; a run of 600 steps with a
+            reset every 300 resets once).
     """
 
     interval: int
