@@ -4,8 +4,9 @@
 # 1e-3 (instead of 20 at 3e-4), initial temperature 0.1 (instead of 1.0) so the 1-D task is
 # not dominated by the entropy bonus early on, one torch thread.
 # Seen (AMD EPYC Zen 3, 2 cores): with reset, seeds 0/1/2 reach 1000 at env step
-# 3000/3500/3000; `make demo` trains in 1:42 (2:03 at two threads; UTD 10 at 3e-4 reached
-# 1000 at 3000/3500 too, in 3:03).
+# 3000/3500/3000; `make demo` trained in 1:42 with the hand-written SAC gradients (2:03 at two
+# threads; UTD 10 at 3e-4 reached 1000 at 3000/3500 too, in 3:03), and trains in 2:00-2:16 with
+# the losses differentiated by autograd (1:45-1:56 for the old code, run alternately).
 total_steps: 5000
 warmup_steps: 500
 model:
