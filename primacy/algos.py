@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from primacy.errors import ConfigError
+from primacy.run.score import RETURN, Report, Score
 
 __all__ = ["ALGORITHMS", "DEFAULT_ALGORITHM", "Algorithm", "algorithm", "domain_preset_name", "gym_preset_name"]
 
@@ -44,6 +45,8 @@ class Algorithm:
         check_inputs: checks of what a run reads from other runs (a baseline's run directory), made when
             training starts or resumes, before anything is written, but not by ``primacy config``, which
             prints the resolved settings before those inputs exist.
+        score: what its runs are judged by (``run/score.py``): the column, its direction and how the
+            learning curve and the report draw and table it.
         seed_axis: whether one run may train several seeds in one process (``seeds=0,1,2``).
         utd_axis: the config key of the model UTD ratio (what a report's best-over-ratios view
             maximises over); empty without a model.
@@ -57,6 +60,7 @@ class Algorithm:
     preset_for: Callable[[str], str]
     check: Callable[[Any], None]
     check_inputs: Callable[[Any], None] | None = None
+    score: Score = RETURN
     seed_axis: bool = False
     utd_axis: str = ""
 
@@ -118,6 +122,14 @@ def _check_probe(cfg: Any) -> None:
     check_probe(cfg)
 
 
+MODEL_ERROR = Score("model_mse_new", higher_is_better=False, label="model MSE on the next window",
+                    x_label="stream transitions", spread="± std over runs", log_scale=True, report=Report.errors,
+                    curves=(("model_mse_new", "model MSE on the next window (not trained on)"),
+                            ("model_mse_buffer", "model MSE on D_env"),
+                            ("model_mse_reserved", "model MSE on the reserved buffer")))
+"""The probe's score: the world model's error on the next window of its stream (no agent, no returns)."""
+
+
 def domain_preset_name(env_id: str) -> str:
     """Preset file stem for ``dmc/walker-walk`` → ``dmc``, ``atari/pong`` → ``atari``."""
     return env_id.split("/", 1)[0].lower()
@@ -141,7 +153,8 @@ def _registry() -> dict[str, Algorithm]:
                              _check_dreamer, utd_axis="utd_mult"),
         "probe": Algorithm("probe", "the world model alone on a recorded stream: its primacy bias and the reset's "
                            "effect, no agent", ProbeConfig, "primacy.probe.loop:Probe", "probe",
-                           gym_preset_name, _check_probe, seed_axis=True, utd_axis="model.utd_mult"),
+                           gym_preset_name, _check_probe, score=MODEL_ERROR, seed_axis=True,
+                           utd_axis="model.utd_mult"),
     }
 
 

@@ -28,7 +28,7 @@ def _summary(run_dir: Path) -> None:
     from primacy.run.plot import plot_learning_curve
     from primacy.run.rundir import RunDir
 
-    png = plot_learning_curve(run_dir)
+    png = plot_learning_curve(run_dir, program(RunDir(run_dir).read_meta()["algo"]).score)
     print(f"metrics:     {run_dir / RunDir.METRICS}")
     print(f"tensorboard: tensorboard --logdir {run_dir / RunDir.TENSORBOARD}")
     print(f"curve:       {png}")

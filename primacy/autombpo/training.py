@@ -48,6 +48,7 @@ from primacy.run.checkpoint import atomic_write
 from primacy.run.counters import Counters
 from primacy.run.metrics import Metric
 from primacy.run.rundir import RunDir
+from primacy.run.score import Report, Score
 from primacy.run.shell import RunShell
 from primacy.sweep.runner import run_sweep
 from primacy.sweep.spec import RunSpec, SweepSpec
@@ -229,6 +230,8 @@ class ControllerTraining:
 
 CONTROLLER_TRAINING = Algorithm(
     "autombpo", "AutoMBPO controller training, the scheduling baseline (Sec. 4.3, Fig. 15)", AutoMBPOTrainConfig,
-    ControllerTraining, "autombpo", lambda env: "default", check_autombpo, check_inputs=check_baseline)
+    ControllerTraining, "autombpo", lambda env: "default", check_autombpo, check_inputs=check_baseline,
+    score=Score("stage_score", label="stage score (return above the baseline / scale)", x_label="stage",
+                spread="± std over runs", report=Report.curves))
 """The controller training as the command line runs it (``primacy train autombpo``): a driver of MBPO
 sweeps, so not in the algorithm registry, which it depends on (``api.program`` finds it)."""

@@ -30,6 +30,7 @@ from primacy.report.load import RunData, load_runs
 from primacy.report.paper import human_normalised, paper_aggregate, paper_cell, paper_note, utd_axes
 from primacy.report.stats import RESAMPLES, aggregate, bootstrap_ci, final_score, probability_of_improvement
 from primacy.report.tables import Cell, Table, to_latex, to_markdown
+from primacy.run.score import Report
 from primacy.sweep.sweepdir import DEFAULT_SCORE_LAST
 
 __all__ = ["write_report"]
@@ -39,11 +40,6 @@ ERROR_COLUMNS = {
     "model_mmse_reserved": "MMSE (reserved buffer)", "model_vme_recent": "VME (recent D_env)",
     "model_vme_uniform": "VME (uniform D_env)", "model_vme_reserved": "VME (reserved buffer)",
 }  # fmt: skip
-STREAM_ERROR_COLUMNS = {
-    "model_mse_new": "model MSE on the next window (not trained on)", "model_mse_buffer": "model MSE on D_env",
-    "model_mse_reserved": "model MSE on the reserved buffer",
-}  # fmt: skip
-"""The error curves of a run of the world model alone (no agent, no returns; its rows carry ``model_mse_new``)."""
 
 
 def _paper_table(runs: list[RunData]) -> str | None:
@@ -228,9 +224,10 @@ def _model_only_figures(model_only: list[RunData], out: Path) -> list[tuple[str,
     """The error curves of runs of the world model alone (log scale), one figure per task and column."""
     figures = []
     for task, settings in settings_by_task(model_only).items():
-        for col, name in STREAM_ERROR_COLUMNS.items():
+        score = next(iter(settings.values()))[0].score
+        for col, name in score.drawn():  # as the registry entry declares them
             for p in curve_figure(task, settings, col, name, out / "curves" / f"{task.replace('/', '_')}-{col[6:]}",
-                                  log_y=True):
+                                  log_y=score.log_scale):
                 if p.suffix == ".png":
                     figures.append((f"{task}: {name}", p))
     return figures
@@ -242,8 +239,9 @@ def _figures(runs: list[RunData], trainings: list[RunData], model_only: list[Run
     then per task its return and model-error curves."""
     figures: list[tuple[str, Path]] = []
     for task, settings in settings_by_task(trainings).items():
-        for p in curve_figure(task, settings, "stage_score", "stage score", out / "curves" /
-                              f"{task.replace('/', '_')}-controller", xlabel="stage"):
+        score = next(iter(settings.values()))[0].score
+        for p in curve_figure(task, settings, score.column, score.label, out / "curves" /
+                              f"{task.replace('/', '_')}-controller", xlabel=score.x_label):
             if p.suffix == ".png":
                 figures.append((f"{task}: controller training", p))
     figures += _model_only_figures(model_only, out)
@@ -280,9 +278,11 @@ def write_report(paths: list[str | Path], out: str | Path, last: int | None = No
         raise ValueError(f"no {what} in " + ", ".join(map(str, paths)))
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    trainings = [r for r in runs if "stage_score" in r.columns]  # controller trainings: no eval returns
-    model_only = [r for r in runs if "model_mse_new" in r.columns]  # the world model alone: errors, no returns
-    runs = [r for r in runs if "stage_score" not in r.columns and "model_mse_new" not in r.columns]
+    # each run is reported as its algorithm's registry entry declares (Algorithm.score): returns, a model
+    # error (the world model alone), or curves only (controller trainings)
+    trainings = [r for r in runs if r.score.report is Report.curves]
+    model_only = [r for r in runs if r.score.report is Report.errors]
+    runs = [r for r in runs if r.score.report is Report.returns]
     if model_only and not runs:
         return _model_only_report(model_only, trainings, out, last, resamples)
     if not runs:
@@ -337,24 +337,26 @@ def _model_only_tables(model_only: list[RunData], last: int | None, resamples: i
     P(X < Y) lines, the scoring rule and the summary's entries."""
     ks, rule = scoring_rule(model_only, last)
     rule = rule.replace("evaluations", "rows")
+    score = model_only[0].score
     rows: dict[str, dict[str, Cell]] = {}
     finals: dict[str, dict[str, list[float]]] = {}
     by_task = settings_by_task(model_only)
     for task, settings in by_task.items():
         for label, group in settings.items():
-            scores = [final_score(r.col("model_mse_new")[np.isfinite(r.col("model_mse_new"))], ks[r.name])
+            scores = [final_score(r.col(score.column)[np.isfinite(r.col(score.column))], ks[r.name])
                       for r in group]
             finals.setdefault(label, {})[task] = scores
             mean, lo, hi = bootstrap_ci(scores, resamples)
             rows.setdefault(label, {})[task] = Cell(mean, lo, hi, len(scores), fmt=".3g")
-    table = Table(f"Final model MSE on the next window of the stream (lower is better): {rule}, mean over seeds "
+    better = "higher" if score.higher_is_better else "lower"
+    table = Table(f"Final {score.label} ({better} is better): {rule}, mean over seeds "
                   f"(95% bootstrap CI)", list(by_task), rows)
-    table.mark_best(lowest=True)
+    table.mark_best(lowest=not score.higher_is_better)
     try:
         agg_md = _lower_error_lines(finals, list(by_task))
     except ImportError:
         agg_md = "P(X < Y) needs rliable: pip install 'primacy[report]'\n"
-    summary = {"definitions": {"final": f"model_mse_new: {rule}"},
+    summary = {"definitions": {"final": f"{score.column}: {rule}"},
                "runs": [{"name": r.name, "setting": r.setting, "task": r.task, "seed": r.seed, "dir": str(r.run_dir)}
                         for r in model_only],
                "final": {label: {t: {"scores": sc, "mean": rows[label][t].mean, "lo": rows[label][t].lo,
@@ -376,5 +378,7 @@ def _model_only_report(model_only: list[RunData], trainings: list[RunData], out:
     (out / "tables.tex").write_text(tex)
     (out / "aggregates.md").write_text(agg_md)
     (out / "summary.json").write_text(json.dumps(summary, indent=1, default=float))
+    score = model_only[0].score
+    better = "higher" if score.higher_is_better else "lower"
     return write_html(out / "index.html", model_only, figures, md, agg_md, rule, resamples,
-                      measure="model MSE on the next window of the stream (lower is better)")
+                      measure=f"{score.label} ({better} is better)")

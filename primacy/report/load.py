@@ -17,6 +17,7 @@ import yaml
 
 from primacy.run.logger import read_metrics
 from primacy.run.rundir import RunDir
+from primacy.run.score import RETURN, Score
 from primacy.sweep.sweepdir import SweepDir
 
 __all__ = ["RunData", "load_runs", "reset_steps"]
@@ -38,6 +39,7 @@ class RunData:
     finished: bool = True  # the run wrote done.json
     score_last: int | None = None  # its sweep preset's scoring rule (None: a loose run dir or an older sweep)
     resets: list[int] = field(default_factory=list)  # env steps of the rows that logged a reset
+    score: Score = RETURN  # what its algorithm's registry entry declares it is judged by
 
     def col(self, name: str) -> np.ndarray:
         return self.columns.get(name, np.array([]))
@@ -79,6 +81,14 @@ def _flat(d: dict[str, Any], prefix: str = "") -> dict[str, Any]:
     return out
 
 
+def _score(algo: str) -> Score:
+    """The score the registry entry of ``algo`` declares (the return for a name it does not know)."""
+    from primacy.api import programs  # the registry and the drivers: above this reader, imported when read
+
+    entry = programs().get(algo)
+    return RETURN if entry is None else entry.score
+
+
 def _from_sweep(sweep_dir: Path, only: set[str] | None = None) -> list[RunData]:
     """The runs of a sweep, named as its preset names them (all of them, or those in ``only``)."""
     sweep = SweepDir(sweep_dir)
@@ -96,7 +106,7 @@ def _from_sweep(sweep_dir: Path, only: set[str] | None = None) -> list[RunData]:
         label = (r.get("display") or r["group"] + "".join(f" {k}={v}" for k, v in r["axes"].items())) + suffix
         match = {"group": r["group"], **{k: str(v) for k, v in r["axes"].items()}}
         runs.append(RunData(r["name"], label, r["task"], int(r["seed"]), d, cols, match, manifest.get("preset", ""),
-                            (d / RunDir.DONE).exists(), manifest.get("score_last"), resets))
+                            (d / RunDir.DONE).exists(), manifest.get("score_last"), resets, _score(r.get("algo", ""))))
     return runs
 
 
@@ -114,7 +124,7 @@ def _from_run_dirs(dirs: list[Path]) -> list[RunData]:
         label = " ".join([algos[d]] + [f"{k}={c.get(k)}" for k in differing]).strip() or algos[d] or "run"
         match = {k: str(c.get(k)) for k in differing}
         runs.append(RunData(d.name, label, str(c.get("env", "")), int(c.get("seed", 0)), d, cols, match,
-                            finished=(d / RunDir.DONE).exists(), resets=resets))
+                            finished=(d / RunDir.DONE).exists(), resets=resets, score=_score(algos[d])))
     return runs
 
 

@@ -1,6 +1,5 @@
-"""A learning-curve PNG of one run: evaluation return against env steps, resets marked (for a
-run of stages without evaluations, a controller training: its stage score against stages; for a
-run of the world model alone: its error on the next window of its stream)."""
+"""A learning-curve PNG of one run: its score (its algorithm's ``Algorithm.score``, by default the
+evaluation return) against env steps, resets marked."""
 
 from __future__ import annotations
 
@@ -8,41 +7,37 @@ from pathlib import Path
 
 from primacy.run.logger import read_metrics
 from primacy.run.rundir import RunDir
+from primacy.run.score import RETURN, Score
 
 __all__ = ["plot_learning_curve"]
 
 
-def plot_learning_curve(run_dir: str | Path, out: str | Path | None = None) -> Path:
-    """Write ``learning_curve.png`` (or ``out``) for ``run_dir``; returns its path."""
+def plot_learning_curve(run_dir: str | Path, score: Score = RETURN, out: str | Path | None = None) -> Path:
+    """Write ``learning_curve.png`` (or ``out``) for ``run_dir``, drawing ``score``; returns its path."""
     from matplotlib.figure import Figure  # not pyplot: no global figure state, and faster to import
 
     run_dir = Path(run_dir)
     rows = read_metrics(run_dir / RunDir.METRICS)
     out = Path(out) if out else run_dir / RunDir.CURVE
-    y, x_label, y_label = "eval_return", "env steps", "return"
-    if rows and y not in rows[0] and "stage_score" in rows[0]:
-        y, x_label, y_label = "stage_score", "stage", "stage score (return above the baseline / scale)"
-    if rows and y not in rows[0] and "model_mse_new" in rows[0]:  # the world model alone: its error, no returns
-        y, x_label, y_label = "model_mse_new", "stream transitions", "model MSE on the next window"
+    y = score.column
     every = rows
-    rows = [r for r in rows if r.get(y)]  # such a run's rows before its first training are empty
+    rows = [r for r in rows if r.get(y)]  # rows without the score (before a first training) are left out
     steps = [int(float(r["env_step"])) for r in rows]
     ret = [float(r[y]) for r in rows]
     std = [float(r.get(f"{y}_std") or 0) for r in rows]
     fig = Figure(figsize=(6, 3.6), dpi=120)
     ax = fig.subplots()
-    if y == "model_mse_new":
+    if score.log_scale:
         ax.set_yscale("log")
     ax.plot(steps, ret, color="C0", lw=1.6, label=y.replace("_", " "))
     lo = [m - s for m, s in zip(ret, std, strict=True)]
     hi = [m + s for m, s in zip(ret, std, strict=True)]
-    spread = "± std over episodes" if y == "eval_return" else "± std over runs"
-    ax.fill_between(steps, lo, hi, color="C0", alpha=0.2, lw=0, label=spread)
+    ax.fill_between(steps, lo, hi, color="C0", alpha=0.2, lw=0, label=score.spread)
     resets = [int(float(r["env_step"])) for r in every if r.get("reset_events")]
     for i, s in enumerate(resets):
         ax.axvline(s, color="C3", ls="--", lw=0.8, label="reset" if i == 0 else None)
-    ax.set_xlabel(x_label)
-    ax.set_ylabel(y_label)
+    ax.set_xlabel(score.x_label)
+    ax.set_ylabel(score.label)
     ax.set_title(run_dir.name, fontsize=9)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="lower right")

@@ -1,0 +1,54 @@
+"""What a run is judged by: the score its algorithm's registry entry declares (``Algorithm.score``).
+
+The generic infrastructure (the learning-curve PNG of ``run/plot.py``, the report) reads the
+score from the entry instead of guessing it from which metrics a run happens to log.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import Enum
+
+__all__ = ["RETURN", "Report", "Score"]
+
+
+class Report(str, Enum):
+    """Which part of a report tables a run's score."""
+
+    returns = "returns"  # evaluation returns: final-performance tables, aggregates, the paper's numbers
+    errors = "errors"  # a model error (lower is better): its own table and P(X < Y) lines
+    curves = "curves"  # curves only (a controller training's stage scores)
+
+
+@dataclass(frozen=True)
+class Score:
+    """A run's score: a ``metrics.csv`` column (``{column}_std``, when logged, its spread) and how to read it.
+
+    Attributes:
+        column: the column scored.
+        higher_is_better: its direction.
+        label: the y-axis label of its curve.
+        x_label: what ``env_step`` counts in its curve.
+        spread: what ``{column}_std`` is (the band's legend).
+        log_scale: draw it on a log axis (errors spanning decades).
+        report: the part of a report that tables it.
+        curves: the ``(column, title)`` curves a report draws for it (the score's own first); empty: the
+            score alone.
+    """
+
+    column: str = "eval_return"
+    higher_is_better: bool = True
+    label: str = "return"
+    x_label: str = "env steps"
+    spread: str = "± std over episodes"
+    log_scale: bool = False
+    report: Report = Report.returns
+    curves: tuple[tuple[str, str], ...] = ()
+
+    def drawn(self) -> tuple[tuple[str, str], ...]:
+        """The curves a report draws: :attr:`curves`, else the score itself."""
+        return self.curves or ((self.column, self.label),)
+
+
+RETURN = Score()
+"""The deterministic policy's evaluation return: what an algorithm that acts is judged by."""
