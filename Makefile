@@ -1,6 +1,6 @@
 # Two entry points; each creates .venv if missing and installs what it needs.
 #   make demo  -- a short MBPO run with world model reset on InvertedPendulum-v5
-#   make test  -- ruff + the test suite (without `slow` tests)
+#   make test  -- ruff, mypy (pyproject.toml's [tool.mypy]) + the test suite (without `slow` tests)
 PY ?= python3
 VENV ?= .venv
 BIN := $(VENV)/bin
@@ -22,6 +22,7 @@ demo: $(STAMP)
 # The suite runs on every core (pytest-xdist; one torch thread per worker, tests/conftest.py).
 test: $(STAMP)
 	$(BIN)/ruff check primacy tests benchmarks
+	$(BIN)/mypy
 	$(BIN)/python -m pytest -q -n auto --dist worksteal
 
 test-slow: $(STAMP)
@@ -32,6 +33,7 @@ bench: $(STAMP)
 
 lint: $(STAMP)
 	$(BIN)/ruff check primacy tests benchmarks
+	$(BIN)/mypy
 
 clean:
 	rm -rf $(VENV) .pytest_cache .ruff_cache

@@ -24,9 +24,10 @@ from __future__ import annotations
 
 import copy
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import Enum
-from typing import Any
+from typing import Any, Literal, overload
 
 import torch
 import torch.nn.functional as F
@@ -36,7 +37,7 @@ from primacy.fields import at_least, in_range, positive, setting, widths
 from primacy.nn.adam_step import adam_step
 from primacy.nn.backprop import FusedMLP
 from primacy.nn.ensemble import AUTO_DEFAULT, PRECISION_HELP, Activation, EnsembleMLP, Precision, init_block_
-from primacy.nn.reset import ResetSpec, reset_
+from primacy.nn.reset import OptimizerReset, ResetSpec, reset_
 from primacy.nn.seed_slices import cut_module, cut_optimizer, join_modules, join_optimizers
 from primacy.nn.step_graph import StepGraph
 
@@ -104,7 +105,7 @@ def tanh_gaussian_log_prob(eps: Tensor, log_std: Tensor, pre_tanh: Tensor) -> Te
     return (-0.5 * eps.square() - (_HALF_LOG_2PI + 2.0 * _LOG_2)).sum(-1) - rest.sum(-1)
 
 
-def _adam(params: list[Tensor], lr: float) -> torch.optim.Adam:
+def _adam(params: Sequence[Tensor], lr: float) -> torch.optim.Adam:
     """Adam, fused when the parameters' device supports it."""
     try:
         return torch.optim.Adam(params, lr=lr, fused=True)
@@ -112,6 +113,12 @@ def _adam(params: list[Tensor], lr: float) -> torch.optim.Adam:
         return torch.optim.Adam(params, lr=lr)
 
 
+@overload
+def squashed_gaussian(out: Tensor, deterministic: Literal[False] = False, noise: Tensor | None = None,
+                      generator: torch.Generator | None = None) -> tuple[Tensor, Tensor]: ...
+@overload
+def squashed_gaussian(out: Tensor, deterministic: bool, noise: Tensor | None = None,
+                      generator: torch.Generator | None = None) -> tuple[Tensor, Tensor | None]: ...
 def squashed_gaussian(
     out: Tensor, deterministic: bool = False, noise: Tensor | None = None, generator: torch.Generator | None = None,
 ) -> tuple[Tensor, Tensor | None]:
@@ -196,9 +203,9 @@ class SAC:
         self._fused = {id(net): FusedMLP(net, f"agent.{name}") for name, net in
                        (("actor", self.actor), ("critic", self.critic), ("critic_target", self.critic_target))
                        } if cfg.backprop == Backprop.fused else None
-        self._actor_params = list(self.actor.parameters())
-        self._critic_params = list(self.critic.parameters())
-        self._target_params = list(self.critic_target.parameters())
+        self._actor_params: list[Tensor] = list(self.actor.parameters())
+        self._critic_params: list[Tensor] = list(self.critic.parameters())
+        self._target_params: list[Tensor] = list(self.critic_target.parameters())
         self._make_optimizers()
         self._graph = StepGraph(self._updates, [self.actor, self.critic, self.critic_target],
                                 [self.actor_optim, self.critic_optim, self.alpha_optim], [self.log_alpha], graphs)
@@ -227,6 +234,7 @@ class SAC:
         """Sampled actions ``[S, a]`` for one observation per seed ``[S, o]`` and their log-densities ``[S]``
         under the policy that drew them (the same draws as :meth:`act`)."""
         action, logp = self._act(obs, False, None)
+        assert logp is not None  # a sampled action has a density
         return action, logp
 
     def _act(self, obs: Tensor, deterministic: bool, seed: int | None) -> tuple[Tensor, Tensor | None]:
@@ -261,9 +269,7 @@ class SAC:
     def _policy(self, obs: Tensor, generator: torch.Generator | None = None) -> tuple[Tensor, Tensor]:
         """A sampled action ``[S, B, a]`` and its log-prob ``[S, B]`` for ``obs [S, B, o]`` (noise from
         ``generator``, else the global RNG)."""
-        action, logp = squashed_gaussian(self._net(self.actor, obs), generator=generator)
-        assert logp is not None
-        return action, logp
+        return squashed_gaussian(self._net(self.actor, obs), generator=generator)
 
     def _q(self, net: EnsembleMLP, obs: Tensor, act: Tensor, weights: bool = True) -> Tensor:
         """``[S, 2, B]`` values of ``net`` (critic or target) for ``[S, B, ...]``: seed s's ``obs ‖ act`` to its
@@ -393,7 +399,7 @@ class SAC:
         optimizer state is dropped, so no Adam moment or step count survives (as if the optimizers
         were rebuilt). The config and target entropy are kept.
         """
-        spec = ResetSpec("all", optimizer="keep")
+        spec = ResetSpec("all", optimizer=OptimizerReset.keep)
         for s, g in enumerate(generators or [None] * self.seeds):
             reset_(self.actor, spec, g, block=(s, 1))
             reset_(self.critic, spec, g, block=(2 * s, 2))

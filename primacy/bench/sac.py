@@ -8,6 +8,7 @@ import torch
 
 from primacy.agents.sac import SAC, SACConfig
 from primacy.bench.common import ACT, BATCH, OBS
+from primacy.nn.ensemble import Precision
 
 __all__ = ["sac_step"]
 
@@ -17,8 +18,8 @@ def sac_step(device: torch.device, precision: str, graphs: bool = False,
     """Ten SAC updates (Hopper sizes, or observation and action widths ``dims``) on a pool of four batches;
     with ``graphs`` (CUDA), the ten as one :meth:`SAC.updates` replay of a CUDA graph, as the loop runs them."""
     obs, act = dims
-    agent = SAC(obs, act, SACConfig(hidden=list(hidden), precision=precision), target_entropy=-1.0, device=device,
-                graphs=graphs)
+    cfg = SACConfig(hidden=list(hidden), precision=Precision(precision))
+    agent = SAC(obs, act, cfg, target_entropy=-1.0, device=device, graphs=graphs)
     pool = [{"obs": torch.randn(1, BATCH, obs, device=device), "act": torch.rand(1, BATCH, act, device=device) * 2 - 1,
              "rew": torch.randn(1, BATCH, device=device), "next_obs": torch.randn(1, BATCH, obs, device=device),
              "done": torch.zeros(1, BATCH, device=device)} for _ in range(4)]  # one seed

@@ -64,8 +64,8 @@ class BoxStepper:
         self.eval_env = make_env(env_id, seed=seed + 1)
         self.seed, self.max_episode_steps, self.device = seed, max_episode_steps, device
         self.obs, _ = self.env.reset(seed=seed)
-        self.obs_dim = self.env.observation_space.shape[0]
-        self.act_dim = self.env.action_space.shape[0]
+        self.obs_dim = spaces.flatdim(self.env.observation_space)
+        self.act_dim = spaces.flatdim(self.env.action_space)
         low, high = self.env.action_space.low, self.env.action_space.high
         self._mid, self._half = (high + low) / 2.0, (high - low) / 2.0
         self.ep_return, self.ep_length, self.evals = 0.0, 0, 0

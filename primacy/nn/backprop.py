@@ -131,7 +131,7 @@ class _Node(torch.autograd.Function):
 
     @staticmethod
     def forward(ctx, mlp: FusedMLP, dtype: torch.dtype | None, split: tuple[int, ...], repeat: int,
-                weights: bool, *tensors: Tensor) -> tuple[Tensor, ...]:
+                weights: bool, *tensors: Tensor) -> Tensor | tuple[Tensor, ...]:
         n_xs = len(tensors) - len(mlp.params) if weights else len(tensors)
         xs = tensors[:n_xs]
         params = tensors[n_xs:] if weights else mlp.frozen
@@ -152,13 +152,13 @@ class _Node(torch.autograd.Function):
         starts = [0]
         for n in split:
             starts.append(starts[-1] + n)
+        first = grad_parts[used[0]]
+        assert first is not None
         if len(used) == 1:  # one part of the batch: back-propagate its rows only
-            k = used[0]
-            grad = grad_parts[k]
+            grad = first
             if len(split) > 1:
-                tape = tape.rows(slice(starts[k], starts[k + 1]))
+                tape = tape.rows(slice(starts[used[0]], starts[used[0] + 1]))
         else:
-            first = grad_parts[used[0]]
             grad = torch.cat([g if g is not None else first.new_zeros(first.shape[0], n, first.shape[2])
                               for g, n in zip(grad_parts, split, strict=True)], 1)
         want_x = ctx.needs_input_grad[5:5 + n_xs]
