@@ -47,6 +47,8 @@ class Algorithm:
             prints the resolved settings before those inputs exist.
         score: what its runs are judged by (``run/score.py``): the column, its direction and how the
             learning curve and the report draw and table it.
+        artifacts: the files and folders its parts write into a run directory beyond the generic ones,
+            as ``"module:CONSTANT"`` (imported only when a run starts; :meth:`artifact_names`).
         seed_axis: whether one run may train several seeds in one process (``seeds=0,1,2``).
         utd_axis: the config key of the model UTD ratio (what a report's best-over-ratios view
             maximises over); empty without a model.
@@ -61,8 +63,13 @@ class Algorithm:
     check: Callable[[Any], None]
     check_inputs: Callable[[Any], None] | None = None
     score: Score = RETURN
+    artifacts: tuple[str, ...] = ()
     seed_axis: bool = False
     utd_axis: str = ""
+
+    def artifact_names(self) -> list[str]:
+        """The names :attr:`artifacts` refers to (their modules imported now)."""
+        return [str(_find(ref)) for ref in self.artifacts]
 
     def build(self, cfgs: list[Any], run_dirs: list[Any], checkpoints: list[dict[str, Any]] | None) -> Any:
         """The run of ``cfgs`` (one per seed) in ``run_dirs``, restored from ``checkpoints`` when resuming."""
@@ -122,6 +129,9 @@ def _check_probe(cfg: Any) -> None:
     check_probe(cfg)
 
 
+AGENT_ARTIFACTS = ("primacy.agents.policy_file:POLICY_FILE", "primacy.data.replay_file:REPLAY_FILE")
+"""What a run of an off-policy agent leaves beside the generic files: its actor and its D_env."""
+
 MODEL_ERROR = Score("model_mse_new", higher_is_better=False, label="model MSE on the next window",
                     x_label="stream transitions", spread="± std over runs", log_scale=True, report=Report.errors,
                     curves=(("model_mse_new", "model MSE on the next window (not trained on)"),
@@ -144,10 +154,11 @@ def _registry() -> dict[str, Algorithm]:
     return {
         "mbpo": Algorithm("mbpo", "MBPO with world model resetting (Algorithm 1)", ControlledMBPOConfig,
                           "primacy.autombpo.plugin:build_mbpo", "mbpo", gym_preset_name, _check_mbpo,
+                          artifacts=(*AGENT_ARTIFACTS, "primacy.autombpo.schedule:DECISIONS_FILE"),
                           seed_axis=True, utd_axis="model.utd_mult"),
         "sac": Algorithm("sac", "SAC alone with high UTD and agent resets (Fig. 2)", SACRunConfig,
                          "primacy.modelfree.loop:SACAlone", "sac", gym_preset_name, _check_sac,
-                         seed_axis=True),
+                         artifacts=AGENT_ARTIFACTS, seed_axis=True),
         "dreamer": Algorithm("dreamer", "DreamerV2 with transition-predictor resetting (DMC, Atari 100k)",
                              DreamerConfig, "primacy.dreamer.loop:Dreamer", "dreamer", domain_preset_name,
                              _check_dreamer, utd_axis="utd_mult"),

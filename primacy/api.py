@@ -9,7 +9,6 @@ A run directory made here is one ``primacy resume`` and ``primacy report`` read.
 from __future__ import annotations
 
 import dataclasses
-import importlib
 import time
 from pathlib import Path
 from typing import Any
@@ -27,11 +26,10 @@ RESUME_KEYS = ("total_steps", "device", "run.threads", "run.progress", "run.chec
 
 
 def _declare_artifacts(entry: Algorithm) -> None:
-    """Import the modules that build ``entry``'s runs before a new run directory is checked: their
-    parts declare the names of their artifacts to :class:`RunDir` when imported (a runner given as a
-    class is imported already)."""
-    if isinstance(entry.runner, str):
-        importlib.import_module(entry.runner.partition(":")[0])
+    """Declare the artifacts ``entry`` lists (``Algorithm.artifacts``) to :class:`RunDir` before a run
+    directory is checked, so a directory of an unfinished run of ours holding them is recognised."""
+    for name in entry.artifact_names():
+        RunDir.declare(name)
 
 
 def _drivers() -> dict[str, Algorithm]:

@@ -1,6 +1,5 @@
 """The generic layers (run/, sweep/, report/) name no algorithm and no algorithm's artifact."""
 
-import importlib
 import re
 from pathlib import Path
 
@@ -12,14 +11,13 @@ from primacy.run.rundir import RunDir
 
 ROOT = Path(primacy.__file__).parent
 GENERIC = ("run", "sweep", "report")
-ARTIFACT_MODULES = ("primacy.agents.policy_file", "primacy.data.replay_file", "primacy.autombpo.schedule",
-                    "primacy.autombpo.controller_file", "primacy.autombpo.training")
 
 
 def _artifacts() -> set[str]:
-    for module in ARTIFACT_MODULES:
-        importlib.import_module(module)
-    return set(RunDir.own_names() - RunDir.GENERIC)
+    """Every artifact a registry entry or a driver lists (``Algorithm.artifacts``)."""
+    from primacy.api import programs
+
+    return {name for entry in programs().values() for name in entry.artifact_names()}
 
 
 def _patterns() -> list[re.Pattern]:
@@ -52,6 +50,10 @@ def test_each_artifact_file_name_is_spelled_once():
 
 
 def test_the_declared_artifacts_are_those_a_new_run_dir_accepted_before():
+    from primacy.api import program
+
     assert _artifacts() == {"policy.pt", "replay.npz", "autombpo_decisions.json", "controller.pt", "stages"}
+    assert set(program("sac").artifact_names()) == {"policy.pt", "replay.npz"}
+    assert program("probe").artifact_names() == [] and program("dreamer").artifact_names() == []
     assert RunDir.GENERIC == {"config.yaml", "meta.json", "metrics.csv", "reset_events.jsonl", "events",
                               "checkpoints", "learning_curve.png", "done.json", ".lock", "log.txt"}

@@ -18,11 +18,10 @@ from primacy.data.replay_file import check_fits, resolve
 from primacy.errors import ArtifactError
 from primacy.nn.ensemble import EnsembleMLP
 from primacy.run.checkpoint import atomic_write
-from primacy.run.rundir import RunDir
 
 __all__ = ["POLICY_FILE", "SavedPolicy", "load_policy", "policy_meta", "save_policy"]
 
-POLICY_FILE = RunDir.declare("policy.pt")
+POLICY_FILE = "policy.pt"
 POLICY_FORMAT = "primacy-policy-1"
 
 

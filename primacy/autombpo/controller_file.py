@@ -15,11 +15,10 @@ from typing import Any
 from primacy.autombpo.controller import Controller
 from primacy.errors import ConfigError
 from primacy.run.checkpoint import CheckpointError, load_safe, save_safe
-from primacy.run.rundir import RunDir
 
 __all__ = ["CONTROLLER_FILE", "ControllerFile", "controller_path", "read_controller", "write_controller"]
 
-CONTROLLER_FILE = RunDir.declare("controller.pt")
+CONTROLLER_FILE = "controller.pt"
 FORMAT = "primacy-autombpo-controller-1"
 
 

@@ -37,12 +37,11 @@ from primacy.autombpo.measures import policy_shift, q_loss
 from primacy.autombpo.state import STATE_NAMES, state_vector
 from primacy.run.checkpoint import atomic_write_text
 from primacy.run.metrics import Metric
-from primacy.run.rundir import RunDir
 from primacy.run.schedule import Periodic
 
 __all__ = ["DECISIONS_FILE", "SCHEDULE_METRICS", "UNIFORM_LOG_PROB", "AutoSchedule", "q_loss_batch"]
 
-DECISIONS_FILE = RunDir.declare("autombpo_decisions.json")
+DECISIONS_FILE = "autombpo_decisions.json"
 _STREAM_OFFSET = 271_828
 UNIFORM_LOG_PROB = math.log(0.5)
 """The log-density the original stores for a warm-up action: its uniform policy's ``log(1 / (high − low))``

@@ -57,7 +57,7 @@ from primacy.sweep.sweepdir import SweepDir
 __all__ = ["CONTROLLER_TRAINING", "METRICS", "STAGES", "ControllerTraining", "check_autombpo", "check_baseline",
            "episode_settings", "minibatch", "trained_heads"]
 
-STAGES = RunDir.declare("stages")
+STAGES = "stages"
 """The run dir's folder of stage sweeps, ``stages/stage-NN/`` (each a sweep directory)."""
 
 METRICS = [
@@ -232,6 +232,7 @@ CONTROLLER_TRAINING = Algorithm(
     "autombpo", "AutoMBPO controller training, the scheduling baseline (Sec. 4.3, Fig. 15)", AutoMBPOTrainConfig,
     ControllerTraining, "autombpo", lambda env: "default", check_autombpo, check_inputs=check_baseline,
     score=Score("stage_score", label="stage score (return above the baseline / scale)", x_label="stage",
-                spread="± std over runs", report=Report.curves))
+                spread="± std over runs", report=Report.curves),
+    artifacts=("primacy.autombpo.controller_file:CONTROLLER_FILE", "primacy.autombpo.training:STAGES"))
 """The controller training as the command line runs it (``primacy train autombpo``): a driver of MBPO
 sweeps, so not in the algorithm registry, which it depends on (``api.program`` finds it)."""

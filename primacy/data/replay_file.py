@@ -22,12 +22,11 @@ from primacy.data.replay import FIELDS, ReplayBuffer
 from primacy.errors import ArtifactError
 from primacy.fields import setting
 from primacy.run.checkpoint import atomic_write
-from primacy.run.rundir import RunDir
 
 __all__ = ["REPLAY_FILE", "ReplayConfig", "check_fits", "fixed_subset", "load_replay", "replay_meta", "resolve",
            "save_replay"]
 
-REPLAY_FILE = RunDir.declare("replay.npz")
+REPLAY_FILE = "replay.npz"
 REPLAY_FORMAT = "primacy-replay-1"
 
 

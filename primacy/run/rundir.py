@@ -16,8 +16,9 @@
       done.json             written last, only by a run that finished
 
 Beside these, each part of an algorithm writes its own artifacts (a saved actor, a replay
-buffer, ...). A part declares each name once, with :meth:`RunDir.declare` where its module
-defines it, and this module never spells them.
+buffer, ...). Their names are constants of the parts' modules; an algorithm's registry entry lists
+them (``Algorithm.artifacts``), and a run declares them with :meth:`RunDir.declare` before its
+directory is checked. This module never spells them.
 
 A new run may only go into a missing or empty directory, or one holding only a primacy run
 that never checkpointed (its ``meta.json`` is ours and every entry is a generic or declared
@@ -79,7 +80,7 @@ class RunDir:
         """Declare ``name``, a file or folder some part writes into every run directory it runs
         in, as a run's own (``check_new`` accepts it in a run of ours); returns ``name``.
 
-        Call it where the name is defined: ``POLICY_FILE = RunDir.declare("...")``.
+        ``primacy.api`` declares the artifacts of an algorithm's registry entry before a run starts.
         """
         if not name or "/" in name or name.startswith(".") or name in cls.GENERIC:
             raise ValueError(f"artifact name {name!r}: a plain file name, not a generic run file")
