@@ -35,7 +35,7 @@ from torch import Tensor
 
 from primacy.fields import at_least, in_range, positive, setting, widths
 from primacy.nn.adam_step import adam_step
-from primacy.nn.backprop import FusedMLP
+from primacy.nn.backprop import FusedMLP, joined_input
 from primacy.nn.ensemble import AUTO_DEFAULT, PRECISION_HELP, Activation, EnsembleMLP, Precision, init_block_
 from primacy.nn.reset import OptimizerReset, ResetSpec, reset_
 from primacy.nn.seed_slices import cut_module, cut_optimizer, join_modules, join_optimizers
@@ -259,11 +259,8 @@ class SAC:
         if self._fused is not None:
             return self._fused[id(net)](*xs, precision=self.cfg.precision, weights=weights, split=split,
                                         repeat=repeat)
-        x = xs[0] if len(xs) == 1 else torch.cat(xs, -1)
-        if repeat > 1:
-            m, b, d = x.shape
-            x = x.unsqueeze(1).expand(m, repeat, b, d).reshape(m * repeat, b, d)
-        out = net.mixed(x, self.cfg.precision)  # weights=False holds: update asks autograd for other gradients
+        # weights=False holds without a detach: update asks autograd for the other network's gradients only
+        out = net.mixed(joined_input(xs, repeat), self.cfg.precision)
         return out if split is None else tuple(out.split(split, dim=1))
 
     def _policy(self, obs: Tensor, generator: torch.Generator | None = None) -> tuple[Tensor, Tensor]:
@@ -281,12 +278,11 @@ class SAC:
     def q_value(self, obs: Tensor, act: Tensor, seed: int | None = None) -> Tensor:
         """Both online critics' values (no grad, the module's own forward): ``[S, 2, B]`` for ``[S, B, ...]``;
         with ``seed``, that seed's ``[2, B]`` for ``obs [B, o]`` and ``act [B, a]``."""
-        x = torch.cat([obs, act], -1)
         if seed is not None:
+            x = torch.cat([obs, act], -1)
             return self.critic.mixed(x, self.cfg.precision, self._members(seed, 2)).squeeze(-1)
-        s, b, d = x.shape
-        return self.critic.mixed(x.unsqueeze(1).expand(s, 2, b, d).reshape(2 * s, b, d), self.cfg.precision
-                                 ).view(s, 2, b)
+        s, b = obs.shape[:2]
+        return self.critic.mixed(joined_input((obs, act), 2), self.cfg.precision).view(s, 2, b)
 
     @torch.no_grad()
     def min_q(self, obs: Tensor, act: Tensor, seed: int | None = None) -> Tensor:

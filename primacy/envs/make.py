@@ -160,7 +160,7 @@ def _first_step_problem(env: gymnasium.Env, env_id: str) -> str:
         if shape != space.shape:
             return (f"{env_id}: {call}() returned an observation of shape {shape}, but its observation_space "
                     f"is {space.shape}")
-        if not np.isfinite(np.asarray(obs, dtype=np.float64)).all():
+        if not np.isfinite(obs).all():
             return f"{env_id}: {call}() returned a non-finite observation (NaN or inf)"
     return ""
 

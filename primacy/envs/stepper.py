@@ -100,7 +100,7 @@ class BoxStepper:
 
     def _check_finite(self, obs: np.ndarray, call: str, env_step: int) -> None:
         """Stop the run (exit 3, the last good checkpoint kept) at a NaN or infinite observation of the env."""
-        if not np.isfinite(np.asarray(obs, dtype=np.float64)).all():
+        if not np.isfinite(obs).all():
             raise DivergenceError(f"observation from {self._name()}'s {call}", env_step)
 
     @torch.no_grad()

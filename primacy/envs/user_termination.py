@@ -44,11 +44,15 @@ def load_termination(spec: str) -> TerminationFn:
         raise ConfigError(problem)
 
     def terminated(obs: torch.Tensor, act: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:
-        out = fn(obs, act, next_obs)
-        return out if not isinstance(out, torch.Tensor) or out.dtype == torch.bool else out != 0
+        return _as_bool(fn(obs, act, next_obs))
 
     terminated.__wrapped__ = fn  # type: ignore[attr-defined]
     return terminated
+
+
+def _as_bool(out: torch.Tensor) -> torch.Tensor:
+    """A termination result as booleans: bool as it is, 0/1 of another dtype as ``!= 0``."""
+    return out if not isinstance(out, torch.Tensor) or out.dtype == torch.bool else out != 0
 
 
 def random_transitions(env_id: str, seed: int, steps: int) -> dict[str, np.ndarray]:
@@ -84,13 +88,11 @@ def _call(fn: TerminationFn, where: str, obs: torch.Tensor, act: torch.Tensor, n
     if tuple(out.shape) != (len(obs),):
         raise ConfigError(f"{where}: returned shape {tuple(out.shape)} for {len(obs)} transitions; "
                           f"it must return [N] = ({len(obs)},)")
-    if out.dtype == torch.bool:
-        return out
-    other = out[(out != 0) & (out != 1)]  # 0/1 of another dtype reads as booleans; any other value is refused
+    other = out[(out != 0) & (out != 1)] if out.dtype != torch.bool else out[:0]  # only 0/1 read as booleans
     if other.numel():
         raise ConfigError(f"{where}: returned {out.dtype} values other than 0 and 1 (e.g. {other[0].item():g}); "
                           "it must return booleans, or 0/1 for terminated")
-    return out != 0
+    return _as_bool(out)
 
 
 def check_termination(fn: TerminationFn, spec: str, env_id: str, seed: int, steps: int = CHECK_STEPS) -> int:

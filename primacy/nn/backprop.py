@@ -21,6 +21,7 @@ returned in the parameters' dtype.
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -29,7 +30,7 @@ from torch import Tensor, nn
 
 from primacy.nn.ensemble import EnsembleLinear, EnsembleMLP, activation_fn, uses_bf16
 
-__all__ = ["FusedMLP", "UnfusableNetwork", "require_fusable"]
+__all__ = ["FusedMLP", "UnfusableNetwork", "joined_input", "require_fusable"]
 
 KNOWN_ACTIVATIONS = (nn.ReLU, nn.SiLU, nn.Tanh, nn.ELU)
 NARROW = 2
@@ -124,6 +125,11 @@ def _backward(params: Sequence[Tensor], act: nn.Module, tape: _Tape, grad: Tenso
     return grads, None
 
 
+def _layer_params(net: EnsembleMLP) -> list[Tensor]:
+    """``(w0, b0, …, head w, head b)``: the parameters of ``net`` in the order the passes take them."""
+    return [p for layer in [*net.hidden, net.head] for p in (layer.weight, layer.bias)]
+
+
 class _Node(torch.autograd.Function):
     """The whole MLP as one autograd node (see :class:`FusedMLP`): inputs ``xs`` joined on the last axis
     (each to ``repeat`` consecutive members), outputs the rows ``split`` of the batch axis. The parameters
@@ -135,9 +141,10 @@ class _Node(torch.autograd.Function):
         n_xs = len(tensors) - len(mlp.params) if weights else len(tensors)
         xs = tensors[:n_xs]
         params = tensors[n_xs:] if weights else mlp.frozen
-        out, tape = _forward(params, mlp.act, _joined(xs, repeat), dtype)
+        out, tape = _forward(params, mlp.act, joined_input(xs, repeat), dtype)
         ctx.mlp, ctx.tape, ctx.split, ctx.repeat, ctx.n_xs = mlp, tape, split, repeat, n_xs
-        ctx.widths = [x.shape[-1] for x in xs]
+        ctx.starts = list(itertools.accumulate(split, initial=0))  # row offsets of the parts
+        ctx.bounds = list(itertools.accumulate((x.shape[-1] for x in xs), initial=0))  # column offsets of the inputs
         ctx.save_for_backward(*params)  # an in-place change of a weight before backward is then an error
         ctx.set_materialize_grads(False)  # a part of the batch no loss uses gets None, and no backward
         return tuple(out.split(split, dim=1)) if len(split) > 1 else out
@@ -149,9 +156,7 @@ class _Node(torch.autograd.Function):
         used = [i for i, g in enumerate(grad_parts) if g is not None]
         if not used:
             return (None,) * n_in
-        starts = [0]
-        for n in split:
-            starts.append(starts[-1] + n)
+        starts, bounds = ctx.starts, ctx.bounds
         first = grad_parts[used[0]]
         assert first is not None
         if len(used) == 1:  # one part of the batch: back-propagate its rows only
@@ -163,9 +168,6 @@ class _Node(torch.autograd.Function):
                               for g, n in zip(grad_parts, split, strict=True)], 1)
         want_x = ctx.needs_input_grad[5:5 + n_xs]
         wanted = [i for i, want in enumerate(want_x) if want]
-        bounds = [0]
-        for width in ctx.widths:
-            bounds.append(bounds[-1] + width)
         cols = slice(bounds[wanted[0]], bounds[wanted[-1] + 1]) if wanted else None  # only the columns asked for
         grads, grad_x = _backward(params, ctx.mlp.act, tape, grad, any(ctx.needs_input_grad[5 + n_xs:]), cols)
         x_grads: list[Tensor | None] = [None] * n_xs
@@ -182,7 +184,7 @@ class _Node(torch.autograd.Function):
         return (None, None, None, None, None, *x_grads, *(grads if n_in > 5 + n_xs else ()))
 
 
-def _joined(xs: Sequence[Tensor], repeat: int) -> Tensor:
+def joined_input(xs: Sequence[Tensor], repeat: int = 1) -> Tensor:
     """``xs`` joined on the last axis, each row-batch of the member axis given to ``repeat`` members."""
     x = xs[0] if len(xs) == 1 else torch.cat(list(xs), -1)
     if repeat == 1:
@@ -211,7 +213,7 @@ class FusedMLP:
     def __init__(self, net: EnsembleMLP, name: str):
         require_fusable(net, name)
         self.net, self.act = net, net.act
-        self.params = [p for layer in [*net.hidden, net.head] for p in (layer.weight, layer.bias)]
+        self.params = _layer_params(net)
         self.frozen = [p.detach() for p in self.params]  # the same storage: they see every in-place step
 
     def __call__(self, *xs: Tensor, precision: str = "fp32", weights: bool = True,
@@ -239,7 +241,7 @@ class FusedMLP:
                                         or any(x.requires_grad for x in xs)):
             out = _Node.apply(self, dtype, parts, repeat, weights, *xs, *(self.params if weights else ()))
             return out if split is None or len(parts) > 1 else (out,)
-        out = _forward(self.params, self.act, _joined(xs, repeat), dtype)[0]
+        out = _forward(self.params, self.act, joined_input(xs, repeat), dtype)[0]
         return out if split is None else tuple(out.split(parts, dim=1))
 
 
@@ -260,7 +262,7 @@ def require_fusable(net: nn.Module, name: str) -> None:
         if not known:
             raise UnfusableNetwork(f"{name}: the fused MLP path cannot differentiate layer {layer_name!r} "
                                    f"({type(module).__name__})")
-    params = [p for layer in [*net.hidden, net.head] for p in (layer.weight, layer.bias)]
+    params = _layer_params(net)
     w = params[0]
     x = torch.randn(net.members, 3, w.shape[1], generator=torch.Generator().manual_seed(0))
     x = x.to(device=w.device, dtype=w.dtype)

@@ -348,8 +348,7 @@ def _model_only_tables(model_only: list[RunData], last: int | None, resamples: i
             finals.setdefault(label, {})[task] = scores
             mean, lo, hi = bootstrap_ci(scores, resamples)
             rows.setdefault(label, {})[task] = Cell(mean, lo, hi, len(scores), fmt=".3g")
-    better = "higher" if score.higher_is_better else "lower"
-    table = Table(f"Final {score.label} ({better} is better): {rule}, mean over seeds "
+    table = Table(f"Final {score.label} ({score.better} is better): {rule}, mean over seeds "
                   f"(95% bootstrap CI)", list(by_task), rows)
     table.mark_best(lowest=not score.higher_is_better)
     try:
@@ -379,6 +378,5 @@ def _model_only_report(model_only: list[RunData], trainings: list[RunData], out:
     (out / "aggregates.md").write_text(agg_md)
     (out / "summary.json").write_text(json.dumps(summary, indent=1, default=float))
     score = model_only[0].score
-    better = "higher" if score.higher_is_better else "lower"
     return write_html(out / "index.html", model_only, figures, md, agg_md, rule, resamples,
-                      measure=f"{score.label} ({better} is better)")
+                      measure=f"{score.label} ({score.better} is better)")

@@ -45,6 +45,11 @@ class Score:
     report: Report = Report.returns
     curves: tuple[tuple[str, str], ...] = ()
 
+    @property
+    def better(self) -> str:
+        """``"higher"`` or ``"lower"``: which way the score improves, as reports print it."""
+        return "higher" if self.higher_is_better else "lower"
+
     def drawn(self) -> tuple[tuple[str, str], ...]:
         """The curves a report draws: :attr:`curves`, else the score itself."""
         return self.curves or ((self.column, self.label),)
