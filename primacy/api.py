@@ -1,6 +1,6 @@
 """Train and resume from Python, with the same run directories as the command line.
 
->>> run_dir = primacy.train("mbpo", ["env=InvertedPendulum-v5", "overlay=tiny"])  # doctest: +SKIP
+>>> [run_dir] = primacy.train("mbpo", ["env=InvertedPendulum-v5", "overlay=tiny"])  # doctest: +SKIP
 >>> primacy.resume(run_dir)  # doctest: +SKIP
 
 A run directory made here is one ``primacy resume`` and ``primacy report`` read.
@@ -13,14 +13,15 @@ import time
 from pathlib import Path
 from typing import Any
 
-from primacy.algos import ALGORITHMS, Algorithm, algorithm
 from primacy.config import build_config, describe, to_yaml
+from primacy.drivers import program, programs
 from primacy.errors import ConfigError
 from primacy.run import launch
+from primacy.run.algorithm import Algorithm, several_seeds
 from primacy.run.launch import group_members, seed_run_dir
 from primacy.run.rundir import RunDir
 
-__all__ = ["RESUME_KEYS", "open_run", "program", "programs", "resume", "train"]
+__all__ = ["RESUME_KEYS", "open_run", "program", "programs", "resume", "run_seeds", "train"]
 
 RESUME_KEYS = ("total_steps", "device", "run.threads", "run.progress", "run.checkpoint_every")
 
@@ -30,25 +31,6 @@ def _declare_artifacts(entry: Algorithm) -> None:
     directory is checked, so a directory of an unfinished run of ours holding them is recognised."""
     for name in entry.artifact_names():
         RunDir.declare(name)
-
-
-def _drivers() -> dict[str, Algorithm]:
-    from primacy.autombpo.training import CONTROLLER_TRAINING
-
-    return {CONTROLLER_TRAINING.name: CONTROLLER_TRAINING}
-
-
-def programs() -> dict[str, Algorithm]:
-    """Everything ``primacy train`` runs: the registry's algorithms and the drivers above it."""
-    return {**ALGORITHMS, **_drivers()}
-
-
-def program(name: str) -> Algorithm:
-    """The entry ``primacy train NAME`` runs (``ConfigError`` when there is none)."""
-    found = programs().get(name)
-    if found is None:
-        return algorithm(name)  # its one-line error
-    return found
 
 
 FIXED = "settings"
@@ -74,43 +56,45 @@ def check_unedited(run_dir: RunDir, cfg: Any) -> None:
                               f"{', '.join(RESUME_KEYS)}, on the command line")
 
 
-def default_run_dir(algo: str, cfg: Any) -> Path:
-    stamp = time.strftime("%Y%m%d-%H%M%S")
-    return Path("runs") / f"{algo}-{cfg.env.replace('/', '_')}-s{cfg.seed}-{stamp}"
-
-
 def _members(algo: str, entry: Algorithm, cfg: Any) -> tuple[list[Any], list[RunDir]]:
-    """The configs and run directories of the run of ``cfg``: itself, or with ``seeds=`` one per seed (its
-    seed, ``run.dir`` with ``{seed}`` filled in or ``run.dir/s<seed>``)."""
-    seeds = list(getattr(cfg, "seeds", None) or [])
-    if not seeds:
-        return [cfg], [RunDir(cfg.run.dir or default_run_dir(algo, cfg))]
+    """The configs and run directories of the run of ``cfg``, one per seed of :func:`run_seeds` (``seed=N`` is
+    ``seeds=N``): each its seed, and its directory ``run.dir`` with ``{seed}`` filled in; without ``{seed}``,
+    ``run.dir`` itself for one seed and ``run.dir/s<seed>`` for several; without ``run.dir``,
+    ``runs/<algo>-<env>-s<seed>-<timestamp>``."""
+    seeds = run_seeds(cfg)
     if len(seeds) > 1 and not entry.seed_axis:
-        raise ConfigError(f"seeds= (several seeds in one process) is not built for {algo}; "
-                          "train one seed per process (seed=N, or a sweep)")
+        raise several_seeds(algo)
     stamp = time.strftime("%Y%m%d-%H%M%S")
     pattern = cfg.run.dir or str(Path("runs") / f"{algo}-{cfg.env.replace('/', '_')}-s{{seed}}-{stamp}")
-    cfgs = [dataclasses.replace(cfg, seed=s, seeds=[], run=dataclasses.replace(cfg.run, dir=seed_run_dir(pattern, s)))
-            for s in seeds]
+    dirs_ = [pattern] if len(seeds) == 1 and "{seed}" not in pattern else [seed_run_dir(pattern, s) for s in seeds]
+    one: dict[str, Any] = {"seeds": []} if hasattr(cfg, "seeds") else {}  # each member's config is of its seed alone
+    cfgs = [dataclasses.replace(cfg, seed=s, run=dataclasses.replace(cfg.run, dir=d), **one)
+            for s, d in zip(seeds, dirs_, strict=True)]
     dirs = [RunDir(c.run.dir) for c in cfgs]
     if len({d.path.resolve() for d in dirs}) < len(dirs):
         raise ConfigError(f"run.dir={cfg.run.dir} gives two seeds one directory")
     return cfgs, dirs
 
 
+def run_seeds(cfg: Any) -> list[int]:
+    """The seeds of a run of ``cfg``: ``seeds``, or ``[seed]`` (``seed=N`` is shorthand for ``seeds=N``)."""
+    return list(getattr(cfg, "seeds", None) or [cfg.seed])
+
+
 def _check_inputs(entry: Algorithm, cfgs: list[Any]) -> None:
     """The entry's checks of what its runs read from other runs (``Algorithm.check_inputs``)."""
-    if entry.check_inputs is not None:
-        for cfg in cfgs:
-            entry.check_inputs(cfg)
+    for cfg in cfgs:
+        entry.run_check_inputs(cfg)
 
 
-def train(algo: str, settings: list[str] | None = None) -> Path | list[Path]:
-    """Run ``algo`` with ``key=value`` settings to the end; returns the run directory, or with ``seeds=``
-    (several seeds in one process) each seed's, in seed order.
+def train(algo: str, settings: list[str] | None = None) -> list[Path]:
+    """Run ``algo`` with ``key=value`` settings to the end; returns the run directory of each seed, in seed
+    order (one for a run of one seed).
 
-    With ``seeds=``, ``run.dir`` may hold ``{seed}`` (each seed's directory); without it each seed goes
-    to ``run.dir/s<seed>``, and without ``run.dir`` to ``runs/<algo>-<env>-s<seed>-<timestamp>``.
+    ``seed=N`` is shorthand for ``seeds=N``; ``seeds=0,1,2`` trains several seeds in one process (an
+    algorithm with a seed axis). ``run.dir`` may hold ``{seed}`` (each seed's directory); without it one seed
+    goes to ``run.dir`` and several to ``run.dir/s<seed>``, and without ``run.dir`` each to
+    ``runs/<algo>-<env>-s<seed>-<timestamp>``.
 
     Raises:
         ConfigError: bad settings or run directories (nothing was written).
@@ -121,7 +105,7 @@ def train(algo: str, settings: list[str] | None = None) -> Path | list[Path]:
     _check_inputs(entry, cfgs)
     _declare_artifacts(entry)
     launch.start(algo, entry.build, cfgs, [to_yaml(c) for c in cfgs], dirs, [{FIXED: fixed_settings(c)} for c in cfgs])
-    return [d.path for d in dirs] if getattr(cfg, "seeds", None) else dirs[0].path
+    return [d.path for d in dirs]
 
 
 def resume(run_dir: str | Path, settings: list[str] | None = None) -> Path:
@@ -152,12 +136,12 @@ def open_run(algo: str, settings: list[str] | None = None, resume: bool = False)
 
     Unlike :func:`train` it takes no lock and writes no ``config.yaml``/``meta.json``/
     ``done.json``: the caller drives it (``run.train()``) and closes its shells (``run.shells``).
-    With ``resume`` it is restored from ``run.dir``'s checkpoint. One seed.
+    With ``resume`` it is restored from each seed's checkpoint. Its seeds and directories are :func:`train`'s.
     """
     entry = program(algo)
     cfg = build_config(entry, settings)
-    _check_inputs(entry, [cfg])
-    run_dir = RunDir(cfg.run.dir or default_run_dir(algo, cfg))
-    run = entry.build([cfg], [run_dir], [run_dir.load_checkpoint()] if resume else None)
+    cfgs, dirs = _members(algo, entry, cfg)
+    _check_inputs(entry, cfgs)
+    run = entry.build(cfgs, dirs, [d.load_checkpoint() for d in dirs] if resume else None)
     run.start()
     return run

@@ -12,8 +12,8 @@ import signal
 import sys
 from pathlib import Path
 
-from primacy.api import program, programs
 from primacy.config import build_config, describe, to_yaml
+from primacy.drivers import program, programs
 from primacy.errors import ConfigError, DivergenceError, RunError
 
 __all__ = ["main"]
@@ -86,7 +86,7 @@ def cmd_config(args: argparse.Namespace) -> None:
 
 def _print_plan(spec, sweep_dir: Path, seed_axis: bool) -> None:
     """``sweep --dry-run``: each run's state and the command of each process (a seed group shares one)."""
-    from primacy.sweep.runner import job_command, plan, seed_jobs, state_of
+    from primacy.drivers.sweep.runner import job_command, plan, seed_jobs, state_of
 
     print(f"sweep {spec.name}: {len(spec.runs)} runs under {sweep_dir}" + (f" - {spec.description}"
                                                                          if spec.description else ""))
@@ -107,11 +107,11 @@ def _echo(line: str) -> None:
 
 
 def cmd_sweep(args: argparse.Namespace) -> None:
+    from primacy.drivers.sweep.runner import run_sweep, validate_runs
+    from primacy.drivers.sweep.spec import expand, list_presets
+    from primacy.drivers.sweep.sweepdir import SweepDir
     from primacy.run.lock import DirectoryBusy
     from primacy.run.rundir import check_writable_dir
-    from primacy.sweep.runner import run_sweep, validate_runs
-    from primacy.sweep.spec import expand, list_presets
-    from primacy.sweep.sweepdir import SweepDir
 
     if args.list:
         for name in list_presets():

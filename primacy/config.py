@@ -20,8 +20,9 @@ import yaml
 from omegaconf import OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
-from primacy.algos import ALGORITHMS, Algorithm, algorithm
+from primacy.algos import ALGORITHMS, algorithm
 from primacy.errors import ConfigError
+from primacy.run.algorithm import Algorithm
 from primacy.run.config import parse_seeds
 
 __all__ = ["ENV_SECTION", "ConfigError", "build_config", "describe", "load_preset", "overlay_names", "pin_precision",
@@ -73,7 +74,7 @@ def build_config(algo: str | Algorithm, overrides: list[str] | None = None, base
     """Resolve a config of ``algo``: defaults ← env preset ← overlays ← ``key=value`` overrides.
 
     Args:
-        algo: a registry name (``mbpo``, ``sac``) or an entry (a driver's, from ``api.program``).
+        algo: a registry name (``mbpo``, ``sac``) or an entry (a driver's, from ``drivers.program``).
         overrides: ``key=value`` strings (dotted keys, OmegaConf grammar for lists).
             ``overlay=a,b`` applies ``presets/<algo>/overlays/{a,b}.yaml`` after the env preset.
         base: a resolved config mapping to start from instead of the defaults (resume).
@@ -115,7 +116,7 @@ def build_config(algo: str | Algorithm, overrides: list[str] | None = None, base
     if base is None:
         obj = pin_precision(obj)
     if check:
-        entry.check(obj)
+        entry.run_check(obj)
     return obj
 
 

@@ -1,4 +1,4 @@
-"""The generic layers (run/, sweep/, report/) name no algorithm and no algorithm's artifact."""
+"""The generic layers (run/, drivers/sweep/, report/) name no algorithm and no algorithm's artifact."""
 
 import re
 from pathlib import Path
@@ -10,7 +10,7 @@ from primacy.algos import ALGORITHMS
 from primacy.run.rundir import RunDir
 
 ROOT = Path(primacy.__file__).parent
-GENERIC = ("run", "sweep", "report")
+GENERIC = ("run", "drivers/sweep", "report")
 
 
 def _artifacts() -> set[str]:

@@ -19,7 +19,11 @@ from primacy.agents.policy_file import load_policy
 from primacy.fields import at_least, need, positive, setting
 from primacy.run.config import RunSettings
 
-__all__ = ["Behaviour", "InitConfig", "OffPolicySettings"]
+__all__ = ["AGENT_ARTIFACTS", "Behaviour", "InitConfig", "OffPolicySettings"]
+
+AGENT_ARTIFACTS = ("primacy.agents.policy_file:POLICY_FILE", "primacy.data.replay_file:REPLAY_FILE")
+"""What a run of an off-policy agent leaves beside the generic files: its actor and its D_env (registry
+entries list it in ``Algorithm.artifacts``)."""
 
 
 @dataclass(frozen=True)

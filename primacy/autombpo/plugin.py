@@ -1,7 +1,9 @@
 """AutoMBPO as a plug-in of MBPO (Lai et al. 2021; the paper's Sec. 4.3 baseline).
 
-MBPO exposes a schedule hook (``mbpo/schedule_hook.py``) and knows nothing of AutoMBPO. This
-module is what the registry (``algos.py``) uses to give ``primacy train mbpo`` the controller:
+MBPO registers itself (``mbpo/entry.py``), exposes a schedule hook (``mbpo/schedule_hook.py``) and
+knows nothing of AutoMBPO. :func:`with_controller` is what the registry (``algos.py``) applies to MBPO's
+entry to give ``primacy train mbpo`` the controller; the setting that switches it on is the plug-in's own,
+``autombpo.controller`` (empty: plain MBPO):
 
 - :class:`~primacy.autombpo.config.ControlledMBPOConfig`: MBPO's config with the ``autombpo.*`` node;
 - :data:`AUTOMBPO`: the :class:`~primacy.mbpo.schedule_hook.SchedulePlugin` whose hook is an
@@ -14,6 +16,7 @@ module is what the registry (``algos.py``) uses to give ``primacy train mbpo`` t
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 from primacy.autombpo.config import ControlledMBPOConfig
@@ -24,9 +27,10 @@ from primacy.fields import need
 from primacy.mbpo.loop import MBPO
 from primacy.mbpo.schedule_hook import Knobs
 from primacy.mbpo.validate import check_mbpo
+from primacy.run.algorithm import Algorithm
 from primacy.run.rundir import RunDir
 
-__all__ = ["AUTOMBPO", "AutoMBPOPlugin", "build_mbpo", "check_controlled_mbpo"]
+__all__ = ["AUTOMBPO", "AutoMBPOPlugin", "build_mbpo", "check_controlled_mbpo", "with_controller"]
 
 
 class AutoMBPOPlugin:
@@ -64,3 +68,10 @@ def check_controlled_mbpo(cfg: ControlledMBPOConfig) -> None:
         trained_on = read_controller(auto.controller).env
         need(trained_on == cfg.env, f"autombpo.controller was trained on {trained_on}, not on {cfg.env} "
                                     "(its state scales and baseline are per task)")
+
+
+def with_controller(entry: Algorithm) -> Algorithm:
+    """MBPO's registry entry ``entry`` with the controller plug-in: its config gains ``autombpo.*``, its runs
+    are built by :func:`build_mbpo`, checked by :func:`check_controlled_mbpo`, and leave the decisions log."""
+    return dataclasses.replace(entry, config=ControlledMBPOConfig, runner=build_mbpo, check=check_controlled_mbpo,
+                               artifacts=(*entry.artifacts, "primacy.autombpo.schedule:DECISIONS_FILE"))

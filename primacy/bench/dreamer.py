@@ -25,7 +25,7 @@ def bench_dreamer(env: str, device: torch.device, seconds: float, precision: str
         cfg = build_config("dreamer", [f"env={env}", f"device={device.type}", f"model.precision={precision}",
                                        f"behaviour.precision={precision}", *overlays, f"run.dir={tmp}",
                                        "run.progress=false", "run.tensorboard=false", "run.checkpoint_every=0"])
-        run = Dreamer(cfg, RunDir(tmp))
+        run = Dreamer([cfg], [RunDir(tmp)])
         run.shell.start()
         while len(run.replay) < 2 * cfg.batch_length:
             run.env_step()  # uniform random actions (the prefill)

@@ -26,6 +26,7 @@ from primacy.envs.snapshot import backend_for, restore_env, snapshot_env
 from primacy.metrics.plasticity import dormant_fraction, effective_rank, parameter_norm
 from primacy.nn.ensemble import precision_note
 from primacy.nn.reset import ResetSpec, reset_
+from primacy.run.algorithm import only_seed
 from primacy.run.counters import Counters
 from primacy.run.metrics import Metric
 from primacy.run.rundir import RunDir
@@ -133,17 +134,21 @@ class PlasticityBatch:
 
 
 class Dreamer:
-    """The parts of one DreamerV2 run and the steps :func:`train` calls.
+    """The parts of one DreamerV2 run and the steps :func:`train` calls. Built as every run is
+    (``run/algorithm.py``), with one seed: several are refused.
 
     Args:
-        cfg: the resolved config.
-        run_dir: the (locked) run directory.
-        checkpoint: the loaded checkpoint when resuming.
+        cfgs: the resolved config, in a list of one.
+        run_dirs: the (locked) run directory, in a list of one.
+        checkpoints: the loaded checkpoint when resuming, in a list of one.
     """
 
-    def __init__(self, cfg: DreamerConfig, run_dir: RunDir, checkpoint: dict[str, Any] | None = None):
+    def __init__(self, cfgs: list[DreamerConfig], run_dirs: list[RunDir],
+                 checkpoints: list[dict[str, Any]] | None = None):
+        cfg, run_dir, checkpoint = only_seed("dreamer", cfgs, run_dirs, checkpoints)
         self.cfg = cfg
         self.shell = shell = RunShell(run_dir, cfg, METRICS, cfg.eval.every, checkpoint)
+        self.shells = [shell]
         self.gen, dev = shell.seeds["main"], shell.device
         env = make_env(cfg, cfg.seed)
         backend_for(env)  # an env that cannot be snapshotted is refused now, not at the first checkpoint
@@ -173,6 +178,9 @@ class Dreamer:
                                            "actor-critic": cfg.behaviour.precision}, dev))
         shell.notes.append(f"replay: {run_dir.path / REPLAY_DIR} (chunks of {cfg.replay.chunk} steps, written as "
                            f"they fill); {sum(p.numel() for p in self.wm.parameters()):,} world-model parameters")
+
+    def start(self) -> None:
+        self.shell.start()
 
     def train(self) -> None:
         train(self)

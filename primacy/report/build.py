@@ -25,13 +25,13 @@ from typing import Any
 
 import numpy as np
 
+from primacy.drivers.sweep.sweepdir import DEFAULT_SCORE_LAST
 from primacy.report.figures import curve_figure, panel_figure, settings_by_task
 from primacy.report.load import RunData, load_runs
 from primacy.report.paper import human_normalised, paper_aggregate, paper_cell, paper_note, utd_axes
 from primacy.report.stats import RESAMPLES, aggregate, bootstrap_ci, final_score, probability_of_improvement
 from primacy.report.tables import Cell, Table, to_latex, to_markdown
 from primacy.run.score import Report
-from primacy.sweep.sweepdir import DEFAULT_SCORE_LAST
 
 __all__ = ["write_report"]
 

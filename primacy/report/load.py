@@ -15,10 +15,10 @@ from typing import Any
 import numpy as np
 import yaml
 
+from primacy.drivers.sweep.sweepdir import SweepDir
 from primacy.run.logger import read_metrics
 from primacy.run.rundir import RunDir
 from primacy.run.score import RETURN, Score
-from primacy.sweep.sweepdir import SweepDir
 
 __all__ = ["RunData", "load_runs", "reset_steps"]
 
@@ -83,7 +83,7 @@ def _flat(d: dict[str, Any], prefix: str = "") -> dict[str, Any]:
 
 def _score(algo: str) -> Score:
     """The score the registry entry of ``algo`` declares (the return for a name it does not know)."""
-    from primacy.api import programs  # the registry and the drivers: above this reader, imported when read
+    from primacy.drivers import programs  # the registry and the drivers, below this reader
 
     entry = programs().get(algo)
     return RETURN if entry is None else entry.score

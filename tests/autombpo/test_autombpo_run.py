@@ -13,10 +13,10 @@ from primacy.api import open_run
 from primacy.autombpo import training
 from primacy.autombpo.controller import Controller
 from primacy.autombpo.controller_file import read_controller, write_controller
-from primacy.autombpo.episodes import Curve, read_episode
 from primacy.autombpo.knobs import HEADS, KnobBounds, Knobs, apply_actions
 from primacy.autombpo.schedule import DECISIONS_FILE
 from primacy.autombpo.state import RETURN_SCALE, STATE_NAMES
+from primacy.drivers.autombpo_episodes import Curve, read_episode
 from primacy.errors import RunError
 from primacy.mbpo.loop import MBPO
 from primacy.run.logger import read_metrics
@@ -197,8 +197,9 @@ def baseline(tmp_path_factory):
 
 
 def _train_controller(baseline: Path, run_dir: Path) -> Path:
-    return api.train("autombpo", [f"env={ENV}", "overlay=tiny", f"baseline={baseline}", "epochs=2", "runs=1",
-                                  f"run.dir={run_dir}", "jobs=1", "run.tensorboard=false"])
+    [trained] = api.train("autombpo", [f"env={ENV}", "overlay=tiny", f"baseline={baseline}", "epochs=2", "runs=1",
+                                       f"run.dir={run_dir}", "jobs=1", "run.tensorboard=false"])
+    return trained
 
 
 @pytest.fixture(scope="module")

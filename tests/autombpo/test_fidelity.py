@@ -10,13 +10,13 @@ import torch
 from primacy.api import open_run, program
 from primacy.autombpo.controller import Controller
 from primacy.autombpo.controller_file import write_controller
-from primacy.autombpo.episodes import Episode
 from primacy.autombpo.knobs import KnobBounds, Knobs, apply_actions
 from primacy.autombpo.schedule import DECISIONS_FILE, q_loss_batch
 from primacy.autombpo.state import STATE_NAMES
-from primacy.autombpo.training import minibatch, trained_heads
 from primacy.config import build_config
 from primacy.data.replay import ReplayBuffer
+from primacy.drivers.autombpo_episodes import Episode
+from primacy.drivers.autombpo_training import minibatch, trained_heads
 from primacy.run.logger import read_metrics
 
 TINY = ["overlay=tiny", "run.tensorboard=false"]

@@ -96,7 +96,7 @@ def test_mbpo_and_sac_train_on_a_users_env_and_resume_exactly(user_envs, tmp_pat
     main(["train", "sac", *[s for s in SETTINGS if not s.startswith("termination")], f"run.dir={tmp_path}/sac",
           "total_steps=300"])
     assert (tmp_path / "sac" / "done.json").exists()
-    ref = api.train("mbpo", [*SETTINGS, f"run.dir={tmp_path}/ref"])
+    [ref] = api.train("mbpo", [*SETTINGS, f"run.dir={tmp_path}/ref"])
     original = OffPolicyLearner.update
 
     def crash(self, n, batches=None):
@@ -119,7 +119,7 @@ def test_mbpo_and_sac_train_on_a_users_env_and_resume_exactly(user_envs, tmp_pat
 def test_an_env_that_cannot_be_snapshotted_resumes_by_restarting_its_episode(user_envs, tmp_path, monkeypatch,
                                                                               crash_at, capsys):
     settings = [*SETTINGS, "env=user_envs:Opaque"]
-    ref = api.train("mbpo", [*settings, f"run.dir={tmp_path}/ref"])
+    [ref] = api.train("mbpo", [*settings, f"run.dir={tmp_path}/ref"])
     assert "no snapshot backend (world is not plain data)" in capsys.readouterr().err
     crash_at(430)  # after the checkpoint at 400, 40 steps into an episode of 60
     with pytest.raises(Interrupted):

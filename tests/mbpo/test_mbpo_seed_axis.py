@@ -58,7 +58,7 @@ def test_the_first_model_training_of_a_seed_is_its_single_run_s(tmp_path):
     bootstrap, epochs, early stopping, elites) and its diagnostics give the single run's numbers."""
     settings = [*SETTINGS, "total_steps=200"]
     group = api.train("mbpo", [*settings, "seeds=0,1", f"run.dir={tmp_path}/group"])
-    single = api.train("mbpo", [*settings, "seed=1", f"run.dir={tmp_path}/single"])
+    [single] = api.train("mbpo", [*settings, "seed=1", f"run.dir={tmp_path}/single"])
     mine, theirs = _rows(group[1])[-1], _rows(single)[-1]
     assert mine["env_step"] == theirs["env_step"] == "200"
     keys = [k for k in theirs if k.startswith("model_") and theirs[k] != ""]

@@ -156,9 +156,9 @@ def test_the_probe_sweep_records_its_stream_and_reports_error_curves_and_a_table
     without reset and the two reset variants at 10x; the report draws the error curves and tables the final
     error on the next window under the preset's labels."""
     from primacy.api import program
+    from primacy.drivers.sweep.runner import run_sweep
+    from primacy.drivers.sweep.spec import expand
     from primacy.report.build import write_report
-    from primacy.sweep.runner import run_sweep
-    from primacy.sweep.spec import expand
 
     status = run_sweep(expand("probe-smoke", sweep_dir=tmp_path), tmp_path, jobs=2, echo=lambda s: None,
                        lookup=program, seed_axis=True)  # both seeds of a setting in one process

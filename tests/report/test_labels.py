@@ -5,12 +5,12 @@ import json
 import pytest
 
 from primacy.config import ConfigError
+from primacy.drivers.sweep.spec import expand
 from primacy.report.build import write_report
-from primacy.sweep.spec import expand
 
 
 def test_every_preset_names_every_setting_and_no_two_share_a_name():
-    from primacy.sweep.spec import list_presets
+    from primacy.drivers.sweep.spec import list_presets
 
     for name in list_presets():
         spec = expand(name)
@@ -26,7 +26,7 @@ def test_a_label_that_leaves_out_an_axis_is_refused(tmp_path, monkeypatch):
     preset = tmp_path / "mine.yaml"
     preset.write_text("groups:\n  g:\n    axes: {model.utd_mult: [1, 10], reset.target: [none, model]}\n"
                       "labels:\n  g: \"MBPO {model.utd_mult}x\"\n")
-    monkeypatch.setattr("primacy.sweep.spec._preset_dir", lambda: tmp_path)
+    monkeypatch.setattr("primacy.drivers.sweep.spec._preset_dir", lambda: tmp_path)
     with pytest.raises(ConfigError, match=r"labels.g does not name its axis reset.target"):
         expand("mine")
 

@@ -168,8 +168,8 @@ def _atari_sweep(root, score_last):
 
 
 def test_the_atari_sweep_is_scored_by_its_declared_rule_and_the_report_says_so(tmp_path):
+    from primacy.drivers.sweep.spec import expand
     from primacy.report.build import write_report
-    from primacy.sweep.spec import expand
 
     assert expand("atari100k").score_last == 1 and expand("atari100k-smoke").score_last == 1
     assert expand("dmc").score_last == 1 and expand("table9").score_last is None  # MBPO: the default mean of 5

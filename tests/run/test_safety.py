@@ -204,7 +204,7 @@ def test_the_run_shell_imports_no_algorithm_and_the_graph_has_no_cycle():
     for mod, deps in graph.items():
         if mod.startswith("primacy.run"):
             assert not [d for d in deps if d.startswith(algorithms)], (mod, deps)
-        if mod.startswith(("primacy.sweep", "primacy.report")):
+        if mod.startswith(("primacy.drivers.sweep", "primacy.report")):
             assert not [d for d in deps if d.startswith(("primacy.agents", "primacy.mbpo", "primacy.modelfree"))]
         if mod.startswith("primacy.mbpo"):  # AutoMBPO plugs into MBPO's schedule hook; MBPO does not know it
             assert not [d for d in deps if d.startswith("primacy.autombpo")], (mod, deps)
@@ -229,3 +229,48 @@ def test_the_run_shell_imports_no_algorithm_and_the_graph_has_no_cycle():
     for mod in sorted(graph):
         if mod not in state:
             visit(mod, [])
+
+
+def _layers() -> list[list[str]]:
+    """The README's code-layout picture, top to bottom: each line's modules and folders (``drivers``,
+    ``cli.py``), as package-relative names (``drivers``, ``cli``)."""
+    text = (Path(primacy.__file__).parents[1] / "README.md").read_text()
+    block = text.split("## Code layout", 1)[1].split("```", 2)[1]
+    layers = []
+    for line in block.splitlines():
+        names = line.split("#", 1)[0].split()
+        if line.startswith("  ") and names:
+            layers.append([n.removesuffix("/").removesuffix(".py") for n in names])
+    return layers
+
+
+def test_every_import_points_down_the_readmes_layout():
+    """No module imports from a line of the README's layout above its own (a lower layer up to a higher one)."""
+    root = Path(primacy.__file__).parent
+    layers = _layers()
+    rank = {name: i for i, names in enumerate(layers) for name in names}
+    assert "drivers" in rank and "run" in rank and rank["drivers"] < rank["algos"] < rank["mbpo"] < rank["run"]
+
+    def layer(module: str) -> int | None:
+        parts = module.split(".")
+        return rank.get(parts[1]) if len(parts) > 1 else None
+
+    modules = {".".join(("primacy", *p.relative_to(root).with_suffix("").parts)).removesuffix(".__init__"): p
+               for p in root.rglob("*.py")}
+    unplaced = sorted(m for m in modules if m != "primacy" and layer(m) is None)
+    assert not unplaced, f"modules the README's layout does not place: {unplaced}"
+    upward = [f"{mod} -> {dep}" for mod, path in modules.items() if layer(mod) is not None
+              for dep in sorted(_imports(path)) if (d := layer(dep)) is not None and d < layer(mod)]
+    assert not upward, "imports from a higher layer:\n" + "\n".join(upward)
+
+
+def test_looking_up_an_algorithm_imports_no_driver():
+    """``program(...)`` finds the registry's entries and the drivers' without importing a driver's module (the
+    controller training, sweeps): they are imported when a run is built."""
+    import subprocess
+    import sys
+
+    code = ("import sys; from primacy.drivers import program; program('sac'); program('mbpo'); program('autombpo'); "
+            "print(sorted(m for m in sys.modules if m.startswith('primacy.drivers.')))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]", out

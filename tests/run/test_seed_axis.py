@@ -75,7 +75,7 @@ def test_a_seed_starts_as_its_single_run_and_checkpoints_in_its_format(tmp_path,
     update every metric equals the single run's, and its checkpoint holds a one-agent SAC of the same shapes."""
     settings = [*SETTINGS, "total_steps=150", "eval.every=150"]
     group = api.train("sac", [*settings, "seeds=0,1", f"run.dir={tmp_path}/group-s{{seed}}"])
-    single = api.train("sac", [*settings, "seed=1", f"run.dir={tmp_path / 'single'}"])
+    [single] = api.train("sac", [*settings, "seed=1", f"run.dir={tmp_path / 'single'}"])
     assert group[1].name == "group-s1"
     assert _metrics(group[1]) == _metrics(single) and _metrics(group[0]) != _metrics(single)
     # no update yet (warm-up): the same tensors, shapes and optimizer states

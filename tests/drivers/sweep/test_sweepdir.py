@@ -3,12 +3,12 @@
 import json
 
 from primacy.config import run_path_keys
+from primacy.drivers.sweep.runner import _Status, _write_manifest, finished_runs
+from primacy.drivers.sweep.spec import RunSpec, SweepSpec, expand
+from primacy.drivers.sweep.sweepdir import SweepDir
 from primacy.report.load import load_runs
 from primacy.report.paper import utd_axes
 from primacy.run.rundir import RunDir
-from primacy.sweep.runner import _Status, _write_manifest, finished_runs
-from primacy.sweep.spec import RunSpec, SweepSpec, expand
-from primacy.sweep.sweepdir import SweepDir
 
 
 def test_the_layout_keeps_its_file_names(tmp_path):

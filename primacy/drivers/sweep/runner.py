@@ -1,6 +1,6 @@
 """Running a sweep: each run in its own process, on a local pool or on a Ray cluster.
 
-The sweep directory (:class:`~primacy.sweep.sweepdir.SweepDir`) holds the expanded runs,
+The sweep directory (:class:`~primacy.drivers.sweep.sweepdir.SweepDir`) holds the expanded runs,
 each run's state (``done``, ``failed`` with its error, ``skipped``) and one run directory
 per run, with the run's own output beside its files.
 
@@ -25,11 +25,12 @@ from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
 
-from primacy.algos import Algorithm, algorithm
+from primacy.algos import algorithm
 from primacy.config import ConfigError, build_config, run_path_keys
+from primacy.drivers.sweep.spec import RunSpec, SweepSpec
+from primacy.drivers.sweep.sweepdir import SweepDir
+from primacy.run.algorithm import Algorithm
 from primacy.run.rundir import RunDir, result_key
-from primacy.sweep.spec import RunSpec, SweepSpec
-from primacy.sweep.sweepdir import SweepDir
 
 __all__ = ["command_for", "job_command", "launch_order", "plan", "run_sweep", "seed_jobs", "validate_runs"]
 
@@ -62,7 +63,7 @@ def _without_seed(settings: list[str]) -> list[str]:
 
 Lookup = Callable[[str], Algorithm]
 """Name → registry entry of what a run trains: ``algos.algorithm`` (the default), or the command line's
-``api.program``, which also knows the drivers above the registry (programs that run other runs)."""
+``drivers.program``, which also knows the drivers above the registry (programs that run other runs)."""
 
 
 def seed_jobs(sweep_dir: Path, runs: list[tuple[RunSpec, str]], group_new: bool = True,

@@ -13,14 +13,14 @@ import pytest
 from primacy.api import program
 from primacy.cli import main
 from primacy.config import ConfigError
-from primacy.sweep.runner import run_sweep
-from primacy.sweep.spec import expand, list_presets
+from primacy.drivers.sweep.runner import run_sweep
+from primacy.drivers.sweep.spec import expand, list_presets
 
 PAPER = ["fig2", "fig3", "fig4", "sec42", "table9", "table11", "table12", "table13", "table14"]
 
 
 def test_every_paper_preset_and_its_smoke_variant_expand_and_validate():
-    from primacy.sweep.runner import validate_runs
+    from primacy.drivers.sweep.runner import validate_runs
 
     assert set(list_presets()) >= {*PAPER, *(f"{p}-smoke" for p in PAPER)}
     sizes = {"fig2": 20, "fig3": 50, "fig4": 10, "sec42": 44, "table9": 160, "table11": 160, "table12": 80,
@@ -137,7 +137,7 @@ def test_failed_runs_are_reported_and_do_not_stop_the_others_then_restart_skips(
 
 
 def test_runs_start_seed_by_seed_so_a_stopped_sweep_has_every_setting():
-    from primacy.sweep.runner import launch_order
+    from primacy.drivers.sweep.runner import launch_order
 
     spec = expand("table9-smoke")  # preset order: every seed of a setting, then the next setting
     assert [r.seed for r in spec.runs[:4]] == [0, 1, 0, 1]
@@ -170,7 +170,7 @@ groups:
     assert {v["state"] for v in status.values()} == {"done"}
     spec = expand(str(preset), sweep_dir=tmp_path / "s2")
     # a dependency that fails at run time: its policy file is corrupt
-    from primacy.sweep.spec import RunSpec
+    from primacy.drivers.sweep.spec import RunSpec
 
     bad_first = RunSpec("first-x-s0", "first", "sac", "InvertedPendulum-v5", 0, {},
                         ["env=InvertedPendulum-v5", "overlay=tiny", "total_steps=200", f"init.policy={tmp_path}"])
@@ -297,7 +297,7 @@ def test_sec42_measures_model_error_on_the_10x_runs():
 
 
 def test_every_sweep_preset_accepts_the_paper_code_overlay():
-    from primacy.sweep.runner import validate_runs
+    from primacy.drivers.sweep.runner import validate_runs
 
     for name in PAPER:
         spec = expand(f"{name}-smoke", ["overlay=paper_code"])
@@ -378,7 +378,7 @@ def test_seed_axis_sweep_trains_the_seeds_of_a_setting_in_one_process(tmp_path, 
 
 
 def test_a_finished_run_prints_the_sweeps_elapsed_time_and_what_is_left():
-    from primacy.sweep.runner import _eta
+    from primacy.drivers.sweep.runner import _eta
 
     assert _eta(100.0, 2, 3) == ", 0:01:40 elapsed, about 0:02:30 left"  # 50 s a run so far, 3 runs left
     assert _eta(3725.0, 4, 0) == ", 1:02:05 elapsed"

@@ -7,7 +7,7 @@ Each stage (one "step" of the run shell, one row of ``metrics.csv``, one checkpo
 2. ``runs`` shortened MBPO runs (warm-up + ``epochs`` epochs, the ``mbpo`` settings) are driven
    by it, on the sweep backends (a local process pool or Ray), as a sweep in the stage folder;
 3. each run's decisions get their reward-to-go against the baseline curve
-   (``autombpo/episodes.py``), and PPO-clip takes ``ppo.updates`` minibatch steps.
+   (``drivers/autombpo_episodes.py``), and PPO-clip takes ``ppo.updates`` minibatch steps.
 
 Where this differs from the original, and why:
 
@@ -35,26 +35,25 @@ from typing import Any
 
 import torch
 
-from primacy.algos import Algorithm
 from primacy.autombpo.config import AutoMBPOTrainConfig
 from primacy.autombpo.controller import Controller, ppo_clip_loss
 from primacy.autombpo.controller_file import CONTROLLER_FILE, write_controller
-from primacy.autombpo.episodes import Curve, Episode, baseline_curve, read_episode
 from primacy.autombpo.knobs import HEADS
 from primacy.autombpo.state import STATE_DIM
 from primacy.config import build_config
+from primacy.drivers.autombpo_episodes import Curve, Episode, baseline_curve, read_episode
+from primacy.drivers.sweep.runner import run_sweep
+from primacy.drivers.sweep.spec import RunSpec, SweepSpec
+from primacy.drivers.sweep.sweepdir import SweepDir
 from primacy.errors import ConfigError, RunError
+from primacy.run.algorithm import only_seed
 from primacy.run.checkpoint import atomic_write
 from primacy.run.counters import Counters
 from primacy.run.metrics import Metric
 from primacy.run.rundir import RunDir
-from primacy.run.score import Report, Score
 from primacy.run.shell import RunShell
-from primacy.sweep.runner import run_sweep
-from primacy.sweep.spec import RunSpec, SweepSpec
-from primacy.sweep.sweepdir import SweepDir
 
-__all__ = ["CONTROLLER_TRAINING", "METRICS", "STAGES", "ControllerTraining", "check_autombpo", "check_baseline",
+__all__ = ["METRICS", "STAGES", "ControllerTraining", "check_autombpo", "check_baseline",
            "episode_settings", "minibatch", "trained_heads"]
 
 STAGES = "stages"
@@ -122,11 +121,15 @@ def _epsilon(stage: int, cfg: AutoMBPOTrainConfig) -> float:
 
 
 class ControllerTraining:
-    """The stages of one controller training (what ``primacy train autombpo`` builds)."""
+    """The stages of one controller training (what ``primacy train autombpo`` builds), built as every run is
+    (``run/algorithm.py``), with one seed."""
 
-    def __init__(self, cfg: AutoMBPOTrainConfig, run_dir: RunDir, checkpoint: dict[str, Any] | None = None):
+    def __init__(self, cfgs: list[AutoMBPOTrainConfig], run_dirs: list[RunDir],
+                 checkpoints: list[dict[str, Any]] | None = None):
+        cfg, run_dir, checkpoint = only_seed("autombpo", cfgs, run_dirs, checkpoints)
         self.cfg, self.dir = cfg, run_dir
         self.shell = shell = RunShell(run_dir, cfg, METRICS, 1, checkpoint)
+        self.shells = [shell]
         self.controller = Controller(STATE_DIM, cfg.ppo.hidden)  # from the run's seeded global stream
         self.optim = torch.optim.Adam(self.controller.parameters(), lr=cfg.ppo.lr)
         self.counters = Counters(best_score=float("-inf"), best_stage=-1)
@@ -139,6 +142,9 @@ class ControllerTraining:
         self.baseline: Curve = baseline_curve(cfg.baseline, cfg.env, self.steps)
         shell.notes.append(f"controller training: {cfg.stages} stages x {cfg.runs} MBPO runs of {self.steps:,} "
                            f"env steps on {cfg.env} ({cfg.backend.value} backend)")
+
+    def start(self) -> None:
+        self.shell.start()
 
     def train(self) -> None:
         if self.shell.step == 0 and not self.dir.checkpoint.exists():
@@ -226,13 +232,3 @@ class ControllerTraining:
             total += float(loss.detach())
             clipped = float(clip)
         return {"ppo_loss": total / ppo.updates, "ppo_clip_fraction": clipped}
-
-
-CONTROLLER_TRAINING = Algorithm(
-    "autombpo", "AutoMBPO controller training, the scheduling baseline (Sec. 4.3, Fig. 15)", AutoMBPOTrainConfig,
-    ControllerTraining, "autombpo", lambda env: "default", check_autombpo, check_inputs=check_baseline,
-    score=Score("stage_score", label="stage score (return above the baseline / scale)", x_label="stage",
-                spread="± std over runs", report=Report.curves),
-    artifacts=("primacy.autombpo.controller_file:CONTROLLER_FILE", "primacy.autombpo.training:STAGES"))
-"""The controller training as the command line runs it (``primacy train autombpo``): a driver of MBPO
-sweeps, so not in the algorithm registry, which it depends on (``api.program`` finds it)."""
