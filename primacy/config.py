@@ -207,5 +207,5 @@ def run_path_keys(configs: tuple[type, ...] | None = None) -> frozenset[str]:
                 keys.add(f"{prefix}{f.name}")
         return keys
 
-    configs = [entry.config for entry in ALGORITHMS.values()] if configs is None else configs
-    return frozenset().union(*(marked(config(), "") for config in configs))
+    types = [entry.config for entry in ALGORITHMS.values()] if configs is None else list(configs)
+    return frozenset().union(*(marked(config(), "") for config in types))

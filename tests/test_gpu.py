@@ -57,7 +57,8 @@ def test_cuda_graphs_run_resumes_bit_identically_and_captures(tmp_path, target):
     ref = _graphed_run(tmp_path / "ref", target)
     # the agent reset drops Adam state (optimizer="fresh"): its graph records again; a model reset
     # zeroes moments in place, so the model's graph stays
-    assert ref.learner.agent._graph.captures == (2 if target == "agent" else 1) and ref.model_graph.captures == 1
+    assert ref.learner.agent._graph.captures == (2 if target == "agent" else 1)
+    assert ref.model_learner.graph.captures == 1
     with pytest.raises(KeyboardInterrupt):
         _graphed_run(tmp_path / "run", target, crash_at=450)
     _graphed_run(tmp_path / "run", target, resume=True)

@@ -9,7 +9,7 @@ seed's parts (its slice of the SAC included) on its shell, and offers the steps 
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import torch
@@ -99,12 +99,6 @@ class OffPolicyLearner:
     def seeds(self) -> int:
         return len(self.shells)
 
-    def init_seeds(self) -> None:
-        """Each seed's initial weights as its single run draws them (the global RNG seeded with its seed)."""
-        for s, c in enumerate(self.cfgs):
-            torch.manual_seed(c.seed)
-            self.agent.init_seed(s)
-
     def record_action_log_probs(self, warmup_log_prob: float) -> None:
         """From now on keep, per seed, the log-density of each collected action under the policy that drew
         it (a checkpoint part, ``action_log_probs``): the agent's for its own actions, ``warmup_log_prob``
@@ -142,7 +136,7 @@ class OffPolicyLearner:
             metrics.append(out)
         return metrics
 
-    def update(self, n: int, batches: list[Batches] | None = None) -> PerSeed:
+    def update(self, n: int, batches: Sequence[Batches] | None = None) -> PerSeed:
         """``n`` SAC updates of every seed, seed ``s`` on ``batches[s](n, its generator)`` (default: uniform
         D_env batches), each ``[n, B, ...]``."""
         if n <= 0:

@@ -17,13 +17,14 @@ entry to give ``primacy train mbpo`` the controller; the setting that switches i
 from __future__ import annotations
 
 import dataclasses
-from typing import Any
+from typing import Any, cast
 
 from primacy.autombpo.config import ControlledMBPOConfig
 from primacy.autombpo.controller_file import read_controller
 from primacy.autombpo.knobs import KnobBounds
 from primacy.autombpo.schedule import DECISIONS_FILE, SCHEDULE_METRICS, UNIFORM_LOG_PROB, AutoSchedule
 from primacy.fields import need
+from primacy.mbpo.config import MBPOConfig
 from primacy.mbpo.loop import MBPO
 from primacy.mbpo.schedule_hook import Knobs
 from primacy.mbpo.validate import check_mbpo
@@ -40,7 +41,7 @@ class AutoMBPOPlugin:
     metrics = SCHEDULE_METRICS
 
     def build(self, run: MBPO) -> AutoSchedule:
-        cfg = run.cfg
+        cfg = cast(ControlledMBPOConfig, run.cfg)
         auto = cfg.autombpo
         bounds = KnobBounds(cfg.agent.batch_size, auto.max_utd, auto.max_length or cfg.rollout.max_length)
         initial = Knobs(cfg.real_ratio, auto.start_utd, cfg.rollout.min_length)  # the original's start
@@ -56,7 +57,7 @@ def build_mbpo(cfgs: list[ControlledMBPOConfig], run_dirs: list[RunDir],
                checkpoints: list[dict[str, Any]] | None = None) -> MBPO:
     """An MBPO run of ``len(cfgs)`` seeds, scheduled by the controller when ``autombpo.controller`` is set
     (one seed only: the config refuses ``seeds=`` with a controller)."""
-    return MBPO(cfgs, run_dirs, checkpoints, AUTOMBPO if cfgs[0].autombpo.enabled else None)
+    return MBPO(cast(list[MBPOConfig], cfgs), run_dirs, checkpoints, AUTOMBPO if cfgs[0].autombpo.enabled else None)
 
 
 def check_controlled_mbpo(cfg: ControlledMBPOConfig) -> None:

@@ -191,7 +191,9 @@ class ControllerTraining:
 
     def _run_stage(self, folder: Path, frozen: Path, k: int, eps: float) -> list[Episode]:
         spec, cfg = self._specs(k, frozen, eps), self.cfg
-        echo = self.shell.log.print
+        log = self.shell.log
+        assert log is not None, "the shell is started before the stages run"
+        echo = log.print
         for attempt in range(2):  # a failed run is retried once: it resumes from its last checkpoint
             status = run_sweep(spec, folder, backend=cfg.backend.value, jobs=cfg.jobs, threads=cfg.threads,
                                address=cfg.address or None, echo=echo, reuse=False)

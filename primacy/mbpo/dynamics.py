@@ -174,6 +174,9 @@ class ProbabilisticEnsemble(nn.Module):
         bounds = (seeds, 1, 1, self.target_dim)  # the leaves broadcast as they are: no view in the gradient's path
         self.max_logvar = nn.Parameter(torch.full(bounds, float(cfg.logvar_max_init)))
         self.min_logvar = nn.Parameter(torch.full(bounds, float(cfg.logvar_min_init)))
+        self.input_mean: torch.Tensor  # buffers (typed for the checker)
+        self.input_std: torch.Tensor
+        self.elites: torch.Tensor
         self.register_buffer("input_mean", torch.zeros(seeds, in_dim))
         self.register_buffer("input_std", torch.ones(seeds, in_dim))
         self.register_buffer("elites", torch.arange(cfg.elites).repeat(seeds, 1))

@@ -9,6 +9,7 @@ per seed.
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Any
 
@@ -19,45 +20,25 @@ from primacy.envs import target_entropy, termination_fn
 from primacy.envs.user_termination import load_termination
 from primacy.mbpo.cadence import Cadence
 from primacy.mbpo.config import TERMINATION_AUTO, TERMINATION_LEARNED, TERMINATION_NEVER, MBPOConfig, ResetTarget
-from primacy.mbpo.dynamics import ProbabilisticEnsemble
 from primacy.mbpo.learned_termination import TERM_METRICS, TerminationHead, make_term_optimizer, train_termination
 from primacy.mbpo.mixing import BatchMixer
+from primacy.mbpo.model_learner import MODEL_METRICS, ModelLearner
 from primacy.mbpo.rollout import branched_rollout, model_buffer_capacity, rollout_batch, rollout_length
 from primacy.mbpo.schedule_hook import ScheduleHook, SchedulePlugin
-from primacy.mbpo.trainer import make_optimizer, minibatch_step, train_ensemble
 from primacy.metrics.model_error import model_errors
-from primacy.metrics.plasticity import plasticity, plasticity_metrics
+from primacy.metrics.plasticity import plasticity_metrics
 from primacy.nn.ensemble import precision_note
-from primacy.nn.reset import reset_
 from primacy.nn.seed_slices import seed_views
-from primacy.nn.step_graph import StepGraph
-from primacy.run.counters import Counters
 from primacy.run.memory import human
 from primacy.run.metrics import Metric, PerSeed
 from primacy.run.rundir import RunDir
 from primacy.run.seeding import init_per_seed, same_but_seed
 from primacy.run.shell import end_steps, group_shells, start_shells
 
-__all__ = ["MBPO", "METRICS", "MODEL_METRICS", "train"]
+__all__ = ["MBPO", "METRICS", "train"]
 
 _ERR = {"recent": "the newest diag.batch D_env transitions", "uniform": "diag.batch uniform D_env transitions",
         "reserved": "diag.batch fixed transitions of diag.reserved_buffer (Sec. 4.2)"}
-
-MODEL_METRICS = [
-    Metric("model_train_loss", "mean training loss (NLL + bounds + weight decay) of the last epoch"),
-    Metric("model_train_nll", "mean Gaussian NLL of the last epoch"),
-    Metric("model_holdout_mse", "holdout MSE of the mean prediction, mean over the elites"),
-    Metric("model_holdout_mse_all", "holdout MSE of the mean prediction, mean over all members"),
-    Metric("model_epochs", "epochs of the last model training"),
-    Metric("model_updates", "gradient steps of the last model training"),
-    Metric("model_best_epoch_mean", "members' mean epoch of their kept (best holdout) weights"),
-    Metric("model_max_logvar", "mean learned upper log-variance bound"),
-    Metric("model_min_logvar", "mean learned lower log-variance bound"),
-    Metric("model_train_size", "training transitions of the last model training"),
-    Metric("model_holdout_size", "holdout transitions of the last model training"),
-    Metric("model_trainings", "model trainings so far"),
-]
-"""The statistics of a model training (``train_ensemble``'s, and the count), as MBPO and the probe log them."""
 
 METRICS = [
     *AGENT_METRICS[:3],
@@ -141,13 +122,11 @@ class MBPO:
                                f"D_model up to {human(capacity * per)} ({capacity:,} at k={cfg.rollout.max_length}), "
                                "allocated as they fill (each seed's)")
         shells[0].notes.append(precision_note({"agent": cfg.agent.precision, "model": cfg.model.precision}, dev))
-        self.model = ProbabilisticEnsemble(o, a, cfg.model, seeds=seeds).to(dev)
-        self.model_optim = make_optimizer(self.model, cfg.model)
-        self.model_graph = StepGraph(minibatch_step(self.model, self.model_optim, cfg.model), [self.model],
-                                     [self.model_optim], enabled=cfg.cuda_graphs)
+        self.model_learner = ModelLearner(o, a, cfg.model, shells, self.gens, graphs=cfg.cuda_graphs)
+        self.model = self.model_learner.model
         self.term_head = TerminationHead(o, a, cfg.term, seeds).to(dev) if learned else None
-        inits = [learner.agent.init_seed, self.model.init_seed] + ([self.term_head.init_seed] if learned else [])
-        init_per_seed([c.seed for c in cfgs], *inits)
+        inits = [learner.agent.init_seed, self.model_learner.init_seed]
+        init_per_seed([c.seed for c in cfgs], *inits, *([self.term_head.init_seed] if self.term_head else []))
         if self.term_head is not None:
             self.term_optim = make_term_optimizer(self.term_head)
             self.term_fns = [self.term_head.fn(s) for s in range(seeds)]
@@ -163,12 +142,8 @@ class MBPO:
                        for env, model in zip(learner.env_buffers, self.model_buffers, strict=True)]
         self.reserved = [fixed_subset(c.diag.reserved_buffer, c.env, (o, a), c.seed, c.diag.batch, dev)
                          if cfg.diag.reserved_buffer else None for c in cfgs]
-        self.counters = [Counters(trainings=0, stale=False) for _ in cfgs]
-        for shell, model, optim, buffer, counters in zip(shells, seed_views(self.model, seeds),
-                                                          seed_views(self.model_optim, seeds), self.model_buffers,
-                                                          self.counters, strict=True):
-            shell.declare(model=model, model_optim=optim, model_buffer=buffer, model_counters=counters)
-            shell.watch("model", self.model.parameters)
+        for shell, buffer in zip(shells, self.model_buffers, strict=True):
+            shell.declare(model_buffer=buffer)
             shell.summary = self.summary
         self.schedule: ScheduleHook | None = None
         if schedule is not None:
@@ -193,20 +168,11 @@ class MBPO:
     def train_model(self) -> PerSeed:
         """Fit every seed's ensemble on all of its D_env (early stopping, per-member best weights, elites)."""
         data = [buffer.all() for buffer in self.learner.env_buffers]
-        stats = train_ensemble(self.model, self.model_optim, data, self.cfg.model, self.gens, graph=self.model_graph)
+        out = self.model_learner.train(data)
         if self.term_head is not None:  # after the model, on the same D_env and generators
             term = train_termination(self.term_head, self.term_optim, data, self.cfg.model, self.gens)
-            stats = [{**st, **t} for st, t in zip(stats, term, strict=True)]
-        return PerSeed(self.trained(s, st) for s, st in enumerate(stats))
-
-    def trained(self, s: int, stats: dict[str, float]) -> dict[str, Any]:
-        """Seed ``s``'s metrics after a model training with ``stats``: counters, metrics and diagnostics."""
-        stats = {k: v for k, v in stats.items() if k != "seconds"}  # a clock: metrics.csv keeps one (wall_s)
-        counters = self.counters[s]
-        counters.stale = False
-        counters.trainings += 1
-        return {**{f"model_{k}": float(v) for k, v in stats.items()}, "model_trainings": counters.trainings,
-                **self.diagnostics(s)}
+            out = [{**st, **{f"model_{k}": float(v) for k, v in t.items()}} for st, t in zip(out, term, strict=True)]
+        return PerSeed({**st, **self.diagnostics(s)} for s, st in enumerate(out))
 
     def diagnostics(self, s: int) -> dict[str, float]:
         """Seed ``s``'s MMSE and VME (Appendix A) on the newest and on uniformly drawn D_env transitions (and
@@ -219,15 +185,14 @@ class MBPO:
         uniform = env_buffer.sample(n, gen)
         if diag.model_error:
             batches = {"recent": env_buffer.recent(n), "uniform": uniform}
-            if self.reserved[s] is not None:
-                batches["reserved"] = self.reserved[s]
+            reserved = self.reserved[s]
+            if reserved is not None:
+                batches["reserved"] = reserved
             for name, batch in batches.items():
                 for k, v in model_errors(self.model, self.learner.agent, batch, gen, seed=s).items():
                     out[f"model_{k}_{name}"] = v
         if diag.plasticity:
-            x = self.model.standardise(uniform["obs"], uniform["act"], seed=s)
-            out.update({f"model_{k}": v for k, v in plasticity(self.model.net, x, diag.dormant_threshold,
-                                                                 self.model.rows(s)).items()})
+            out.update(self.model_learner.plasticity(s, uniform, diag.dormant_threshold))
             out.update(self.learner.plasticity(s, uniform))
         self.shells[s].scalars(out)
         return out
@@ -235,7 +200,7 @@ class MBPO:
     def rollout(self) -> PerSeed:
         """Each seed's branched rollouts of length k into its D_model (retrains a stale model first); k
         follows the schedule of epochs, or the schedule hook's setting."""
-        metrics = self.train_model() if self.counters[0].stale else PerSeed.empty(len(self.shells))
+        metrics = self.train_model() if self.model_learner.counters[0].stale else PerSeed.empty(len(self.shells))
         if self.schedule is not None:
             k = self.schedule.knobs.rollout_length
         else:
@@ -243,7 +208,7 @@ class MBPO:
         every, agent = self.cadence.rollout.every, self.learner.agent
         for s, (buffer, env_buffer) in enumerate(zip(self.model_buffers, self.learner.env_buffers, strict=True)):
             buffer.set_capacity(model_buffer_capacity(k, self.cfg.rollout, every))
-            out = branched_rollout(self.model, lambda obs, s=s: agent.act(obs, seed=s), env_buffer, buffer,
+            out = branched_rollout(self.model, functools.partial(agent.act, seed=s), env_buffer, buffer,
                                    rollout_batch(self.cfg.rollout, every), k, self.term_fns[s], self.gens[s], seed=s)
             metrics[s] |= {"rollout_length": k, "rollout_mean_length": out["mean_length"],
                            "rollout_buffer_size": len(buffer)}
@@ -267,17 +232,12 @@ class MBPO:
         """Reset every seed's world model (the paper's method) or agent, and log the events."""
         if self.cfg.reset.target is ResetTarget.agent:
             return self.learner.reset_agent()
-        m, out = self.model.members_per_seed, PerSeed()
-        for s, counters in enumerate(self.counters):  # the reset config is a ResetSpec (layers, members, alpha, ...)
-            report = reset_(self.model.net, self.cfg.reset, generator=self.gens[s], optimizer=self.model_optim,
-                            block=(s * m, m))
-            counters.stale = True
-            out.append(self.learner.record_reset(s, "model", report.describe()))
-        return out
+        reports = self.model_learner.reset(self.cfg.reset)  # the reset config is a ResetSpec (layers, members, ...)
+        return PerSeed(self.learner.record_reset(s, "model", r.describe()) for s, r in enumerate(reports))
 
     # ------------------------------------------------------------------ evaluation
     def evaluate(self, s: int) -> dict[str, Any]:
-        return {**self.learner.evaluate(s), "model_trainings": self.counters[s].trainings}
+        return {**self.learner.evaluate(s), "model_trainings": self.model_learner.counters[s].trainings}
 
     def summary(self, row: dict[str, Any]) -> str:
         return (f"return {row['eval_return']:9.1f} ± {row['eval_return_std']:7.1f} | "

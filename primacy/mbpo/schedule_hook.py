@@ -63,8 +63,15 @@ class ScheduleHook(Protocol):
 class SchedulePlugin(Protocol):
     """What builds a run's :class:`ScheduleHook` and what it adds to the run."""
 
-    name: str  # its checkpoint part
-    metrics: Sequence[Metric]
+    @property
+    def name(self) -> str:
+        """Its checkpoint part."""
+        ...
+
+    @property
+    def metrics(self) -> Sequence[Metric]:
+        """The columns its decisions add to ``metrics.csv``."""
+        ...
 
     def build(self, run: Any) -> ScheduleHook:
         """The hook of the MBPO run ``run`` (its parts are built; its shell is not started)."""

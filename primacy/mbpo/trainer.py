@@ -175,7 +175,8 @@ def holdout_split(n: int, cfg: DynamicsConfig, generator: torch.Generator, devic
 
 
 def _seed_data(model: ProbabilisticEnsemble, data: list[Batch], cfg: DynamicsConfig,
-               generators: list[torch.Generator]) -> tuple[torch.Tensor, ...]:
+               generators: list[torch.Generator]
+               ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor, list[int]]:
     """Each seed's split and scaler refit: its standardised training rows at ``s·n`` of one flat tensor,
     its holdout once per member ``[S·M, h, ...]`` (no holdout: the training set stands in), and each
     seed's holdout size ``[S]``."""

@@ -9,6 +9,11 @@ parameters, gradients and moments, so a seed's rows follow exactly the update a 
 of the same settings would make, and an inactive seed's parameters, moments and step counts
 do not move at all. Its state cuts into, and joins from, each seed's ``torch.optim.Adam``
 state dict (:meth:`seed_state`, :meth:`load_seed_states`).
+
+It is a ``torch.optim.Optimizer``: its ``state`` maps each parameter to ``exp_avg`` and ``exp_avg_sq`` (every
+seed's rows) and ``step.<s>``, seed ``s``'s step count (one shared tensor while every seed has taken every
+step), so code written against ``torch.optim.Adam``'s state (the reset operator, the step graph) reads and
+writes it as it is.
 """
 
 from __future__ import annotations
@@ -24,7 +29,7 @@ __all__ = ["SeedAdam"]
 _MOMENTS = ("exp_avg", "exp_avg_sq")
 
 
-class SeedAdam:
+class SeedAdam(torch.optim.Optimizer):
     """Adam over ``template``'s parameter groups for ``seeds`` seeds (see the module docstring).
 
     Args:
@@ -33,23 +38,20 @@ class SeedAdam:
         rows: members per seed of each parameter, in the order of the template's groups
             (0: one entry per seed, at row ``s``).
         seeds: the number of seeds ``S``.
+        shapes: each parameter's shape in one seed's state (default: its rows' shape).
     """
 
     def __init__(self, template: torch.optim.Adam, rows: list[int], seeds: int,
                  shapes: list[torch.Size] | None = None):
         if template.defaults.get("amsgrad") or template.defaults.get("decoupled_weight_decay"):
             raise ValueError("SeedAdam implements Adam with coupled weight decay, without amsgrad")
-        self.param_groups = template.param_groups
-        self.defaults = template.defaults
+        super().__init__(template.param_groups, dict(template.defaults))
         self._group_state = template.state_dict()["param_groups"]  # a one-seed Adam's, for seed_state
         self.params = [p for g in self.param_groups for p in g["params"]]
         if len(rows) != len(self.params):
             raise ValueError(f"rows has {len(rows)} entries for {len(self.params)} parameters")
-        self.rows, self.seeds = rows, seeds
-        self.shapes = shapes  # each parameter's shape in one seed's state (default: its rows' shape)
+        self.rows, self.seeds, self.shapes = rows, seeds, shapes
         self.active = [True] * seeds
-        self.moments: dict[int, dict[str, torch.Tensor]] = {}  # parameter index -> exp_avg, exp_avg_sq
-        self.steps: list[dict[int, torch.Tensor]] = [{} for _ in range(seeds)]
         self.together = True  # every seed has taken every step: the seeds share their step tensors
         self._fused = self.params[0].device.type in ("cpu", "cuda")
         self._index = index = {id(p): i for i, p in enumerate(self.params)}
@@ -62,11 +64,9 @@ class SeedAdam:
         r = self.rows[i]
         return s if r == 0 else slice(r * s, r * (s + 1))
 
-    @property
-    def state(self) -> _StateView:
-        """Each parameter's moments (the full tensors, every seed's rows), as ``torch.optim.Adam.state`` is
-        read by the reset operator: ``get(param)``, ``pop(param)`` (every seed's state of it), ``clear()``."""
-        return _StateView(self)
+    def _held(self) -> list[tuple[int, dict[str, Any]]]:
+        """The parameters with state, by index, and their state."""
+        return [(i, st) for i, p in enumerate(self.params) if (st := self.state.get(p))]
 
     def restart(self, param: torch.Tensor, rows: torch.Tensor) -> None:
         """Forget the state of ``rows`` of ``param`` (whole seeds' rows): zero moments and step count 0,
@@ -78,11 +78,12 @@ class SeedAdam:
             raise ValueError("SeedAdam restarts whole seeds' rows only")
         if len(seeds) < self.seeds:
             self._apart()
-        if i in self.moments:
+        st = self.state.get(param)
+        if st:
             for k in _MOMENTS:
-                self.moments[i][k].index_fill_(0, rows.to(self.moments[i][k].device), 0)
+                st[k].index_fill_(0, rows.to(st[k].device), 0)
             for s in seeds:
-                self.steps[s][i].zero_()
+                st[f"step.{s}"].zero_()
         self._rejoin()  # every seed restarted alike (a reset of each seed in turn): together again
 
     def _rejoin(self) -> None:
@@ -90,11 +91,11 @@ class SeedAdam:
         the seeds step as one fused call (as a resumed run, whose loaded counts are equal, does)."""
         if self.together or not all(self.active):
             return
-        keys = self.steps[0].keys()
-        if all(steps.keys() == keys and all(torch.equal(steps[i].cpu(), self.steps[0][i].cpu()) for i in keys)
-               for steps in self.steps):
+        held = self._held()
+        if all(torch.equal(st[f"step.{s}"].cpu(), st["step.0"].cpu()) for _, st in held for s in range(self.seeds)):
             self.together = True
-            self.steps = [self.steps[0]] * self.seeds
+            for _, st in held:
+                st.update({f"step.{s}": st["step.0"] for s in range(self.seeds)})
 
     def zero_grad(self, set_to_none: bool = True) -> None:
         for p in self.params:
@@ -104,11 +105,16 @@ class SeedAdam:
         """From now on each seed counts its own steps (its step tensors are no longer shared)."""
         if self.together:
             self.together = False
-            self.steps = [self.steps[0], *({i: t.clone() for i, t in self.steps[0].items()}
-                                           for _ in range(self.seeds - 1))]
+            for _, st in self._held():
+                st.update({f"step.{s}": st["step.0"].clone() for s in range(1, self.seeds)})
+
+    def _new_state(self, p: torch.Tensor) -> dict[str, torch.Tensor]:
+        shared = torch.zeros((), dtype=torch.float32, device=p.device if self._fused else "cpu")
+        return {**{k: torch.zeros_like(p, memory_format=torch.preserve_format) for k in _MOMENTS},
+                **{f"step.{s}": shared if self.together else shared.clone() for s in range(self.seeds)}}
 
     @torch.no_grad()
-    def step(self) -> None:
+    def step(self, closure: None = None) -> None:  # type: ignore[override]
         """One Adam step of every active seed's rows (parameters with a gradient). While every seed has
         taken every step, one fused call per group steps all seeds' rows (a single run: exactly
         ``torch.optim.Adam``'s call); once they part, each active seed's rows are stepped apart."""
@@ -117,36 +123,34 @@ class SeedAdam:
         for g, indices in zip(self.param_groups, self._indices, strict=True):
             live = [i for i in indices if self.params[i].grad is not None]
             for i in live:
-                if i not in self.moments:
-                    p = self.params[i]
-                    self.moments[i] = {k: torch.zeros_like(p, memory_format=torch.preserve_format) for k in _MOMENTS}
-                    shared = torch.zeros((), dtype=torch.float32, device=p.device if self._fused else "cpu")
-                    for steps in self.steps:
-                        steps[i] = shared if self.together else shared.clone()
+                p = self.params[i]
+                if not self.state.get(p):
+                    self.state[p] = self._new_state(p)
             if not live:
                 continue
+            states = [self.state[self.params[i]] for i in live]
             options = dict(fused=self._fused or None, amsgrad=False, beta1=g["betas"][0], beta2=g["betas"][1],
                            lr=g["lr"], weight_decay=g["weight_decay"], eps=g["eps"], maximize=False)
             if self.together:
                 adam([self.params[i] for i in live], [self.params[i].grad for i in live],
-                     [self.moments[i]["exp_avg"] for i in live], [self.moments[i]["exp_avg_sq"] for i in live], [],
-                     [self.steps[0][i] for i in live], **options)
+                     [st["exp_avg"] for st in states], [st["exp_avg_sq"] for st in states], [],
+                     [st["step.0"] for st in states], **options)
                 continue
             for s in range(self.seeds):
                 if not self.active[s]:
                     continue
                 views = [(self.params[i][self._rows(i, s)], self.params[i].grad[self._rows(i, s)],
-                          self.moments[i]["exp_avg"][self._rows(i, s)], self.moments[i]["exp_avg_sq"][self._rows(i, s)],
-                          self.steps[s][i]) for i in live]
+                          st["exp_avg"][self._rows(i, s)], st["exp_avg_sq"][self._rows(i, s)], st[f"step.{s}"])
+                         for i, st in zip(live, states, strict=True)]
                 params, grads, m, v, steps = map(list, zip(*views, strict=True))
                 adam(params, grads, m, v, [], steps, **options)
 
     # ------------------------------------------------------------------ seed states
     def seed_state(self, s: int) -> dict[str, Any]:
         """Seed ``s``'s state as the ``state_dict()`` of a ``torch.optim.Adam`` over the one-seed network."""
-        state = {i: {"step": self.steps[s][i].clone(),
-                     **{k: self._one(i, self.moments[i][k][self._rows(i, s)]).clone() for k in _MOMENTS}}
-                 for i in self.moments}
+        state = {i: {"step": st[f"step.{s}"].clone(), **{k: self._one(i, st[k][self._rows(i, s)]).clone()
+                                                        for k in _MOMENTS}}
+                 for i, st in self._held()}
         return {"state": state, "param_groups": copy.deepcopy(self._group_state)}
 
     def load_seed_states(self, states: list[dict[str, Any]]) -> None:
@@ -154,80 +158,18 @@ class SeedAdam:
         keys = states[0]["state"].keys()
         if any(st["state"].keys() != keys for st in states):
             raise ValueError("the seeds' optimizer states hold different parameters (were they reset apart?)")
-        moments: dict[int, dict[str, torch.Tensor]] = {}
+        self.state.clear()
         for i in keys:
             p = self.params[i]
-            moments[i] = {}
+            entry: dict[str, torch.Tensor] = {}
             for k in _MOMENTS:
                 parts = [st["state"][i][k].to(p.device, p.dtype) for st in states]
                 if self.rows[i] == 0:  # one entry per seed, in the parameter's own per-seed shape
                     parts = [t.reshape(p.shape[1:]) for t in parts]
-                moments[i][k] = torch.stack(parts) if self.rows[i] == 0 else torch.cat(parts)
-        self.moments = moments
-        self.steps = [{i: st["state"][i]["step"].detach().clone().to(torch.float32) for i in keys} for st in states]
-        if self._fused:
-            self.steps = [{i: t.to(self.params[i].device) for i, t in steps.items()} for steps in self.steps]
+                entry[k] = torch.stack(parts) if self.rows[i] == 0 else torch.cat(parts)
+            for s, st in enumerate(states):
+                step = st["state"][i]["step"].detach().clone().to(torch.float32)
+                entry[f"step.{s}"] = step.to(p.device) if self._fused else step
+            self.state[p] = entry
         self.together = False
         self._rejoin()  # equal counts: share the step tensors again (see :meth:`step`)
-
-
-class _StateView:
-    """:attr:`SeedAdam.state`: parameter → its state, for code written against ``torch.optim.Adam``
-    (the reset operator, :class:`~primacy.nn.step_graph.StepGraph` and its ``prime_adam``).
-
-    A parameter's entry is a new dict of the optimizer's own tensors (writes to them are writes to
-    the optimizer): ``exp_avg``, ``exp_avg_sq`` (every seed's rows) and ``step.<s>``, seed ``s``'s step count.
-    """
-
-    def __init__(self, optim: SeedAdam):
-        self.optim = optim
-
-    def _entry(self, i: int) -> dict[str, torch.Tensor]:
-        return {**self.optim.moments[i], **{f"step.{s}": steps[i] for s, steps in enumerate(self.optim.steps)}}
-
-    def _key(self, param: torch.Tensor) -> int | None:
-        i = self.optim._index.get(id(param))
-        return i if i is not None and i in self.optim.moments else None
-
-    def get(self, param: torch.Tensor, default: Any = None) -> Any:
-        i = self._key(param)
-        return default if i is None else self._entry(i)
-
-    def __getitem__(self, param: torch.Tensor) -> dict[str, torch.Tensor]:
-        i = self._key(param)
-        if i is None:
-            raise KeyError("the parameter has no optimizer state")
-        return self._entry(i)
-
-    def __contains__(self, param: object) -> bool:
-        return isinstance(param, torch.Tensor) and self._key(param) is not None
-
-    def keys(self) -> list[torch.Tensor]:
-        return [self.optim.params[i] for i in sorted(self.optim.moments)]
-
-    def values(self) -> list[dict[str, torch.Tensor]]:
-        return [self._entry(i) for i in sorted(self.optim.moments)]
-
-    def items(self) -> list[tuple[torch.Tensor, dict[str, torch.Tensor]]]:
-        return [(self.optim.params[i], self._entry(i)) for i in sorted(self.optim.moments)]
-
-    def pop(self, param: torch.Tensor, default: Any = None) -> Any:
-        i = self._key(param)
-        if i is None:
-            return default
-        entry = self._entry(i)
-        for steps in self.optim.steps:
-            steps.pop(i, None)
-        del self.optim.moments[i]
-        return entry
-
-    def clear(self) -> None:
-        self.optim.moments.clear()
-        for steps in self.optim.steps:
-            steps.clear()
-
-    def __len__(self) -> int:
-        return len(self.optim.moments)
-
-    def __bool__(self) -> bool:
-        return bool(self.optim.moments)

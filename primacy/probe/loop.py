@@ -1,9 +1,10 @@
 """The primacy-bias probe: a dynamics ensemble trained along a recorded stream, no agent.
 
-:class:`Probe` feeds each seed's D_env one transition of the stream per step and trains the
-ensemble with MBPO's own trainer and cadence (``mbpo/trainer.py``, ``mbpo/cadence.py``: at the end
-of the warm-up, then every ``train_every / utd_mult`` steps, on all of D_env), resets it as MBPO's
-``reset.target=model`` does (the reset operator with the same :class:`~primacy.nn.reset.ResetSpec`),
+:class:`Probe` feeds each seed's D_env one transition of the stream per step and composes MBPO's
+world model part (``mbpo/model_learner.py``: the ensemble, its optimizer, the one trainer, counters,
+reset) with MBPO's cadence (``mbpo/cadence.py``: a training at the end of the warm-up, then every
+``train_every / utd_mult`` steps, on all of D_env); it resets the model as MBPO's ``reset.target=model``
+does (the same :class:`~primacy.nn.reset.ResetSpec`),
 and after every training measures, per seed:
 
 - ``model_mse_new`` / ``model_mmse_new``: on the next ``diag.window`` transitions of the stream,
@@ -31,16 +32,10 @@ from primacy.data.replay import ReplayBuffer
 from primacy.data.replay_file import fixed_subset, load_replay
 from primacy.errors import ArtifactError, ConfigError
 from primacy.mbpo.cadence import Cadence
-from primacy.mbpo.dynamics import ProbabilisticEnsemble
-from primacy.mbpo.loop import MODEL_METRICS
-from primacy.mbpo.trainer import make_optimizer, minibatch_step, train_ensemble
+from primacy.mbpo.model_learner import MODEL_METRICS, ModelLearner
 from primacy.metrics.model_error import mmse, sample_next_obs
-from primacy.metrics.plasticity import plasticity, plasticity_metrics
-from primacy.nn.reset import reset_
-from primacy.nn.seed_slices import seed_views
-from primacy.nn.step_graph import StepGraph
+from primacy.metrics.plasticity import plasticity_metrics
 from primacy.probe.config import ProbeConfig
-from primacy.run.counters import Counters
 from primacy.run.metrics import Metric, PerSeed
 from primacy.run.rundir import RunDir
 from primacy.run.seeding import init_per_seed, same_but_seed
@@ -107,7 +102,7 @@ class Probe:
                  checkpoints: list[dict[str, Any]] | None = None):
         same_but_seed(cfgs)
         self.cfgs, self.cfg = cfgs, cfgs[0]
-        cfg, seeds = cfgs[0], len(cfgs)
+        cfg = cfgs[0]
         check_probe(cfg)
         self.shells = shells = group_shells(run_dirs, cfgs, METRICS, cfg.diag.every, checkpoints)
         dev = shells[0].device
@@ -118,20 +113,16 @@ class Probe:
         self.gens = [sh.seeds["main"] for sh in shells]
         self.diag_gens = [sh.seeds["diag"] for sh in shells]
         self.env_buffers = [ReplayBuffer(o, a, cfg.total_steps, dev) for _ in cfgs]
-        self.model = ProbabilisticEnsemble(o, a, cfg.model, seeds=seeds).to(dev)
-        self.model_optim = make_optimizer(self.model, cfg.model)
-        self.model_graph = StepGraph(minibatch_step(self.model, self.model_optim, cfg.model), [self.model],
-                                     [self.model_optim], enabled=False)
-        init_per_seed([c.seed for c in cfgs], self.model.init_seed)
+        self.model_learner = ModelLearner(o, a, cfg.model, shells, self.gens, counters_key="probe_counters",
+                                          resets=0)  # the name and counts its checkpoints have always had
+        self.model = self.model_learner.model
+        init_per_seed([c.seed for c in cfgs], self.model_learner.init_seed)
         self.cadence = Cadence.build(cfg.warmup_steps, cfg.model.interval, 0, cfg.reset.every, cfg.total_steps)
         self.reserved = [fixed_subset(c.diag.reserved_buffer, c.env, (o, a), c.seed, c.diag.batch, dev)
                          if cfg.diag.reserved_buffer else None for c in cfgs]
-        self.counters = [Counters(trainings=0, resets=0) for _ in cfgs]
-        for shell, model, optim, buffer, counters in zip(shells, seed_views(self.model, seeds),
-                                                          seed_views(self.model_optim, seeds), self.env_buffers,
-                                                          self.counters, strict=True):
-            shell.declare(model=model, model_optim=optim, env_buffer=buffer, probe_counters=counters)
-            shell.watch("model", self.model.parameters)
+        self.counters = self.model_learner.counters
+        for shell, buffer in zip(shells, self.env_buffers, strict=True):
+            shell.declare(env_buffer=buffer)
             shell.summary = self.summary
 
     @property
@@ -155,14 +146,8 @@ class Probe:
 
     def train_model(self) -> PerSeed:
         """Fit every seed's ensemble on all of its D_env (MBPO's :func:`train_ensemble`), then measure it."""
-        data = [buffer.all() for buffer in self.env_buffers]
-        stats = train_ensemble(self.model, self.model_optim, data, self.cfg.model, self.gens, graph=self.model_graph)
-        out = PerSeed()
-        for s, st in enumerate(stats):
-            self.counters[s].trainings += 1
-            out.append({**{f"model_{k}": float(v) for k, v in st.items() if k != "seconds"},
-                        "model_trainings": self.counters[s].trainings, **self.measure(s)})
-        return out
+        stats = self.model_learner.train([buffer.all() for buffer in self.env_buffers])
+        return PerSeed({**st, **self.measure(s)} for s, st in enumerate(stats))
 
     @torch.no_grad()
     def measure(self, s: int) -> dict[str, float]:
@@ -170,7 +155,8 @@ class Probe:
         cfg, gen = self.cfg, self.diag_gens[s]
         uniform = self.env_buffers[s].sample(cfg.diag.batch, gen)
         new = {k: v[self.step: self.step + cfg.diag.window] for k, v in self.stream.items()}
-        batches = {"new": new, "buffer": uniform, **({"reserved": self.reserved[s]} if self.reserved[s] else {})}
+        reserved = self.reserved[s]
+        batches = {"new": new, "buffer": uniform, **({"reserved": reserved} if reserved else {})}
         out: dict[str, float] = {}
         for name, batch in batches.items():
             mean, logvar = self.model(batch["obs"], batch["act"], seed=s)
@@ -179,20 +165,17 @@ class Probe:
             out[f"model_mmse_{name}"] = float(mmse(sample_next_obs(batch["obs"], mean, logvar, gen),
                                                    batch["next_obs"]))
         if cfg.diag.plasticity:
-            x = self.model.standardise(uniform["obs"], uniform["act"], seed=s)
-            out.update({f"model_{k}": v for k, v in plasticity(self.model.net, x, cfg.diag.dormant_threshold,
-                                                                 self.model.rows(s)).items()})
+            out.update(self.model_learner.plasticity(s, uniform, cfg.diag.dormant_threshold))
         self.shells[s].scalars(out)
         return out
 
     def reset(self) -> PerSeed:
         """The paper's world model reset of every seed's ensemble (``reset.*``: layers, members, alpha, optimizer)."""
-        m, out = self.model.members_per_seed, PerSeed()
-        for s, counters in enumerate(self.counters):
-            report = reset_(self.model.net, self.cfg.reset, generator=self.gens[s], optimizer=self.model_optim,
-                            block=(s * m, m))
+        out = PerSeed()
+        for shell, counters, report in zip(self.shells, self.counters, self.model_learner.reset(self.cfg.reset),
+                                           strict=True):
             counters.resets += 1
-            self.shells[s].event(report.describe(), target="model", count=counters.resets)
+            shell.event(report.describe(), target="model", count=counters.resets)
             out.append({"reset_count": counters.resets})
         return out
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 __all__ = ["Counters"]
 
@@ -12,6 +12,11 @@ class Counters:
 
     def __init__(self, **initial: Any):
         self.__dict__.update(initial)
+
+    if TYPE_CHECKING:  # its attributes are the names it was built with
+        def __getattr__(self, name: str) -> Any: ...
+
+        def __setattr__(self, name: str, value: Any) -> None: ...
 
     def state_dict(self) -> dict[str, Any]:
         return dict(self.__dict__)

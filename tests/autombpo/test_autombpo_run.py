@@ -10,12 +10,12 @@ import torch
 
 from primacy import api
 from primacy.api import open_run
-from primacy.autombpo import training
 from primacy.autombpo.controller import Controller
 from primacy.autombpo.controller_file import read_controller, write_controller
 from primacy.autombpo.knobs import HEADS, KnobBounds, Knobs, apply_actions
 from primacy.autombpo.schedule import DECISIONS_FILE
 from primacy.autombpo.state import RETURN_SCALE, STATE_NAMES
+from primacy.drivers import autombpo_training as training
 from primacy.drivers.autombpo_episodes import Curve, read_episode
 from primacy.errors import RunError
 from primacy.mbpo.loop import MBPO

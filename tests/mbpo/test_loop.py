@@ -58,7 +58,7 @@ def test_model_reset_changes_only_the_last_two_hidden_layers(tmp_path):
     changed = {k for k in before if not torch.equal(before[k], after[k])}
     # the tiny model has 2 hidden layers, so last:2 is both; head, bounds and scaler stay
     assert changed == {"net.hidden.0.weight", "net.hidden.0.bias", "net.hidden.1.weight", "net.hidden.1.bias"}
-    assert run.counters[0].stale and run.learner.counters[0].resets == 1
+    assert run.model_learner.counters[0].stale and run.learner.counters[0].resets == 1
     run.shells[0].close()
 
 
@@ -71,7 +71,7 @@ def test_agent_reset_reinitialises_the_agent_not_the_model(tmp_path):
     run.reset()
     assert all(torch.equal(v, run.model.state_dict()[k]) for k, v in model_before.items())
     assert any(not torch.equal(v, agent.actor.state_dict()[k]) for k, v in actor_before.items())
-    assert not run.counters[0].stale
+    assert not run.model_learner.counters[0].stale
     run.shells[0].close()
 
 

@@ -33,16 +33,16 @@ def test_active_seeds_step_as_their_own_adam_and_inactive_ones_do_not_move():
         torch.testing.assert_close(stacked.weight[:2], single.weight, rtol=1e-6, atol=1e-7)
         if not opt.active[1]:
             assert torch.equal(stacked.weight[2:], before)  # not one bit moved
-    assert [float(opt.steps[s][0]) for s in (0, 1)] == [4.0, 2.0]
+    assert [float(opt.state[stacked.weight][f"step.{s}"]) for s in (0, 1)] == [4.0, 2.0]
     mine, theirs = opt.seed_state(0), ref.state_dict()
     assert mine["param_groups"] == theirs["param_groups"]  # loads into the one-seed Adam as is
     assert torch.equal(mine["state"][0]["step"], theirs["state"][0]["step"])
     again = SeedAdam(_adam(list(stacked.parameters())), rows=[2, 2], seeds=2)
     again.load_seed_states([opt.seed_state(0), opt.seed_state(1)])
-    for i in opt.moments:
-        for k in ("exp_avg", "exp_avg_sq"):
-            assert torch.equal(again.moments[i][k], opt.moments[i][k])
-        assert [float(again.steps[s][i]) for s in (0, 1)] == [float(opt.steps[s][i]) for s in (0, 1)]
+    for p, q in zip(opt.params, again.params, strict=True):
+        assert set(again.state[q]) == set(opt.state[p]) == {"exp_avg", "exp_avg_sq", "step.0", "step.1"}
+        for k, v in opt.state[p].items():
+            assert torch.equal(again.state[q][k], v)
 
 
 def _trained(steps: int = 3):
@@ -67,7 +67,8 @@ def test_restart_forgets_whole_seeds_rows_only():
     state = opt.state.get(w)
     assert not state["exp_avg"][2:].any() and not state["exp_avg_sq"][2:].any()
     assert torch.equal(state["exp_avg"][:2], before["exp_avg"][:2])
-    assert [float(opt.steps[s][0]) for s in (0, 1)] == [3.0, 0.0] and float(opt.steps[1][1]) == 3
+    assert [float(state[f"step.{s}"]) for s in (0, 1)] == [3.0, 0.0]
+    assert float(opt.state[stacked.bias]["step.1"]) == 3
     with pytest.raises(ValueError, match="whole seeds"):
         opt.restart(w, torch.tensor([2]))
     # the next step of seed 1's weight rows is a fresh Adam's first step on them
@@ -85,20 +86,23 @@ def test_restart_forgets_whole_seeds_rows_only():
     torch.testing.assert_close(w[2:], single.weight, rtol=1e-6, atol=1e-7)
 
 
-def test_the_state_view_reads_pops_and_clears_as_adams_state():
-    stacked, opt, _ = _trained()
+def test_the_state_is_an_optimizers_state_and_a_popped_parameter_starts_anew():
+    """``SeedAdam`` is a ``torch.optim.Optimizer``: its ``state`` is Adam's mapping of each parameter to its
+    moments (every seed's rows) and each seed's step count, shared while the seeds step together; a parameter
+    whose state the reset operator pops starts from zero moments and step 0 at its next step."""
+    stacked, opt, x = _trained()
+    assert isinstance(opt, torch.optim.Optimizer)
     w, b = stacked.weight, stacked.bias
-    assert w in opt.state and len(opt.state) == 2 and opt.state
+    assert w in opt.state and len(opt.state) == 2
     entry = opt.state[w]
     assert set(entry) == {"exp_avg", "exp_avg_sq", "step.0", "step.1"}
-    assert entry["exp_avg"] is opt.moments[0]["exp_avg"] and entry["step.1"] is opt.steps[1][0]  # no copies
-    assert opt.state.get(torch.zeros(1)) is None and opt.state.get(torch.zeros(1), {}) == {}
-    assert opt.state.pop(w) is not None and w not in opt.state and opt.state.get(w) is None
-    assert 0 not in opt.steps[0] and 0 not in opt.steps[1] and b in opt.state
-    with pytest.raises(KeyError):
-        opt.state[w]
-    opt.state.clear()
-    assert not opt.state and opt.steps == [{}, {}]
+    assert entry["step.0"] is entry["step.1"] and float(entry["step.0"]) == 3  # together: one step tensor
+    assert opt.state.get(torch.zeros(1)) is None
+    assert opt.state.pop(w) is not None and opt.state.get(w) is None and b in opt.state
+    opt.zero_grad()
+    stacked(x).square().sum().backward()
+    opt.step()
+    assert float(opt.state[w]["step.0"]) == 1 and float(opt.state[b]["step.0"]) == 4
 
 
 def test_seed_states_are_one_seed_adams_in_the_one_seed_shapes(assert_same_state):
@@ -129,4 +133,4 @@ def test_seed_states_are_one_seed_adams_in_the_one_seed_shapes(assert_same_state
     again.load_seed_states([opt.seed_state(0), opt.seed_state(1)])
     for s in range(2):
         assert_same_state(again.seed_state(s), opt.seed_state(s))
-    assert_same_state(again.moments, opt.moments)
+    assert_same_state([again.state[p] for p in again.params], [opt.state[p] for p in opt.params])

@@ -234,12 +234,12 @@ def test_a_seed_adam_shows_the_graph_its_whole_state(seeds):
     assert len(graph.state_tensors()) == params + len(list(models[1].buffers()))  # no state yet
     empty = graph.fingerprint()
     assert prime_adam(optims[1]) == params and prime_adam(optims[1]) == 0
-    assert all(float(optims[1].steps[s][i]) == 0 for s in range(seeds) for i in range(params))
-    assert not any(m.any() for st in optims[1].moments.values() for m in st.values())
+    assert all(float(st[f"step.{s}"]) == 0 for st in optims[1].state.values() for s in range(seeds))
+    assert not any(st[k].any() for st in optims[1].state.values() for k in ("exp_avg", "exp_avg_sq"))
     p = models[1].net.head.weight
     assert p in optims[1].state and set(optims[1].state[p]) == {"exp_avg", "exp_avg_sq",
                                                                  *(f"step.{s}" for s in range(seeds))}
-    steps = [optims[1].steps[s][optims[1]._index[id(p)]] for s in range(seeds)]
+    steps = [optims[1].state[p][f"step.{s}"] for s in range(seeds)]
     assert all(any(t is u for u in graph.state_tensors()) for t in steps)  # restored after the warm-up
     assert graph.fingerprint() != empty
     eager = [minibatch_step(m, o, cfg) for m, o in zip(models, optims, strict=True)]

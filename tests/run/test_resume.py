@@ -105,7 +105,7 @@ def test_resume_from_a_checkpoint_taken_right_after_a_reset(reference, tmp_path,
         _train(tmp_path, "run.checkpoint_every=300")
     monkeypatch.undo()
     run = _open(tmp_path, "run.checkpoint_every=300", resume=True)
-    assert run.step == 300 and run.counters[0].stale
+    assert run.step == 300 and run.model_learner.counters[0].stale
     run.train()
     run.shells[0].close()
     assert _metrics(tmp_path) == _metrics(ref_dir)

@@ -85,7 +85,7 @@ def test_a_nan_stops_the_run_with_status_3_and_keeps_the_last_good_checkpoint(al
         monkeypatch.setattr(SAC, "update", update)
         argv = ["train", "sac", "overlay=tiny", "agent.utd=1"]  # updates from step 200: NaN at step 351
     else:
-        import primacy.mbpo.loop as loop
+        import primacy.mbpo.model_learner as loop
 
         real = loop.train_ensemble
         calls = []
