@@ -49,7 +49,7 @@ def check_unedited(run_dir: RunDir, cfg: Any) -> None:
     if started is None:
         return
     now = fixed_settings(cfg)
-    for key in sorted(started.keys() | now.keys()):
+    for key in sorted(started.keys()):  # a setting added since the run started has its `before` value
         if started.get(key) != now.get(key):
             raise ConfigError(f"cannot resume {run_dir.path}: its config.yaml was edited ({key}: "
                               f"{started.get(key)!r} at the start, {now.get(key)!r} now); a resume may change only "

@@ -92,7 +92,7 @@ def build_config(algo: str | Algorithm, overrides: list[str] | None = None, base
     try:
         cli = OmegaConf.from_dotlist(rest)
         if base is not None:
-            cfg = OmegaConf.merge(schema, base)
+            cfg = OmegaConf.merge(schema, with_before(entry.config, base))
         else:
             env = str(cli.get("env", schema.env))
             preset = load_preset(entry.presets, entry.preset_for(env))
@@ -190,6 +190,28 @@ def describe(cfg: Any, prefix: str = "") -> list[tuple[str, Any, str]]:
         else:
             rows.append((key, _plain(value), f.metadata.get("help", "")))
     return rows
+
+
+def with_before(config: type, base: dict) -> dict:
+    """``base`` (a run's ``config.yaml``) with each setting it lacks that declares a ``before`` value
+    (``setting(..., before=...)``: how runs ran before the setting existed) set to that value, so an old
+    run resumes as it started."""
+    out = dict(base)
+    for f in dataclasses.fields(config):
+        node = _node_type(f)
+        if node is not None and isinstance(out.get(f.name, {}), dict):
+            filled = with_before(node, out.get(f.name, {}))
+            if filled or f.name in out:
+                out[f.name] = filled
+        elif f.name not in out and "before" in f.metadata:
+            out[f.name] = f.metadata["before"]
+    return out
+
+
+def _node_type(f: dataclasses.Field) -> type | None:
+    """The dataclass type of config node ``f`` (a field built by ``field(default_factory=Node)``)."""
+    factory = f.default_factory
+    return factory if isinstance(factory, type) and dataclasses.is_dataclass(factory) else None
 
 
 @cache

@@ -17,13 +17,19 @@ from primacy.errors import ConfigError
 __all__ = ["at_least", "finite", "in_range", "need", "positive", "setting", "widths"]
 
 
-def setting(default: Any, help: str, run_path: bool = False) -> Any:
+_NONE = object()
+
+
+def setting(default: Any, help: str, run_path: bool = False, before: Any = _NONE) -> Any:
     """A dataclass field with a default (lists copied per instance) and a one-line ``help``.
 
     ``run_path`` marks a path to what another run writes (a file of it, or its directory): a
-    sweep checks such a setting only once the runs it depends on have finished.
+    sweep checks such a setting only once the runs it depends on have finished. ``before`` is the
+    value a run whose ``config.yaml`` was written before the setting existed keeps when it resumes
+    (how it ran), where that differs from ``default``.
     """
-    metadata = {"help": help, **({"run_path": True} if run_path else {})}
+    metadata = {"help": help, **({"run_path": True} if run_path else {}),
+                **({"before": before} if before is not _NONE else {})}
     if isinstance(default, list | dict):
         return field(default_factory=lambda d=default: type(d)(d), metadata=metadata)
     return field(default=default, metadata=metadata)

@@ -31,7 +31,7 @@ from primacy.run.counters import Counters
 from primacy.run.metrics import Metric
 from primacy.run.rundir import RunDir
 from primacy.run.schedule import Ratio, ResetSchedule
-from primacy.run.shell import RunShell
+from primacy.run.shell import RunShell, evaluate_first
 
 __all__ = ["METRICS", "Dreamer", "make_env", "train"]
 
@@ -87,12 +87,14 @@ def train(run: Dreamer) -> None:
     """DreamerV2 (Hafner et al. 2021, Alg. 1) with the paper's reset, from ``run.shell.step`` on."""
     cfg, shell = run.cfg, run.shell
     while shell.step < cfg.total_steps:
-        metrics = run.env_step()  # act (random during the prefill), store the step in the replay
+        metrics, evaluated = run.env_step(), None  # act (random during the prefill), store the step in the replay
         for _ in range(run.updates_due() - run.counters.updates):
             metrics |= run.update()  # world model, then actor-critic in imagination
         if run.reset_due():
+            if cfg.eval.before_reset:  # this step's evaluation comes before the reset
+                evaluated = evaluate_first([shell], lambda s: run.evaluate())
             metrics |= run.reset()  # EMA reset of the transition predictor's hidden layer
-        shell.end_step(metrics, run.evaluate)  # evaluation, metrics row, checkpoint, progress
+        shell.end_step(metrics, run.evaluate, evaluated)  # evaluation, metrics row, checkpoint, progress
 
 
 class Acting:

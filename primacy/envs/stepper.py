@@ -35,6 +35,9 @@ class EvalConfig:
 
     every: int = setting(1000, "env steps between evaluations (one metrics.csv row each)")
     episodes: int = setting(10, "deterministic episodes per evaluation (the paper's codebase: 10)")
+    before_reset: bool = setting(True, "at a step with both a reset and an evaluation, evaluate first: the agent "
+                                       "that trained up to the step, as the paper's code does (false: the "
+                                       "freshly reset one)", before=False)
 
     def __post_init__(self) -> None:
         positive("eval.every", self.every)

@@ -33,7 +33,7 @@ from primacy.run.memory import human
 from primacy.run.metrics import Metric, PerSeed
 from primacy.run.rundir import RunDir
 from primacy.run.seeding import init_per_seed, same_but_seed
-from primacy.run.shell import end_steps, group_shells, start_shells
+from primacy.run.shell import end_steps, evaluate_first, group_shells, start_shells
 
 __all__ = ["MBPO", "METRICS", "train"]
 
@@ -69,7 +69,7 @@ def train(run: MBPO) -> None:
     """
     cfg, when = run.cfg, run.cadence
     while run.step < cfg.total_steps:
-        metrics = run.learner.env_step()  # act (random during warm-up), add to D_env
+        metrics, evaluated = run.learner.env_step(), None  # act (random during warm-up), add to D_env
         step = run.step
         if when.model(step):
             metrics |= run.train_model()  # maximum likelihood on D_env, early stopping, elites
@@ -80,8 +80,10 @@ def train(run: MBPO) -> None:
         if when.learning(step):
             metrics |= run.update_agent(run.agent_utd)  # U_a SAC updates on D_env ∪ D_model
         if when.reset(step, run.learner.counters[0].resets):  # never at the last step
+            if cfg.eval.before_reset:  # this step's evaluation measures the agent before the reset (paper's code)
+                evaluated = evaluate_first(run.shells, run.evaluate)
             metrics |= run.reset()  # the paper's world model reset (or the agent reset)
-        end_steps(run.shells, metrics, run.evaluate)  # evaluation, metrics row, checkpoint, progress
+        end_steps(run.shells, metrics, run.evaluate, evaluated)  # evaluation, metrics row, checkpoint, progress
     run.learner.finish()
 
 

@@ -18,7 +18,7 @@ from primacy.nn.ensemble import precision_note
 from primacy.run.rundir import RunDir
 from primacy.run.schedule import ResetSchedule
 from primacy.run.seeding import init_per_seed, same_but_seed
-from primacy.run.shell import end_steps, group_shells, start_shells
+from primacy.run.shell import end_steps, evaluate_first, group_shells, start_shells
 
 __all__ = ["METRICS", "SACAlone", "train"]
 
@@ -34,13 +34,15 @@ def train(run: SACAlone) -> None:
     """SAC with periodic agent resets for every seed of ``run``, from its env step to ``cfg.total_steps``."""
     cfg = run.cfg
     while run.step < cfg.total_steps:
-        metrics = run.learner.env_step()
+        metrics, evaluated = run.learner.env_step(), None
         step = run.step
         if step >= run.learning_starts:
             metrics |= run.learner.update(cfg.agent.utd)
         if run.reset_due(step, run.learner.counters[0].resets):
+            if cfg.eval.before_reset:  # this step's evaluation measures the agent before the reset (paper's code)
+                evaluated = evaluate_first(run.shells, run.evaluate)
             metrics |= run.learner.reset_agent()
-        end_steps(run.shells, metrics, run.evaluate)
+        end_steps(run.shells, metrics, run.evaluate, evaluated)
     run.learner.finish()
 
 

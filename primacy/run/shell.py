@@ -173,10 +173,11 @@ class RunShell:
                 raise DivergenceError(f"parameters of {name}", self.step)
 
     # ------------------------------------------------------------------ the loop tail
-    def end_step(self, metrics: Metrics | None, evaluate: Callable[[], Metrics]) -> None:
-        """After env step ``self.step`` of a run of one shell: record ``metrics``; when due, evaluate and
-        write a row, then checkpoint; move the progress bar."""
-        end_steps([self], [metrics], lambda s: evaluate())
+    def end_step(self, metrics: Metrics | None, evaluate: Callable[[], Metrics],
+                 evaluated: list[Metrics] | None = None) -> None:
+        """After env step ``self.step`` of a run of one shell: record ``metrics``; when due, evaluate (or take
+        ``evaluated``, from :func:`evaluate_first`) and write a row, then checkpoint; move the progress bar."""
+        end_steps([self], [metrics], lambda s: evaluate(), evaluated)
 
     def write_row(self) -> None:
         self.check_finite()
@@ -213,12 +214,21 @@ class RunShell:
             self.log.close()
 
 
-def end_steps(shells: list[RunShell], metrics: list[Metrics | None], evaluate: Callable[[int], Metrics]) -> None:
+def evaluate_first(shells: list[RunShell], evaluate: Callable[[int], Metrics]) -> list[Metrics] | None:
+    """Every seed's evaluation of this step now, when a row is due at it (else ``None``), for a loop that
+    evaluates before a change it makes later in the step (a reset); :func:`end_steps` then records these."""
+    first = shells[0]
+    return [evaluate(s) for s in range(len(shells))] if first.eval_due(first.step) else None
+
+
+def end_steps(shells: list[RunShell], metrics: list[Metrics | None], evaluate: Callable[[int], Metrics],
+              evaluated: list[Metrics] | None = None) -> None:
     """The loop tail of a run's shells, one per seed, which step together.
 
     Each shell records its seed's metrics; when a row is due every seed evaluates
-    (``evaluate(s)``) and writes it; when a checkpoint is due (or the run ends) every shell is
-    checked for NaN/inf before any of them saves; then the progress bars move.
+    (``evaluate(s)``, or takes ``evaluated[s]``, made earlier in the step by :func:`evaluate_first`) and
+    writes it; when a checkpoint is due (or the run ends) every shell is checked for NaN/inf before any of
+    them saves; then the progress bars move.
     """
     first = shells[0]
     row = first.eval_due(first.step)
@@ -227,7 +237,7 @@ def end_steps(shells: list[RunShell], metrics: list[Metrics | None], evaluate: C
         shell.record(m)
     if row:
         for s, shell in enumerate(shells):
-            shell.record(evaluate(s))
+            shell.record(evaluated[s] if evaluated is not None else evaluate(s))
             shell.write_row()
     if save:
         for shell in shells:  # every member checked before any saves
