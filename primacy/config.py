@@ -29,6 +29,8 @@ __all__ = ["ENV_SECTION", "ConfigError", "build_config", "describe", "load_prese
            "run_path_keys", "to_yaml"]
 
 ENV_SECTION = "envs"
+TARGET_SECTION = "reset_targets"
+"""An overlay's section of settings for one ``reset.target`` only (how that target's reset is done)."""
 """A preset's or overlay's ``envs: {ENV_ID: {...}}`` mapping: settings applied only when the run's env is ENV_ID."""
 
 
@@ -103,10 +105,15 @@ def build_config(algo: str | Algorithm, overrides: list[str] | None = None, base
                 raise ConfigError(f"unknown overlay {name!r}; choose from {overlay_names(entry.presets)}")
             data = load_preset(entry.presets, f"overlays/{name}")
             per_env = data.pop(ENV_SECTION, None) or {}
+            per_target = data.pop(TARGET_SECTION, None) or {}
             cfg = OmegaConf.merge(cfg, data)
             env = str(cli.get("env", cfg.env))
             if env in per_env:  # an overlay's settings for one env only
                 cfg = OmegaConf.merge(cfg, per_env[env])
+            target = OmegaConf.select(cli, "reset.target", default=OmegaConf.select(cfg, "reset.target"))
+            target = target.value if isinstance(target, Enum) else str(target)
+            if target in per_target:  # an overlay's settings for one reset target only
+                cfg = OmegaConf.merge(cfg, per_target[target])
         cfg = OmegaConf.merge(cfg, cli)
         obj = OmegaConf.to_object(cfg)
     except (OmegaConfBaseException, yaml.YAMLError) as exc:

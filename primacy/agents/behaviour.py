@@ -16,14 +16,30 @@ from typing import Any
 import torch
 
 from primacy.agents.policy_file import load_policy
+from primacy.agents.sac import AgentReset
 from primacy.fields import at_least, need, positive, setting
 from primacy.run.config import RunSettings
 
-__all__ = ["AGENT_ARTIFACTS", "Behaviour", "InitConfig", "OffPolicySettings"]
+__all__ = ["AGENT_ARTIFACTS", "AgentResetParts", "Behaviour", "InitConfig", "OffPolicySettings"]
 
 AGENT_ARTIFACTS = ("primacy.agents.policy_file:POLICY_FILE", "primacy.data.replay_file:REPLAY_FILE")
 """What a run of an off-policy agent leaves beside the generic files: its actor and its D_env (registry
 entries list it in ``Algorithm.artifacts``)."""
+
+
+@dataclass(frozen=True)
+class AgentResetParts:
+    """The ``reset.agent_parts`` setting of an off-policy agent's reset config (MBPO's, SAC alone's)."""
+
+    agent_parts: AgentReset = setting(AgentReset.all, "what reset.target=agent re-draws: all (actor, critics, "
+                                                      "targets, temperature, optimizers: Nikishin et al. 2022) | "
+                                                      "networks (actor, critics, targets only: the paper's code)")
+
+    def check_agent_parts(self, target: str) -> None:
+        """``agent_parts`` other than ``all`` is refused unless ``target`` is ``agent``."""
+        object.__setattr__(self, "agent_parts", AgentReset(self.agent_parts))
+        need(self.agent_parts is AgentReset.all or target == "agent",
+             f"reset.agent_parts applies to reset.target=agent only (reset.target={target})")
 
 
 @dataclass(frozen=True)

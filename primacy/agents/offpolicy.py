@@ -163,10 +163,11 @@ class OffPolicyLearner:
         return {"reset_count": counters.resets}
 
     def reset_agent(self) -> PerSeed:
-        """The agent reset of Nikishin et al. (2022), each seed's fresh weights drawn with its generator."""
-        self.agent.reset_agent(self.gens)
-        return PerSeed(self.record_reset(s, "agent", "reset actor, critics, targets, temperature and their "
-                                                     "optimizers") for s in range(self.seeds))
+        """The agent reset (``reset.agent_parts``: Nikishin et al. 2022's, or the paper's code's), each seed's
+        fresh weights drawn with its generator."""
+        parts = self.cfgs[0].reset.agent_parts
+        self.agent.reset_agent(self.gens, parts)
+        return PerSeed(self.record_reset(s, "agent", parts.describe()) for s in range(self.seeds))
 
     def plasticity(self, s: int, batch: dict[str, torch.Tensor]) -> dict[str, float]:
         """Dormant fraction, parameter norm and srank of seed ``s``'s critics and actor on ``batch``."""

@@ -41,7 +41,20 @@ from primacy.nn.reset import OptimizerReset, ResetSpec, reset_
 from primacy.nn.seed_slices import cut_module, cut_optimizer, join_modules, join_optimizers
 from primacy.nn.step_graph import StepGraph
 
-__all__ = ["SAC", "Backprop", "SACConfig", "squashed_gaussian", "squashed_log_prob", "tanh_gaussian_log_prob"]
+__all__ = ["SAC", "AgentReset", "Backprop", "SACConfig", "squashed_gaussian", "squashed_log_prob",
+           "tanh_gaussian_log_prob"]
+
+
+class AgentReset(str, Enum):
+    """What the agent reset re-draws."""
+
+    all = "all"  # actor, critics, targets (the fresh critics' copies), temperature, optimizers: Nikishin et al. 2022
+    networks = "networks"  # actor, critics and targets (each drawn anew); temperature and optimizers kept: paper's code
+
+    def describe(self) -> str:
+        """What a reset event's line says was reset."""
+        return ("reset actor, critics, targets, temperature and their optimizers" if self is AgentReset.all
+                else "re-drew actor, critics and targets (temperature and optimizers kept)")
 
 
 class Backprop(str, Enum):
@@ -385,20 +398,27 @@ class SAC:
         torch._foreach_lerp_(self._target_params, self._critic_params, self.cfg.tau)
 
     @torch.no_grad()
-    def reset_agent(self, generators: list[torch.Generator | None] | None = None) -> None:
-        """Full agent reset of every seed (Nikishin et al. 2022): fresh actor, critics, targets,
-        temperature, optimizers.
+    def reset_agent(self, generators: list[torch.Generator | None] | None = None,
+                    parts: AgentReset = AgentReset.all) -> None:
+        """Agent reset of every seed.
 
         Seed ``s``'s layers are re-drawn from their initialiser with ``generators[s]`` (``None``: the
-        global RNG), in a one-seed agent's order (actor, then critics), by the reset operator; targets
-        are copied from the fresh critics, ``log_alpha`` returns to ``log(cfg.init_alpha)`` and every
-        optimizer state is dropped, so no Adam moment or step count survives (as if the optimizers
-        were rebuilt). The config and target entropy are kept.
+        global RNG), in a one-seed agent's order (actor, then critics), by the reset operator. With
+        ``parts=all`` (Nikishin et al. 2022) the targets are copied from the fresh critics, ``log_alpha``
+        returns to ``log(cfg.init_alpha)`` and every optimizer state is dropped, so no Adam moment or step
+        count survives (as if the optimizers were rebuilt). With ``parts=networks`` (the paper's code,
+        which calls each network's own re-initialisation) the targets get fresh draws of their own, after
+        the critics', and the temperature and the optimizers' states are kept. The config and target
+        entropy are kept.
         """
         spec = ResetSpec("all", optimizer=OptimizerReset.keep)
         for s, g in enumerate(generators or [None] * self.seeds):
             reset_(self.actor, spec, g, block=(s, 1))
             reset_(self.critic, spec, g, block=(2 * s, 2))
+            if parts is AgentReset.networks:
+                reset_(self.critic_target, spec, g, block=(2 * s, 2))
+        if parts is AgentReset.networks:
+            return
         for optim in (self.actor_optim, self.critic_optim, self.alpha_optim):
             optim.state.clear()
         torch._foreach_copy_(self._target_params, self._critic_params)

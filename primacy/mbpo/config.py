@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from enum import Enum
 
-from primacy.agents.behaviour import InitConfig, OffPolicySettings
+from primacy.agents.behaviour import AgentResetParts, InitConfig, OffPolicySettings
 from primacy.agents.sac import SACConfig
 from primacy.data.replay_file import ReplayConfig
 from primacy.envs.stepper import EvalConfig
@@ -38,7 +38,7 @@ class ResetTarget(str, Enum):
 
 
 @dataclass(frozen=True)
-class ModelResetConfig(SpecResetConfig):
+class ModelResetConfig(SpecResetConfig, AgentResetParts):
     """Periodic resets (``reset.*``): the paper's world model resetting, or the agent reset.
 
     ``layers``, ``members``, ``alpha`` and ``optimizer`` (the :class:`ResetSpec`) say how the
@@ -47,6 +47,10 @@ class ModelResetConfig(SpecResetConfig):
 
     target: ResetTarget = setting(ResetTarget.none, "what is reset: none | model | agent")
     interval: int = setting(20_000, "env steps between resets (paper: 2e4)")
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        self.check_agent_parts(self.target.value)
 
 
 @dataclass(frozen=True)

@@ -35,6 +35,7 @@ __all__ = [
     "STEP_CHUNK",
     "DecayForm",
     "DynamicsConfig",
+    "UTDRule",
     "ProbabilisticEnsemble",
     "decayed_layers",
     "form_factor",
@@ -50,6 +51,13 @@ __all__ = [
 class DecayForm(str, Enum):
     half = "half"  # c·½Σw² (official MBPO)
     full = "full"  # c·Σw² (the paper's code)
+
+
+class UTDRule(str, Enum):
+    """How ``model.utd_mult`` multiplies the model's training."""
+
+    interval = "interval"  # one training every train_every / utd_mult env steps (the paper's text)
+    repeat = "repeat"  # utd_mult trainings back to back every train_every env steps (the paper's code)
 
 
 @dataclass(frozen=True)
@@ -86,6 +94,9 @@ class DynamicsConfig:
     precision: Precision = setting(Precision.auto, f"{PRECISION_HELP}; the output layer stays fp32{AUTO_DEFAULT}")
     train_every: int = setting(250, "env steps between model trainings at 1x dUTD (paper: 250)")
     utd_mult: float = setting(1.0, "model UTD multiplier of dUTD: trains every train_every/utd_mult steps")
+    utd_rule: UTDRule = setting(UTDRule.interval, "how utd_mult multiplies training: interval (one training every "
+                                                  "train_every/utd_mult steps: the paper's text) | repeat (utd_mult "
+                                                  "trainings back to back every train_every: the paper's code)")
 
     def __post_init__(self) -> None:
         positive("model.members", self.members)
@@ -107,11 +118,23 @@ class DynamicsConfig:
         for name in ("logvar_max_init", "logvar_min_init", "logvar_bound_coef"):
             finite(f"model.{name}", getattr(self, name))
         need(self.logvar_min_init < self.logvar_max_init, "model.logvar_min_init must be below model.logvar_max_init")
+        object.__setattr__(self, "utd_rule", UTDRule(self.utd_rule))
+        need(self.utd_rule is UTDRule.interval or float(self.utd_mult).is_integer(),
+             f"model.utd_rule=repeat trains utd_mult times per event: utd_mult must be a whole number, "
+             f"got {self.utd_mult}")
 
     @property
     def interval(self) -> int:
-        """Env steps between model trainings: ``train_every / utd_mult`` rounded (at least 1; :attr:`Ratio.period`)."""
+        """Env steps between model-training events: ``train_every / utd_mult`` rounded (at least 1;
+        :attr:`Ratio.period`), or ``train_every`` with ``utd_rule=repeat``."""
+        if self.utd_rule is UTDRule.repeat:
+            return self.train_every
         return Ratio(self.train_every, self.utd_mult).period
+
+    @property
+    def trainings_per_event(self) -> int:
+        """Trainings back to back at each event: ``utd_mult`` with ``utd_rule=repeat``, else 1."""
+        return int(self.utd_mult) if self.utd_rule is UTDRule.repeat else 1
 
 
 def mean_std(inputs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:

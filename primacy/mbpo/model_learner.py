@@ -35,7 +35,7 @@ MODEL_METRICS = [
     Metric("model_holdout_mse", "holdout MSE of the mean prediction, mean over the elites"),
     Metric("model_holdout_mse_all", "holdout MSE of the mean prediction, mean over all members"),
     Metric("model_epochs", "epochs of the last model training"),
-    Metric("model_updates", "gradient steps of the last model training"),
+    Metric("model_updates", "gradient steps of the last model-training event (of all its trainings)"),
     Metric("model_best_epoch_mean", "members' mean epoch of their kept (best holdout) weights"),
     Metric("model_max_logvar", "mean learned upper log-variance bound"),
     Metric("model_min_logvar", "mean learned lower log-variance bound"),
@@ -79,15 +79,21 @@ class ModelLearner:
         self.model.init_seed(s, generator)
 
     def train(self, data: list[Batch]) -> list[dict[str, float]]:
-        """Fit every seed's ensemble on its ``data[s]`` (all of its D_env: early stopping, per-member best
-        weights, elites); returns each seed's :data:`MODEL_METRICS` of this training."""
-        stats = train_ensemble(self.model, self.optim, data, self.cfg, self.gens, graph=self.graph)
+        """A model-training event: fit every seed's ensemble on its ``data[s]`` (all of its D_env: early
+        stopping, per-member best weights, elites), ``model.trainings_per_event`` times back to back (each on a
+        fresh holdout split; more than once with ``model.utd_rule=repeat``, the paper's code); returns each
+        seed's :data:`MODEL_METRICS`: the last training's, with the gradient steps of them all."""
+        repeats = self.cfg.trainings_per_event
+        updates = [0.0] * len(self.counters)
+        for _ in range(repeats):
+            stats = train_ensemble(self.model, self.optim, data, self.cfg, self.gens, graph=self.graph)
+            updates = [u + st["updates"] for u, st in zip(updates, stats, strict=True)]
         out = []
-        for st, counters in zip(stats, self.counters, strict=True):
+        for st, n, counters in zip(stats, updates, self.counters, strict=True):
             counters.stale = False
-            counters.trainings += 1
+            counters.trainings += repeats
             out.append({**{f"model_{k}": float(v) for k, v in st.items() if k != "seconds"},  # metrics.csv keeps
-                        "model_trainings": counters.trainings})                             # one clock (wall_s)
+                        "model_updates": n, "model_trainings": counters.trainings})         # one clock (wall_s)
         return out
 
     def reset(self, spec: ResetSpec) -> list[ResetReport]:

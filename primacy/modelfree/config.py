@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from enum import Enum
 
-from primacy.agents.behaviour import InitConfig, OffPolicySettings
+from primacy.agents.behaviour import AgentResetParts, InitConfig, OffPolicySettings
 from primacy.agents.sac import SACConfig
 from primacy.data.replay_file import ReplayConfig
 from primacy.envs.stepper import EvalConfig
@@ -23,7 +23,7 @@ class AgentResetTarget(str, Enum):
 
 
 @dataclass(frozen=True)
-class AgentResetConfig(ResetConfig):
+class AgentResetConfig(ResetConfig, AgentResetParts):
     """Periodic full agent resets of model-free SAC (``reset.*``; Nikishin et al. 2022).
 
     The reset is always the whole agent, so there are no ``reset.layers``-style knobs (those of
@@ -31,8 +31,12 @@ class AgentResetConfig(ResetConfig):
     """
 
     target: AgentResetTarget = setting(
-        AgentResetTarget.none, "what is reset: none | agent (actor, critics, targets, temperature, optimizers)")
+        AgentResetTarget.none, "what is reset: none | agent (reset.agent_parts: which parts)")
     interval: int = setting(100_000, "env steps between resets (paper Fig. 2 SAC: 1e5)")
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        self.check_agent_parts(self.target.value)
 
 
 def _sac_alone() -> SACConfig:

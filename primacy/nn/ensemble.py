@@ -138,10 +138,11 @@ class EnsembleLinear(nn.Module):
         self.bias = nn.Parameter(torch.empty(members, 1, out_features))
         self.reset_parameters()
 
-    def sample_init(self, generator: torch.Generator | None = None, members: int | None = None
-                    ) -> dict[str, torch.Tensor]:
+    def sample_init(self, generator: torch.Generator | None = None, members: int | None = None,
+                    uniform: bool = False) -> dict[str, torch.Tensor]:
         """Fresh parameters drawn from this layer's initialiser, for all members (or for ``members`` of them:
-        one seed's block of a seed-axis network, drawn as that seed's own network would draw them).
+        one seed's block of a seed-axis network, drawn as that seed's own network would draw them);
+        ``uniform``: from PyTorch's default for a linear layer instead, U(±1/sqrt(in)) for weight and bias.
 
         Returns:
             ``{"weight": [M, in, out], "bias": [M, 1, out]}`` on the layer's device and dtype.
@@ -153,7 +154,7 @@ class EnsembleLinear(nn.Module):
         # Draw on the CPU when the generator lives there, so a seed gives the same values
         # whatever the device.
         dev = generator.device if generator is not None else w.device
-        if self.init == "trunc_normal":
+        if self.init == "trunc_normal" and not uniform:
             std = 1.0 / (2.0 * math.sqrt(self.in_features))
             weight = torch.empty(shape_w, device=dev, dtype=w.dtype)
             nn.init.trunc_normal_(weight, std=std, a=-2 * std, b=2 * std, generator=generator)

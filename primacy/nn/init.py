@@ -107,13 +107,16 @@ def has_initialiser(module: nn.Module) -> bool:
     return _initialiser(module) is not None
 
 
-def fresh_parameters(module: nn.Module, generator: torch.Generator | None = None) -> dict[str, torch.Tensor]:
-    """Fresh values for every parameter of ``module`` itself, on its parameters' device.
+def fresh_parameters(module: nn.Module, generator: torch.Generator | None = None, torch_default: bool = False
+                     ) -> dict[str, torch.Tensor]:
+    """Fresh values for every parameter of ``module`` itself, on its parameters' device; with ``torch_default``
+    from PyTorch's default initialiser of its type (3. above) whatever the module registers.
 
     Raises:
-        NoInitialiser: ``module`` has parameters and no initialiser.
+        NoInitialiser: ``module`` has parameters and no initialiser (of its type, with ``torch_default``).
     """
-    init = _initialiser(module)
+    init = next((fn for cls, fn in DEFAULTS.items() if type(module) is cls), None) if torch_default \
+        else _initialiser(module)
     if init is None:
         raise NoInitialiser(f"cannot reset a {type(module).__name__}: no initialiser for it; give it "
                             "sample_init(generator) or register one with primacy.nn.init.set_initialiser")

@@ -44,11 +44,18 @@ from primacy.fields import setting
 from primacy.nn.ensemble import EnsembleLinear
 from primacy.nn.init import fresh_parameters, has_initialiser
 
-__all__ = ["OptimizerReset", "ResetReport", "ResetSpec", "reset_"]
+__all__ = ["OptimizerReset", "ResetInit", "ResetReport", "ResetSpec", "reset_"]
 
 _SELECTORS = ("last", "first", "random")
 _MOMENTS = ("exp_avg", "exp_avg_sq", "max_exp_avg_sq")  # Adam/AdamW
-_LAYERS_HELP = "use last:K, first:K, random:K, all or module names"
+_LAYERS_HELP = "use last:K, first:K, random:K (each may end in +head), all or module names"
+
+
+class ResetInit(str, Enum):
+    """Where a reset's fresh values come from."""
+
+    own = "own"  # each layer's own initialiser (the one the network was built with)
+    torch_default = "torch_default"  # PyTorch's default for the layer type: U(±1/sqrt(fan_in)) for linear layers
 
 
 class OptimizerReset(str, Enum):
@@ -94,13 +101,14 @@ def _parse_layers(layers: str) -> tuple[str, int, tuple[str, ...]]:
     if text == "all":
         return "all", 0, ()
     if ":" in text:
-        kind, _, count = text.partition(":")
+        selector, plus_head = text.removesuffix("+head"), text.endswith("+head")
+        kind, _, count = selector.partition(":")
         if kind.strip() not in _SELECTORS:
             raise ValueError(f"layers={layers!r}: unknown selector {kind.strip()!r}; {_LAYERS_HELP}")
         bad_k = f"layers={layers!r}: K must be a positive integer"
         if (k := _as_int(count, bad_k)) < 1:
             raise ValueError(bad_k)
-        return kind.strip(), k, ()
+        return kind.strip(), k, ("head",) if plus_head else ()
     names = tuple(n.strip() for n in text.split(",") if n.strip())
     if not names:
         raise ValueError(f"layers={layers!r}: {_LAYERS_HELP}")
@@ -129,7 +137,8 @@ class ResetSpec:
 
     Args:
         layers: ``last:K`` / ``first:K`` (the K hidden layers nearest the output / input),
-            ``random:K`` (K distinct hidden layers drawn with the generator), ``all`` (every
+            ``random:K`` (K distinct hidden layers drawn with the generator), each with ``+head`` for the
+            output layer too (``last:1+head``: the paper's code's model reset), ``all`` (every
             layer, the head included: a whole fresh network), or module names as a list or a
             comma-separated string (``"hidden.0,head"``, resolved with ``get_submodule``; a
             name that holds several layers stands for all of them).
@@ -141,6 +150,9 @@ class ResetSpec:
             zeroes the optimizer moments of exactly the reset entries, ``"keep"`` leaves them,
             ``"fresh"`` also restarts the step counters of fully reset tensors (see the module
             docstring for where the default comes from and the step-counter effect of ``reset``).
+        init: ``"own"`` (default) fresh values from each layer's own initialiser, ``"torch_default"`` from
+            PyTorch's default of its type (linear layers: weight and bias ~ U(±1/sqrt(fan_in)), what the
+            paper's code's ``reset_parameters()`` draws).
 
     Lists and counts are stored in their string forms (``[0, 3]`` → ``"0,3"``), so a spec is
     hashable and reads the same in code, YAML and on the command line.
@@ -149,12 +161,15 @@ class ResetSpec:
         ValueError: on bad syntax or ranges; :meth:`check` adds the model's sizes.
     """
 
-    layers: str = setting("last:2", "layers: last:K | first:K | random:K (hidden layers) | all | names (a,b)")
+    layers: str = setting("last:2", "layers: last:K | first:K | random:K (hidden layers; +head: and the output "
+                                    "layer) | all | names (a,b)")
     members: str = setting("all", "members: all | a count (drawn with the seed) | indices like 0,3,5")
     alpha: float = setting(1.0, "1 = hard reset, 0 = no-op, in between new=(1-a)*old+a*fresh (DreamerV2: 0.8)")
     optimizer: OptimizerReset = setting(
         OptimizerReset.auto, "optimizer state of reset weights: auto (fresh where whole tensors are reset, else "
                              "reset) | fresh (new state) | reset (moments zeroed, step count kept) | keep")
+    init: ResetInit = setting(ResetInit.own, "fresh values: own (the layer's initialiser) | torch_default "
+                                             "(PyTorch's default, U(+-1/sqrt(fan_in)): the paper's code)")
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "layers", _normalise_layers(self.layers))
@@ -168,6 +183,10 @@ class ResetSpec:
             object.__setattr__(self, "optimizer", OptimizerReset(self.optimizer))
         except ValueError:
             raise ValueError(f"optimizer must be 'auto', 'reset', 'keep' or 'fresh', got {self.optimizer!r}") from None
+        try:
+            object.__setattr__(self, "init", ResetInit(self.init))
+        except ValueError:
+            raise ValueError(f"init must be 'own' or 'torch_default', got {self.init!r}") from None
         if self.optimizer is OptimizerReset.fresh and self.parsed_members[0] != "all":
             raise ValueError(f"optimizer=fresh restarts whole tensors, but members={self.members} resets only "
                              "some members of each; use optimizer=reset")
@@ -291,10 +310,23 @@ def _choose_layers(module: nn.Module, spec: ResetSpec, g: torch.Generator | None
     pool = list(module.reset_layers()) if listed else _all_layers(module)
     spec._check_layers(len(pool), "hidden layers" if listed else "linear layers")
     if kind == "first":
-        return pool[:k]
-    if kind == "last":
-        return pool[-k:]
-    return [pool[i] for i in sorted(_randperm(len(pool), g)[:k].tolist())]
+        chosen = pool[:k]
+    elif kind == "last":
+        chosen = pool[-k:]
+    else:
+        chosen = [pool[i] for i in sorted(_randperm(len(pool), g)[:k].tolist())]
+    return chosen + [layer for layer in _by_name(module, _heads(module, names)) if layer not in chosen]
+
+
+def _heads(module: nn.Module, names: tuple[str, ...]) -> tuple[str, ...]:
+    """``names`` of a selector's ``+head`` (``("head",)``) as the path of ``module``'s one submodule named ``head``."""
+    if not names:
+        return ()
+    found = [n for n, _ in module.named_modules() if n == "head" or n.endswith(".head")]
+    if len(found) != 1:
+        raise ValueError(f"layers=...+head: {type(module).__name__} needs exactly one submodule named 'head', "
+                         f"found {found or 'none'}")
+    return (found[0],)
 
 
 def _choose_members(spec: ResetSpec, layers: list[tuple[str, nn.Module]], g: torch.Generator | None,
@@ -337,6 +369,14 @@ def _zero_moments_(state: dict, rows: torch.Tensor | None) -> None:
             t.zero_()
         else:
             t.index_fill_(0, rows.to(t.device), 0)
+
+
+def _fresh(layer: nn.Module, init: ResetInit, generator: torch.Generator | None, count: int | None
+           ) -> dict[str, torch.Tensor]:
+    """Fresh values of ``layer``'s parameters (for ``count`` members of one seed's block) from ``init``."""
+    if isinstance(layer, EnsembleLinear):
+        return layer.sample_init(generator, count, uniform=init is ResetInit.torch_default)
+    return fresh_parameters(layer, generator, torch_default=init is ResetInit.torch_default)
 
 
 @torch.no_grad()
@@ -408,7 +448,7 @@ def reset_(
         restart = getattr(optimizer, "restart", None)
         if layer_mode is OptimizerReset.fresh and not full and restart is None:
             raise ValueError(f"optimizer=fresh: {name} is only partly reset (members {members}); use optimizer=reset")
-        fresh_values = fresh_parameters(layer, generator) if block is None else layer.sample_init(generator, count)
+        fresh_values = _fresh(layer, spec.init, generator, None if block is None else count)
         for pname, fresh in fresh_values.items():
             p = getattr(layer, pname)
             numel += _blend_(p, fresh, rows, spec.alpha, fresh_rows)

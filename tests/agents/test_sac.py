@@ -1,3 +1,4 @@
+import copy
 import dataclasses
 import io
 import math
@@ -328,3 +329,25 @@ def test_a_network_the_fused_path_cannot_differentiate_is_refused_at_build(monke
     before = agent.actor.norm.weight.detach().clone()
     agent.update(make_batch())
     assert not torch.equal(agent.actor.norm.weight, before)
+
+
+def test_the_agent_reset_of_the_papers_code_redraws_the_networks_and_keeps_temperature_and_optimizers():
+    """``AgentReset.networks``: actor, critics and targets re-drawn (the targets their own draws, not copies of
+    the critics), ``log_alpha`` and every optimizer state kept; ``all`` resets those too."""
+    from primacy.agents.sac import AgentReset
+
+    cfg = SACConfig(hidden=[16, 16], precision="fp32")
+    kept = SAC(OBS, ACT, cfg, target_entropy=-float(ACT))
+    for i in range(3):
+        kept.update(make_batch(i))
+    full = copy.deepcopy(kept)
+    alpha, actor = kept.log_alpha.clone(), [p.clone() for p in kept.actor.parameters()]
+    steps = [st["step"].clone() for st in kept.critic_optim.state.values()]
+    kept.reset_agent([torch.Generator().manual_seed(1)], AgentReset.networks)
+    assert torch.equal(kept.log_alpha, alpha) and [st["step"] for st in kept.critic_optim.state.values()] == steps
+    assert all(not torch.equal(p, q) for p, q in zip(kept.actor.parameters(), actor, strict=True))
+    assert not any(torch.equal(t, c) for t, c in zip(kept._target_params, kept._critic_params, strict=True))
+    full.reset_agent([torch.Generator().manual_seed(1)], AgentReset.all)
+    assert not full.critic_optim.state and all(torch.equal(t, c) for t, c in
+                                               zip(full._target_params, full._critic_params, strict=True))
+    assert all(torch.equal(p, q) for p, q in zip(kept.critic.parameters(), full.critic.parameters(), strict=True))

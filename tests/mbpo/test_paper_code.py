@@ -99,3 +99,58 @@ def test_full_decay_form_drops_the_half():
                           2 * weight_decay_loss(model, half.weight_decay))
     decays = [sorted(g["weight_decay"] for g in make_optimizer(model, c).param_groups) for c in (half, full)]
     assert decays == [[0.0, 0.5, 1.0, 2.0], [0.0, 1.0, 2.0, 4.0]]  # the gradient of c*sum(w^2) is 2cw
+
+
+def test_the_overlay_sets_the_authors_reset_and_utd_items_for_the_target_chosen():
+    """The model-UTD rule, and per reset target the authors' reset (REFERENCE.md §2c); a target the overlay
+    does not name keeps the defaults, so the overlay composes with every ``reset.target``."""
+    none = build_config("mbpo", ["env=Hopper-v5", "overlay=paper_code", "model.utd_mult=10"], check=False)
+    assert none.model.utd_rule == "repeat" and none.model.interval == 250 and none.model.trainings_per_event == 10
+    model = build_config("mbpo", ["env=Hopper-v5", "overlay=paper_code", "reset.target=model"], check=False).reset
+    assert (model.layers, model.init, model.optimizer, model.agent_parts) == ("last:1+head", "torch_default", "keep",
+                                                                               "all")
+    agent = build_config("mbpo", ["env=Hopper-v5", "overlay=paper_code", "reset.target=agent"], check=False).reset
+    assert (agent.layers, agent.init, agent.agent_parts) == ("last:2", "own", "networks")
+    sac = build_config("sac", ["env=Hopper-v5", "overlay=paper_code", "reset.target=agent"], check=False).reset
+    assert sac.agent_parts == "networks"
+    default = build_config("mbpo", ["env=Hopper-v5", "model.utd_mult=10"], check=False).model
+    assert default.utd_rule == "interval" and default.interval == 25 and default.trainings_per_event == 1
+
+
+def test_back_to_back_trainings_train_as_many_times_as_asked_each_on_a_fresh_holdout(monkeypatch):
+    """``model.utd_rule=repeat``: one event of a run at utd_mult 3 trains the ensemble 3 times in a row, each
+    with a new holdout split; the event's metrics count all three trainings and their gradient steps."""
+    from primacy.mbpo import model_learner
+    from primacy.run.shell import RunShell
+
+    splits, calls = [], []
+    real_split, real_train = trainer.holdout_split, model_learner.train_ensemble
+
+    def split(n, cfg, generator, device):
+        hold, train = real_split(n, cfg, generator, device)
+        splits.append(hold.clone())
+        return hold, train
+
+    def train(*a, **kw):
+        out = real_train(*a, **kw)
+        calls.append(out[0]["updates"])
+        return out
+
+    monkeypatch.setattr(trainer, "holdout_split", split)
+    monkeypatch.setattr(model_learner, "train_ensemble", train)
+
+    class Shell:  # what ModelLearner needs of a run shell
+        device = torch.device("cpu")
+
+        def declare(self, **parts): ...
+
+        def watch(self, name, params): ...
+
+    cfg = _cfg(utd_mult=3.0, utd_rule="repeat", max_epochs=2)
+    shell: RunShell = Shell()  # type: ignore[assignment]
+    learner = model_learner.ModelLearner(OBS, ACT, cfg, [shell], [torch.Generator().manual_seed(0)])
+    [stats] = learner.train([_data(300)])
+    assert len(calls) == 3 and stats["model_trainings"] == 3 and stats["model_updates"] == sum(calls)
+    assert len(splits) == 3 and not torch.equal(splits[0], splits[1]) and not torch.equal(splits[1], splits[2])
+    with pytest.raises(Exception, match="whole number"):
+        _cfg(utd_mult=2.5, utd_rule="repeat")

@@ -440,3 +440,30 @@ def test_mbpo_and_dreamer_resets_default_to_the_new_optimizer_state():
     for algo, env in (("mbpo", "Hopper-v5"), ("dreamer", "dmc/cartpole-balance")):
         cfg = build_config(algo, [f"env={env}", "reset.target=model"], check=False)
         assert cfg.reset.optimizer is OptimizerReset.auto, algo
+
+
+def test_last_hidden_layer_and_head_with_torchs_default_init_and_the_optimizer_kept(generator):
+    """The paper's code's model reset (``last:1+head``, ``init=torch_default``, ``optimizer=keep``): exactly the
+    last hidden layer and the head change, drawn from U(±1/sqrt(fan_in)) (biases too, which the model's own
+    truncated-normal init sets to zero), and the optimizer state is not touched."""
+    model = perturbed(Dynamics())
+    opt = torch.optim.Adam(model.parameters())
+    model.net(torch.randn(M, 4, IN)).sum().backward()
+    opt.step()
+    moments = {p: {k: v.clone() for k, v in st.items()} for p, st in opt.state.items()}
+    before = snapshot(model)
+    spec = ResetSpec("last:1+head", init="torch_default", optimizer="keep")
+    report = reset_(model, spec, generator=generator, optimizer=opt)
+    assert changed(before, model) == {"net.hidden.3.weight", "net.hidden.3.bias", "net.head.weight", "net.head.bias"}
+    assert report.layers == ("net.hidden.3", "net.head")
+    for layer in (model.net.hidden[3], model.net.head):
+        bound = 1 / math.sqrt(layer.in_features)
+        for p in (layer.weight, layer.bias):
+            assert p.abs().max() <= bound and p.abs().max() > 0.8 * bound  # uniform over the whole range
+    assert opt.state.keys() == moments.keys()
+    assert all(torch.equal(v, moments[p][k]) for p, st in opt.state.items() for k, v in st.items())
+    own = perturbed(Dynamics())
+    reset_(own, ResetSpec("last:1+head"), generator=generator)
+    assert not own.net.head.bias.any()  # the model's own init: zero biases
+    with pytest.raises(ValueError, match="init must be"):
+        ResetSpec("last:1", init="xavier")
