@@ -29,7 +29,16 @@ from primacy.drivers.sweep.sweepdir import DEFAULT_SCORE_LAST
 from primacy.report.figures import curve_figure, panel_figure, settings_by_task
 from primacy.report.load import RunData, load_runs
 from primacy.report.paper import human_normalised, paper_aggregate, paper_cell, paper_note, utd_axes
-from primacy.report.stats import RESAMPLES, aggregate, bootstrap_ci, final_score, probability_of_improvement
+from primacy.report.stats import (
+    FEW_SEEDS,
+    RESAMPLES,
+    aggregate,
+    bootstrap_ci,
+    final_score,
+    pair_fraction,
+    paired_test,
+    probability_of_improvement,
+)
 from primacy.report.tables import Cell, Table, to_latex, to_markdown
 from primacy.run.score import Report
 
@@ -40,6 +49,10 @@ ERROR_COLUMNS = {
     "model_mmse_reserved": "MMSE (reserved buffer)", "model_vme_recent": "VME (recent D_env)",
     "model_vme_uniform": "VME (uniform D_env)", "model_vme_reserved": "VME (reserved buffer)",
 }  # fmt: skip
+
+
+SPREAD = (f"with {FEW_SEEDS} or more seeds its 95% percentile bootstrap CI, with fewer each seed's value and "
+          "their range [min–max]; n seeds")
 
 
 def _paper_table(runs: list[RunData]) -> str | None:
@@ -67,28 +80,33 @@ def scoring_rule(runs: list[RunData], last: int | None) -> tuple[dict[str, int],
     return ks, "; ".join(parts)
 
 
+Seeds = dict[str, dict[str, list[int]]]  # setting → task → its runs' seeds, in the order of their scores
+
+
 def _final_table(runs: list[RunData], ks: dict[str, int], rule: str, resamples: int
-                 ) -> tuple[Table, dict[str, dict[str, list[float]]]]:
+                 ) -> tuple[Table, dict[str, dict[str, list[float]]], Seeds]:
     by_task = settings_by_task(runs)
     tasks = list(by_task)
     paper = _paper_table(runs)
     rows: dict[str, dict[str, Cell]] = {}
     finals: dict[str, dict[str, list[float]]] = {}
+    seeds: Seeds = {}
     for task, settings in by_task.items():
         for label, group in settings.items():
             scores = [final_score(r.col("eval_return")[np.isfinite(r.col("eval_return"))], ks[r.name]) for r in group]
             finals.setdefault(label, {})[task] = scores
+            seeds.setdefault(label, {})[task] = [r.seed for r in group]
             mean, lo, hi = bootstrap_ci(scores, resamples)
             cell = paper_cell(paper, task, group[0].match) if paper else None
-            rows.setdefault(label, {})[task] = Cell(mean, lo, hi, len(scores), cell)
-    title = f"Final performance: {rule}, mean over seeds (95% bootstrap CI)"
+            rows.setdefault(label, {})[task] = Cell(mean, lo, hi, len(scores), cell, values=tuple(scores))
+    title = f"Final performance: {rule}, mean over seeds ({SPREAD})"
     if not all(r.finished for r in runs):
         title += "; PARTIAL: unfinished runs included as they stand"
     if paper:
         title += f"; beside it the paper's Table {paper} (MuJoCo -v2, 5 seeds)"
     table = Table(title, tasks, rows)
     table.mark_best()
-    return table, finals
+    return table, finals, seeds
 
 
 def _normalised(finals: dict[str, dict[str, list[float]]]) -> tuple[dict[str, np.ndarray], str, bool]:
@@ -196,7 +214,9 @@ def _aggregates(finals: dict[str, dict[str, list[float]]], resamples: int, match
         for x, y in pairs:
             p, lo, hi = probability_of_improvement(scores[x], scores[y], resamples=min(resamples, 2_000))
             poi[f"{x} > {y}"] = (p, lo, hi)
-            lines.append(f"| {x} | {y} | {p:.3f} ({lo:.3f}, {hi:.3f}) |")
+            n = min(len(scores[x]), len(scores[y]))  # runs per task
+            interval = f" ({lo:.3f}, {hi:.3f})" if n >= FEW_SEEDS else f" (n = {n} runs a task: no interval)"
+            lines.append(f"| {x} | {y} | {p:.3f}{interval} |")
     out = {"normalisation": how, "aggregates": agg, "probability_of_improvement": poi}
     best, keys = _best_over_utd(finals, matches)
     best_scores, _, _ = _normalised(best) if best else ({}, "", False)
@@ -289,13 +309,14 @@ def write_report(paths: list[str | Path], out: str | Path, last: int | None = No
         raise ValueError("only controller trainings found: a report needs runs with evaluation returns")
     figures = _figures(runs, trainings, model_only, out)
     ks, rule = scoring_rule(runs, last)
-    table, finals = _final_table(runs, ks, rule, resamples)
+    table, finals, seeds = _final_table(runs, ks, rule, resamples)
     md, tex = to_markdown(table), to_latex(table)
     try:
         matches = {r.setting: r.match for r in runs}
         agg_md, agg = _aggregates(finals, resamples, matches, runs[0].preset or "")
+        agg_md = paired_lines(finals, seeds, table.tasks) + "\n" + agg_md
     except ImportError:
-        agg_md, agg = "Aggregates need rliable: pip install 'primacy[report]'\n", {}
+        agg_md, agg = "Aggregates need rliable and scipy: pip install 'primacy[report]'\n", {}
     if model_only:  # runs of the world model alone beside runs with returns (a recorded stream's own run)
         error_table, error_md, _, agg["model_only"] = _model_only_tables(model_only, last, resamples)
         md, tex = md + "\n" + to_markdown(error_table), tex + "\n" + to_latex(error_table)
@@ -317,17 +338,25 @@ def write_report(paths: list[str | Path], out: str | Path, last: int | None = No
     return write_html(out / "index.html", runs + model_only, figures, md, agg_md, rule, resamples)
 
 
-def _lower_error_lines(finals: dict[str, dict[str, list[float]]], tasks: list[str]) -> str:
-    """P(X < Y) of the final error over seeds for each pair of settings on each task (rliable's probability of
-    improvement of -X over -Y, with its bootstrap CI)."""
-    lines = ["**Probability of lower error** P(X < Y) on the next window, over seeds, per task", "",
-             "| task | X | Y | P(X < Y) |", "|---|---|---|---|"]
+def paired_lines(finals: dict[str, dict[str, list[float]]], seeds: dict[str, dict[str, list[int]]],
+                 tasks: list[str], fmt: str = ".0f", lower: bool = False) -> str:
+    """Each pair of settings on each task compared on the seeds both ran: the paired difference X − Y with
+    its t interval and p values (:func:`~primacy.report.stats.paired_test`), and the share of run pairs in
+    which X is better, with its n and no interval (``report/stats.py``: why)."""
+    better = "lower" if lower else "higher"
+    lines = [f"**Paired comparisons** (X − Y over the seeds both ran; P(X better) the share of run pairs in which "
+             f"X is {better})", "", "| task | X | Y | X − Y | P(X better) |", "|---|---|---|---|---|"]
     for task in tasks:
         labels = [label for label in finals if task in finals[label]]
         for x, y in itertools.combinations(labels, 2):
-            p, lo, hi = probability_of_improvement(-np.array(finals[x][task])[:, None],
-                                                   -np.array(finals[y][task])[:, None])
-            lines.append(f"| {task} | {x} | {y} | {p:.2f} ({lo:.2f}, {hi:.2f}) |")
+            sx = dict(zip(seeds[x][task], finals[x][task], strict=True))
+            sy = dict(zip(seeds[y][task], finals[y][task], strict=True))
+            common = sorted(sx.keys() & sy.keys())
+            test = paired_test([sx[s] for s in common], [sy[s] for s in common]) if common else None
+            diff = test.text(fmt) if test else "no common seeds"
+            a, b = (finals[y][task], finals[x][task]) if lower else (finals[x][task], finals[y][task])
+            share = f"{pair_fraction(a, b):.2f} ({len(finals[x][task])} × {len(finals[y][task])} runs)"
+            lines.append(f"| {task} | {x} | {y} | {diff} | {share} |")
     return "\n".join(lines) + "\n"
 
 
@@ -340,21 +369,23 @@ def _model_only_tables(model_only: list[RunData], last: int | None, resamples: i
     score = model_only[0].score
     rows: dict[str, dict[str, Cell]] = {}
     finals: dict[str, dict[str, list[float]]] = {}
+    seeds: Seeds = {}
     by_task = settings_by_task(model_only)
     for task, settings in by_task.items():
         for label, group in settings.items():
             scores = [final_score(r.col(score.column)[np.isfinite(r.col(score.column))], ks[r.name])
                       for r in group]
             finals.setdefault(label, {})[task] = scores
+            seeds.setdefault(label, {})[task] = [r.seed for r in group]
             mean, lo, hi = bootstrap_ci(scores, resamples)
-            rows.setdefault(label, {})[task] = Cell(mean, lo, hi, len(scores), fmt=".3g")
-    table = Table(f"Final {score.label} ({score.better} is better): {rule}, mean over seeds "
-                  f"(95% bootstrap CI)", list(by_task), rows)
+            rows.setdefault(label, {})[task] = Cell(mean, lo, hi, len(scores), fmt=".3g", values=tuple(scores))
+    table = Table(f"Final {score.label} ({score.better} is better): {rule}, mean over seeds ({SPREAD})",
+                  list(by_task), rows)
     table.mark_best(lowest=not score.higher_is_better)
     try:
-        agg_md = _lower_error_lines(finals, list(by_task))
+        agg_md = paired_lines(finals, seeds, list(by_task), fmt=".3g", lower=not score.higher_is_better)
     except ImportError:
-        agg_md = "P(X < Y) needs rliable: pip install 'primacy[report]'\n"
+        agg_md = "Paired comparisons need scipy: pip install 'primacy[report]'\n"
     summary = {"definitions": {"final": f"{score.column}: {rule}"},
                "runs": [{"name": r.name, "setting": r.setting, "task": r.task, "seed": r.seed, "dir": str(r.run_dir)}
                         for r in model_only],

@@ -14,17 +14,31 @@ Definitions (also in the report's header):
 - **Aggregates over tasks** (rliable, Agarwal et al. 2021): IQM, median and mean of the
   normalised scores with stratified-bootstrap 95% CIs, and the probability of improvement
   between settings.
+- **Few seeds** (below :data:`FEW_SEEDS`): a percentile bootstrap over n seeds is no 95% interval (over
+  3 seeds it returns exactly [min, max], which covers about 75%), so a cell shows each seed's value
+  and their range instead. Two settings run on the same seeds are compared on their paired
+  differences: the mean, a Student-t 95% interval and two p values, the t test's and the exact
+  sign-flip permutation test's (:func:`paired_test`). The smallest two-sided p a sign-flip test
+  can reach over n pairs is ``2 / 2**n`` (0.25 at n = 3, 0.0625 at n = 5): below 6 pairs no
+  difference can be significant at 5% by it. :func:`minimum_detectable_effect` is the effect a
+  paired t test detects with 80% power at n.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["aggregate", "bootstrap_ci", "curve_band", "final_score", "iqm", "probability_of_improvement"]
+__all__ = ["FEW_SEEDS", "PairedTest", "aggregate", "bootstrap_ci", "curve_band", "final_score", "iqm",
+           "minimum_detectable_effect", "paired_test", "pair_fraction", "probability_of_improvement", "sign_flip_p",
+           "t_interval"]
 
 RESAMPLES = 10_000
+FEW_SEEDS = 5
+"""Below this many seeds a cell shows its seeds' values and range, not a bootstrap interval."""
+_EXACT = 16  # sign-flip tests enumerate all 2**n flips up to this n, then draw 200,000 of them
 
 
 def final_score(returns: Sequence[float], last: int = 5) -> float:
@@ -97,3 +111,86 @@ def probability_of_improvement(x: np.ndarray, y: np.ndarray, resamples: int = 2_
     points, cis = rly.get_interval_estimates({"p": (x, y)}, metrics.probability_of_improvement, reps=resamples)
     lo, hi = np.ravel(cis["p"])[:2]
     return float(np.ravel(points["p"])[0]), float(lo), float(hi)
+
+
+def t_interval(values: Sequence[float], conf: float = 0.95) -> tuple[float, float, float]:
+    """``(mean, lo, hi)``: the mean of ``values`` and its Student-t interval (``n - 1`` degrees of freedom);
+    ``nan`` bounds below two values."""
+    from scipy import stats
+
+    v = np.asarray(values, dtype=float)
+    if v.size < 2:
+        return float(v.mean()) if v.size else float("nan"), float("nan"), float("nan")
+    half = float(stats.t.ppf((1 + conf) / 2, v.size - 1)) * float(v.std(ddof=1)) / np.sqrt(v.size)
+    return float(v.mean()), float(v.mean() - half), float(v.mean() + half)
+
+
+def sign_flip_p(differences: Sequence[float], seed: int = 0) -> float:
+    """Two-sided p of the exact sign-flip permutation test of mean zero for paired ``differences``: the share
+    of the ``2**n`` sign assignments whose mean is at least as far from zero as the observed one (all of them
+    up to n = 16, else 200,000 drawn with a numpy generator seeded ``seed``)."""
+    d = np.asarray(differences, dtype=float)
+    n = d.size
+    if n == 0:
+        return float("nan")
+    if n <= _EXACT:
+        signs = 1 - 2 * ((np.arange(2**n)[:, None] >> np.arange(n)) & 1)
+    else:
+        signs = np.random.default_rng(seed).choice([-1, 1], size=(200_000, n))
+    observed = abs(d.mean())
+    means = np.abs((signs * d).mean(1))
+    return float(np.mean(means >= observed - 1e-12 * max(1.0, observed)))
+
+
+def pair_fraction(x: Sequence[float], y: Sequence[float]) -> float:
+    """The share of (run of X, run of Y) pairs in which X's score is above Y's, ties counting half: rliable's
+    probability of improvement on one task, without an interval (over a few runs a bootstrap one is degenerate:
+    every pair agreeing gives [1, 1])."""
+    a, b = np.asarray(x, dtype=float)[:, None], np.asarray(y, dtype=float)[None, :]
+    return float(np.mean((a > b) + 0.5 * (a == b)))
+
+
+@dataclass(frozen=True)
+class PairedTest:
+    """Paired differences X − Y over the seeds both settings ran (see :func:`paired_test`)."""
+
+    n: int
+    mean: float
+    lo: float  # Student-t 95% interval of the mean difference
+    hi: float
+    p_t: float  # two-sided paired t test
+    p_exact: float  # two-sided exact sign-flip permutation test
+    p_floor: float  # the smallest p the sign-flip test can give at this n: 2 / 2**n
+
+    def text(self, fmt: str = ".0f") -> str:
+        return (f"{self.mean:+{fmt}} (t 95%: {self.lo:+{fmt}}, {self.hi:+{fmt}}), n = {self.n} pairs, "
+                f"p = {self.p_t:.2f} (t), {self.p_exact:.3f} (sign-flip; its floor at n = {self.n}: "
+                f"{self.p_floor:.3f})")
+
+
+def paired_test(x: Sequence[float], y: Sequence[float]) -> PairedTest:
+    """The paired comparison of ``x`` and ``y`` (one value per seed, in the same seed order)."""
+    from scipy import stats
+
+    d = np.asarray(x, dtype=float) - np.asarray(y, dtype=float)
+    mean, lo, hi = t_interval(d)
+    n = d.size
+    if n < 2:
+        p_t = float("nan")
+    elif float(d.std(ddof=1)) == 0.0:
+        p_t = 0.0 if mean != 0 else 1.0
+    else:
+        p_t = float(stats.ttest_1samp(d, 0.0).pvalue)
+    return PairedTest(n, mean, lo, hi, p_t, sign_flip_p(d), 2.0 / 2**n if n else float("nan"))
+
+
+def minimum_detectable_effect(sd: float, n: int, alpha: float = 0.05, power: float = 0.8) -> float:
+    """The smallest true mean difference a two-sided paired t test at level ``alpha`` detects with probability
+    ``power`` over ``n`` pairs whose differences have standard deviation ``sd`` (the normal-approximation
+    formula with t quantiles: ``(t_{1-alpha/2} + t_{power}) · sd / sqrt(n)``, ``n - 1`` degrees of freedom)."""
+    from scipy import stats
+
+    if n < 2:
+        return float("inf")
+    df = n - 1
+    return float((stats.t.ppf(1 - alpha / 2, df) + stats.t.ppf(power, df)) * sd / np.sqrt(n))

@@ -1,9 +1,14 @@
-"""Final-performance tables in the paper's ``mean(lo,hi)`` format, best bolded, with the paper's cell beside."""
+"""Final-performance tables in the paper's ``mean(lo,hi)`` format, best bolded, with the paper's cell beside.
+
+Every cell states its number of seeds. With fewer than :data:`~primacy.report.stats.FEW_SEEDS` it shows each
+seed's value and their range instead of an interval (``report/stats.py``: why)."""
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+
+from primacy.report.stats import FEW_SEEDS
 
 __all__ = ["Cell", "Table", "to_latex", "to_markdown"]
 
@@ -17,11 +22,16 @@ class Cell:
     paper: dict | None = None  # the paper's cell for the same setting and task, if it has one
     best: bool = False
     fmt: str = ".0f"  # returns as integers; model errors as ".3g"
+    values: tuple[float, ...] = ()  # each seed's value (shown below FEW_SEEDS seeds)
 
     def text(self) -> str:
         if math.isnan(self.mean):
             return "–"
-        return f"{self.mean:{self.fmt}}({self.lo:{self.fmt}},{self.hi:{self.fmt}})"
+        f = self.fmt
+        if self.seeds < FEW_SEEDS and self.values:
+            each = " / ".join(f"{v:{f}}" for v in self.values)
+            return f"{self.mean:{f}} [{min(self.values):{f}}–{max(self.values):{f}}] n={self.seeds}: {each}"
+        return f"{self.mean:{f}}({self.lo:{f}},{self.hi:{f}}) n={self.seeds}"
 
     def paper_text(self) -> str:
         p = self.paper

@@ -37,19 +37,23 @@ def test_report_writes_curves_tables_aggregates_and_html(tmp_path, capsys):
             assert (out / "curves" / f"{task}-{kind}.png").stat().st_size > 1000
             assert (out / "curves" / f"{task}-{kind}.svg").exists()
     md = (out / "tables.md").read_text()
-    # seeds score mean(500, 600, 700) + 10*seed -> 600, 610, 620 without reset: mean 610
-    assert re.search(r"\| mbpo model.utd_mult=10 reset.target=none \| 610\(600,620\) \| 2631\(1935,3120\) \|", md), md
-    assert "**710(700,720)**" in md and "3123(3024,3361)" in md  # ours bolded, the paper's Table 9(d) beside
-    assert r"\textbf{710(700,720)}" in (out / "tables.tex").read_text()
+    # seeds score mean(500, 600, 700) + 10*seed -> 600, 610, 620 without reset: mean 610; three seeds: each shown
+    assert re.search(r"\| mbpo model.utd_mult=10 reset.target=none \| 610 \[600–620\] n=3: 600 / 610 / 620 \| "
+                     r"2631\(1935,3120\) \|", md), md
+    assert "**710 [700–720] n=3: 700 / 710 / 720**" in md and "3123(3024,3361)" in md  # ours bolded, Table 9(d)
+    assert r"\textbf{710 [700–720] n=3: 700 / 710 / 720}" in (out / "tables.tex").read_text()
     agg = (out / "aggregates.md").read_text()
-    assert "IQM" in agg and "P(X > Y)" in agg
+    assert "IQM" in agg and "P(X > Y)" in agg and "no interval" in agg
+    # the paired comparison on the common seeds: every difference -100, the sign-flip floor at n = 3
+    assert "| Hopper-v5 | mbpo model.utd_mult=10 reset.target=none | mbpo model.utd_mult=10 reset.target=model | -100" \
+        in agg and "0.250 (sign-flip; its floor at n = 3: 0.250)" in agg
     summary = json.loads((out / "summary.json").read_text())
     with_reset = summary["final"]["mbpo model.utd_mult=10 reset.target=model"]["Hopper-v5"]
     assert with_reset["scores"] == [700.0, 710.0, 720.0] and with_reset["paper"]["row"] == "with reset"
     poi = summary["probability_of_improvement"]
     assert poi["mbpo model.utd_mult=10 reset.target=none > mbpo model.utd_mult=10 reset.target=model"][0] == 0.0
     page = (out / "index.html").read_text()
-    assert page.count("data:image/png;base64,") == 5 and "<b>710(700,720)</b>" in page  # 2 tasks x 2 + panels
+    assert page.count("data:image/png;base64,") == 5 and "<b>710 [700–720] n=3: 700 / 710 / 720</b>" in page  # 2 tasks x 2 + panels
     assert (out / "curves" / "panels-return.png").stat().st_size > 1000  # one panel per task (as Fig. 15)
 
 

@@ -57,3 +57,60 @@ def test_human_normalised_atari_scores():
     assert human_normalised("ALE/Pong-v5", 14.6) == pytest.approx(1.0)
     assert human_normalised("Breakout", 1.7) == pytest.approx(0.0)
     assert human_normalised("Hopper-v5", 100.0) is None
+
+
+def test_a_bootstrap_over_three_seeds_is_the_range_so_a_cell_shows_the_seeds():
+    """Over 3 seeds the percentile bootstrap returns exactly [min, max] (an all-equal resample has probability
+    1/27 > 2.5%): no 95% interval. A cell below FEW_SEEDS seeds shows each value and the range, with n."""
+    from primacy.report.tables import Cell
+
+    values = [250.0, 301.0, 385.0]
+    mean, lo, hi = bootstrap_ci(values)
+    assert (lo, hi) == (250.0, 385.0)
+    few = Cell(mean, lo, hi, 3, values=tuple(values)).text()
+    assert few == "312 [250–385] n=3: 250 / 301 / 385" and "(" not in few
+    five = [250.0, 301.0, 385.0, 280.0, 330.0]
+    assert Cell(*bootstrap_ci(five), 5, values=tuple(five)).text().endswith(" n=5") and "(" in Cell(
+        *bootstrap_ci(five), 5, values=tuple(five)).text()
+
+
+def test_the_paired_test_is_scipys_t_test_and_an_exact_sign_flip_test():
+    from scipy import stats
+
+    from primacy.report.stats import paired_test, sign_flip_p
+
+    x, y = [100.0, 150.0, 120.0, 90.0], [80.0, 100.0, 130.0, 60.0]
+    test = paired_test(x, y)
+    d = np.subtract(x, y)
+    assert test.n == 4 and test.mean == pytest.approx(d.mean())
+    assert test.p_t == pytest.approx(stats.ttest_rel(x, y).pvalue)
+    half = stats.t.ppf(0.975, 3) * d.std(ddof=1) / 2
+    assert (test.lo, test.hi) == pytest.approx((d.mean() - half, d.mean() + half))
+    # by hand: of the 16 sign assignments of (20, 50, -10, 30) those with |mean| >= 22.5 are (+,+,-,+), (+,+,+,+)
+    # and their mirror images: 4 of 16
+    assert test.p_exact == pytest.approx(4 / 16) and test.p_floor == pytest.approx(2 / 16)
+    assert sign_flip_p([1.0, 2.0, 3.0]) == pytest.approx(0.25)  # all agreeing: the floor at n = 3
+    assert sign_flip_p([1.0] * 6) == pytest.approx(2 / 64)
+
+
+def test_the_minimum_detectable_effect_has_the_power_it_claims():
+    """A true effect of ``minimum_detectable_effect(sd, n)`` is detected by a paired t test at 5% in about 80%
+    of simulated experiments of n pairs (a smaller n detects only a larger effect)."""
+    from scipy import stats
+
+    from primacy.report.stats import minimum_detectable_effect
+
+    n, sd = 15, 1.0
+    mde = minimum_detectable_effect(sd, n)
+    rng = np.random.default_rng(0)
+    d = rng.normal(mde, sd, size=(4000, n))
+    power = np.mean(stats.ttest_1samp(d, 0.0, axis=1).pvalue < 0.05)
+    assert 0.76 < power < 0.84
+    assert minimum_detectable_effect(sd, 5) > 1.9 * mde
+
+
+def test_the_share_of_better_run_pairs_has_no_interval_and_counts_ties_half():
+    from primacy.report.stats import pair_fraction
+
+    assert pair_fraction([3.0, 4.0, 5.0], [1.0, 2.0, 3.0]) == pytest.approx(8.5 / 9)
+    assert pair_fraction([1.0], [2.0]) == 0.0
