@@ -53,7 +53,8 @@ def test_report_writes_curves_tables_aggregates_and_html(tmp_path, capsys):
     poi = summary["probability_of_improvement"]
     assert poi["mbpo model.utd_mult=10 reset.target=none > mbpo model.utd_mult=10 reset.target=model"][0] == 0.0
     page = (out / "index.html").read_text()
-    assert page.count("data:image/png;base64,") == 5 and "<b>710 [700–720] n=3: 700 / 710 / 720</b>" in page  # 2 tasks x 2 + panels
+    assert page.count("data:image/png;base64,") == 5  # 2 tasks x 2 + panels
+    assert "<b>710 [700–720] n=3: 700 / 710 / 720</b>" in page
     assert (out / "curves" / "panels-return.png").stat().st_size > 1000  # one panel per task (as Fig. 15)
 
 
