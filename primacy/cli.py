@@ -170,6 +170,25 @@ def cmd_report(args: argparse.Namespace) -> None:
         print(f"        {Path(args.out) / name}")
 
 
+def cmd_page(args: argparse.Namespace) -> None:
+    from primacy.report.page import redraw_page, stale_blocks
+
+    if not Path(args.page).is_file():
+        _fail(f"{args.page} does not exist")
+    try:
+        if args.check:
+            stale = stale_blocks(args.page)
+            if stale:
+                _fail(f"{args.page}: the text of {', '.join(stale)} differs from what its run files give; "
+                      f"run `primacy page {args.page}`", code=1)
+            print(f"page: {args.page} matches its run files")
+            return
+        sources = redraw_page(args.page)
+    except (FileNotFoundError, ValueError) as exc:
+        _fail(str(exc))
+    print(f"page: {args.page}: redrew {len(sources)} blocks ({', '.join(sources) or 'none'})")
+
+
 def cmd_bench(args: argparse.Namespace) -> None:
     import math
 
@@ -255,6 +274,11 @@ def _parser() -> argparse.ArgumentParser:
     rp.add_argument("--resamples", type=int, default=10_000, help="bootstrap resamples of the CIs")
     rp.add_argument("--partial", action="store_true", help="include unfinished runs (no done.json) as they stand")
     rp.set_defaults(func=cmd_report)
+    pg = sub.add_parser("page", help="recompute the tables and figures of a results page from its kept run files")
+    pg.add_argument("page", nargs="?", default="docs/results.md", help="the page (default: docs/results.md)")
+    pg.add_argument("--check", action="store_true", help="only check that the page matches its run files (exit 1 "
+                                                         "if not)")
+    pg.set_defaults(func=cmd_page)
     b = sub.add_parser("bench", help="throughput benchmarks (SAC, model training, rollouts, full loop)")
     b.add_argument("--only", nargs="*", default=None, help="subset: sac model rollout loop eager memory dreamer seeds")
     b.add_argument("--threads", type=int, default=0, help="torch threads (0 = all cores)")

@@ -83,6 +83,9 @@ class DynamicsConfig:
     improvement: float = setting(0.01, "relative holdout improvement that counts (1%)")
     max_epochs: int = setting(0, "cap on epochs per training (0 = no cap, official MBPO)")
     max_updates: int = setting(0, "cap on gradient steps per training (0 = no cap)")
+    early_stopping: bool = setting(True, "stop on the holdout (patience) and keep each member's best weights "
+                                         "(official MBPO); false: train exactly max_updates steps (or max_epochs "
+                                         "epochs) and keep the last weights (fixed compute)")
     bootstrap: bool = setting(True, "each member trains on its own bootstrap resample")
     shared_batches: bool = setting(False, "all members train on one shared minibatch order (the paper's code; "
                                           "needs bootstrap=false)")
@@ -115,6 +118,8 @@ class DynamicsConfig:
         at_least("model.improvement", self.improvement, 0.0)
         at_least("model.max_epochs", self.max_epochs, 0)
         at_least("model.max_updates", self.max_updates, 0)
+        need(self.early_stopping or self.max_updates > 0 or self.max_epochs > 0,
+             "model.early_stopping=false trains a fixed budget: set model.max_updates or model.max_epochs")
         for name in ("logvar_max_init", "logvar_min_init", "logvar_bound_coef"):
             finite(f"model.{name}", getattr(self, name))
         need(self.logvar_min_init < self.logvar_max_init, "model.logvar_min_init must be below model.logvar_max_init")

@@ -3,8 +3,9 @@ off-policy learner is for the agent (``agents/offpolicy.py``).
 
 :class:`ModelLearner` owns the dynamics ensemble of S seeds (``mbpo/dynamics.py``), its optimizer and the
 step graph of its minibatch step, trains it with the one trainer (``mbpo/trainer.py``), keeps each seed's
-counters (trainings; ``stale``: reset and not retrained since), resets it (the paper's world model reset,
-``nn/reset.py``, each seed's block of members with that seed's generator) and measures its plasticity. Each
+counters (trainings; gradient steps; ``stale``: reset and not retrained since), resets it (the paper's world
+model reset, ``nn/reset.py``, each seed's block of members with that seed's generator) and measures its
+plasticity. Each
 seed's shell declares the seed's slice of the ensemble and optimizer and its counters, in the single-run
 format, under the names a run's checkpoints have always used.
 """
@@ -42,6 +43,7 @@ MODEL_METRICS = [
     Metric("model_train_size", "training transitions of the last model training"),
     Metric("model_holdout_size", "holdout transitions of the last model training"),
     Metric("model_trainings", "model trainings so far"),
+    Metric("model_updates_total", "gradient steps of the model so far (the compute axis of a model-UTD comparison)"),
 ]
 """The statistics of a model training (:meth:`ModelLearner.train`'s), as MBPO and the probe log them."""
 
@@ -68,7 +70,7 @@ class ModelLearner:
         self.optim = make_optimizer(self.model, cfg)
         self.graph = StepGraph(minibatch_step(self.model, self.optim, cfg), [self.model], [self.optim],
                                enabled=graphs)
-        self.counters = [Counters(trainings=0, stale=False, **counters) for _ in shells]
+        self.counters = [Counters(trainings=0, stale=False, updates=0, **counters) for _ in shells]
         for shell, model, optim, count in zip(shells, seed_views(self.model, seeds), seed_views(self.optim, seeds),
                                               self.counters, strict=True):
             shell.declare(model=model, model_optim=optim, **{counters_key: count})
@@ -92,8 +94,10 @@ class ModelLearner:
         for st, n, counters in zip(stats, updates, self.counters, strict=True):
             counters.stale = False
             counters.trainings += repeats
+            counters.updates += int(n)
             out.append({**{f"model_{k}": float(v) for k, v in st.items() if k != "seconds"},  # metrics.csv keeps
-                        "model_updates": n, "model_trainings": counters.trainings})         # one clock (wall_s)
+                        "model_updates": n, "model_trainings": counters.trainings,          # one clock (wall_s)
+                        "model_updates_total": counters.updates})
         return out
 
     def reset(self, spec: ResetSpec) -> list[ResetReport]:

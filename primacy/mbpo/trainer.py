@@ -18,6 +18,10 @@ order a single run draws them (official MBPO, REFERENCE §2):
 4. restore every member's snapshot (the seed's log-variance bounds stay as trained, as in
    official MBPO) and set the seed's elites to its ``cfg.elites`` members of lowest holdout MSE.
 
+With ``early_stopping=false`` (a fixed-compute control) steps 3–4 neither stop a seed nor restore a
+snapshot: every training takes exactly ``max_updates`` gradient steps (or ``max_epochs`` epochs) and keeps
+the weights it ends with; the elites are still its members of lowest holdout MSE.
+
 A seed that stops early stops moving: the optimizer is a :class:`~primacy.nn.seed_adam.SeedAdam`,
 which steps only the seeds still training, each with its own Adam step counts, so the extra
 epochs of the others leave no trace on it. Every reduction has the seed axis in front, so at
@@ -204,6 +208,18 @@ def _seed_data(model: ProbabilisticEnsemble, data: list[Batch], cfg: DynamicsCon
     return torch.cat(xs_train), torch.cat(ys_train), per_member(xs_hold), per_member(ys_hold), held
 
 
+def _keep_weights(params: dict[str, torch.nn.Parameter], best: dict[str, torch.Tensor], best_epoch: torch.Tensor,
+                  cfg: DynamicsConfig, last_epoch: int) -> None:
+    """The weights a training ends with: each member's best-holdout snapshot (early stopping), or the last
+    weights of a fixed budget (its kept epoch the last one)."""
+    if cfg.early_stopping:
+        with torch.no_grad():
+            for k, p in params.items():
+                p.copy_(best[k])
+    else:
+        best_epoch.fill_(float(last_epoch))
+
+
 def train_ensemble(model: ProbabilisticEnsemble, optimizer: SeedAdam, data: list[Batch], cfg: DynamicsConfig,
                    generators: list[torch.Generator], on_epoch: Callable[[int, torch.Tensor], None] | None = None,
                    graph: StepGraph | None = None) -> list[dict[str, float]]:
@@ -288,14 +304,12 @@ def train_ensemble(model: ProbabilisticEnsemble, optimizer: SeedAdam, data: list
                     continue
                 epochs[s], updates[s] = epochs[s] + 1, updates[s] + done
                 stale[s] = 0 if any_improved[s] else stale[s] + 1
-                if stale[s] >= cfg.patience:
+                if stale[s] >= cfg.patience and cfg.early_stopping:
                     active[s] = optimizer.active[s] = False
             epoch += 1
     finally:
         optimizer.active = [True] * s_count
-    with torch.no_grad():
-        for k, p in params.items():
-            p.copy_(best_params[k])
+    _keep_weights(params, best_params, best_epoch, cfg, epoch - 1)
     mse = holdout_mse().view(s_count, m)
     model.elites.copy_(mse.argsort(1)[:, : model.elites.shape[1]])
     seconds = time.perf_counter() - start

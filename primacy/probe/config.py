@@ -57,14 +57,18 @@ class ProbeConfig(RunSettings):
     """A dynamics ensemble trained on a recorded stream of env transitions, as MBPO trains it.
 
     ``total_steps`` counts stream transitions fed (the stream must hold ``diag.window`` more, the
-    last window the model is scored on); ``warmup_steps`` is where the first training happens, as at
-    the end of MBPO's warm-up. Every seed sees the same stream; seeds differ in the model's initial
-    weights, holdout splits, bootstraps and minibatches.
+    last window the model is scored on; with ``stride`` k, every k-th transition is fed and windows are
+    counted in fed transitions, so the stream must hold ``k·(total_steps + diag.window)``);
+    ``warmup_steps`` is where the first training happens, as at the end of MBPO's warm-up. Every seed
+    sees the same stream; seeds differ in the model's initial weights, holdout splits, bootstraps and
+    minibatches.
     """
 
     stream: str = setting("", "replay.npz (or a run dir holding one) of a recorded run of env: the stream, in "
                               "its order (record one with replay.save=true)", run_path=True)
     total_steps: int = setting(20_000, "stream transitions fed to the model")
+    stride: int = setting(1, "feed every stride-th transition of the stream (a long stream's whole shift at a "
+                             "fraction of the trainings; 1: every one)")
     warmup_steps: int = setting(5000, "transitions before the first model training (MBPO: the end of its warm-up)")
     model: DynamicsConfig = field(default_factory=DynamicsConfig)
     reset: ProbeResetConfig = field(default_factory=ProbeResetConfig)
@@ -74,6 +78,7 @@ class ProbeConfig(RunSettings):
     def __post_init__(self) -> None:
         super().__post_init__()
         at_least("warmup_steps", self.warmup_steps, 1)
+        at_least("stride", self.stride, 1)
         need(self.warmup_steps <= self.total_steps,
              f"warmup_steps={self.warmup_steps} is past total_steps={self.total_steps}: the model would never train")
         if self.reset.target is ProbeResetTarget.model:

@@ -70,10 +70,10 @@ def check_probe(cfg: ProbeConfig) -> None:
             replay_meta(cfg.diag.reserved_buffer, cfg.env, (meta["obs_dim"], meta["act_dim"]))
     except ArtifactError as exc:
         raise ConfigError(str(exc)) from None
-    need = cfg.total_steps + cfg.diag.window
+    need = cfg.stride * (cfg.total_steps + cfg.diag.window)
     if meta["size"] < need:
         raise ConfigError(f"stream {meta['path']} holds {meta['size']:,} transitions; total_steps={cfg.total_steps:,} "
-                          f"and diag.window={cfg.diag.window:,} need {need:,}")
+                          f"and diag.window={cfg.diag.window:,} at stride={cfg.stride} need {need:,}")
 
 
 def train(run: Probe) -> None:
@@ -106,10 +106,12 @@ class Probe:
         check_probe(cfg)
         self.shells = shells = group_shells(run_dirs, cfgs, METRICS, cfg.diag.every, checkpoints)
         dev = shells[0].device
-        self.stream, meta = load_replay(cfg.stream, cfg.env, device=dev)
+        stream, meta = load_replay(cfg.stream, cfg.env, device=dev)
+        self.stream = {k: v[:: cfg.stride] for k, v in stream.items()}  # what is fed, in order
         o, a = meta["obs_dim"], meta["act_dim"]
         shells[0].notes.append(f"stream: {meta['path']} ({meta['size']:,} transitions of {meta['env']}); feeding "
-                               f"{cfg.total_steps:,}, each training scored on the next {cfg.diag.window:,}")
+                               f"{cfg.total_steps:,}" + (f" (every {cfg.stride}th)" if cfg.stride > 1 else "")
+                               + f", each training scored on the next {cfg.diag.window:,} fed")
         self.gens = [sh.seeds["main"] for sh in shells]
         self.diag_gens = [sh.seeds["diag"] for sh in shells]
         self.env_buffers = [ReplayBuffer(o, a, cfg.total_steps, dev) for _ in cfgs]

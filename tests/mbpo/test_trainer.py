@@ -107,3 +107,34 @@ def test_the_trainer_refuses_mismatched_work():
     with pytest.raises(ValueError, match="same number of transitions"):
         train_ensemble(model, make_optimizer(model, CFG), [_data(0, 0.1), _data(1, 0.1, n=N - 10)], CFG,
                        [torch.Generator(), torch.Generator()])
+
+
+def test_a_fixed_budget_takes_exactly_its_steps_and_keeps_the_last_weights():
+    """``early_stopping=false``: no patience stop and no best-epoch restore; ``max_updates`` steps exactly."""
+    from primacy.mbpo.dynamics import DynamicsConfig, ProbabilisticEnsemble
+    from primacy.mbpo.trainer import make_optimizer, train_ensemble
+
+    g = torch.Generator().manual_seed(0)
+    n = 300
+    data = {"obs": torch.randn(n, 3, generator=g), "act": torch.rand(n, 2, generator=g) * 2 - 1,
+            "rew": torch.randn(n, generator=g), "next_obs": torch.randn(n, 3, generator=g)}  # noise: no fit
+    weights = []
+    for early in (True, False):
+        cfg = DynamicsConfig(members=3, elites=2, hidden=[16], batch_size=32, patience=1, improvement=0.99,
+                             max_updates=40, early_stopping=early, precision="fp32")
+        torch.manual_seed(0)
+        model = ProbabilisticEnsemble(3, 2, cfg)
+        seen = []
+
+        def snap(epoch, mse, model=model, seen=seen):
+            seen.append({k: v.clone() for k, v in model.net.state_dict().items()})
+
+        stats = train_ensemble(model, make_optimizer(model, cfg), [data], cfg, [torch.Generator().manual_seed(1)],
+                               on_epoch=snap)[0]
+        weights.append((stats, seen, {k: v.clone() for k, v in model.net.state_dict().items()}))
+    (stopped, _, _), (fixed, seen, last) = weights
+    assert fixed["updates"] == 40 and stopped["updates"] < 40  # a 99% improvement never comes: patience 1 stops it
+    assert all(torch.equal(v, seen[-1][k]) for k, v in last.items())  # the last epoch's weights, not a snapshot
+    assert fixed["best_epoch_mean"] == fixed["epochs"] - 1
+    with pytest.raises(Exception, match="fixed budget"):
+        DynamicsConfig(early_stopping=False)

@@ -178,3 +178,15 @@ def test_the_probe_sweep_records_its_stream_and_reports_error_curves_and_a_table
     assert {"Hopper-v5-mse_new.png", "Hopper-v5-mse_buffer.png"} <= curves
     page = (tmp_path / "report" / "index.html").read_text()
     assert "Final model MSE on the next window" in page and "13 runs" in page
+
+
+def test_a_strided_probe_feeds_every_kth_transition_and_windows_count_fed_ones(tmp_path, stream):
+    """``stride=2`` feeds transitions 0, 2, 4, ... of the stream; a stream too short at that stride is refused."""
+    run = _probe(tmp_path, stream, "stride=2", "total_steps=250", "warmup_steps=100", "diag.window=25",
+                 "diag.every=50")
+    data, _ = load_replay(stream)
+    fed = run.env_buffers[0].all()
+    assert len(run.env_buffers[0]) == 250
+    assert all(torch.equal(fed[k], data[k][:500:2]) for k in ("obs", "act", "next_obs"))
+    with pytest.raises(ConfigError, match="at stride=3 need"):
+        build_config("probe", [*TINY, f"stream={stream}", "stride=3", "total_steps=250", "diag.window=25"])
