@@ -2,7 +2,7 @@
 
 A page (``docs/results.md``) marks each computed part with a block::
 
-    <!-- primacy:report results/probe-premise last=4 -->
+    <!-- primacy:report results/premise last=24 -->
     ... (what the report of that directory gives: its tables, paired comparisons, figure links) ...
     <!-- /primacy:report -->
 
