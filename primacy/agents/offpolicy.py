@@ -75,7 +75,7 @@ class OffPolicyLearner:
         self.diag_gens = [sh.seeds["diag"] for sh in shells]
         self.steppers = [BoxStepper(c.env, c.seed, c.max_episode_steps, dev) for c in cfgs]
         o, a = self.obs_dim, self.act_dim = self.steppers[0].obs_dim, self.steppers[0].act_dim
-        self.env_buffers = [ReplayBuffer(o, a, cfg.total_steps, dev) for _ in cfgs]
+        self.env_buffers = [ReplayBuffer(o, a, cfg.total_steps, dev, grow_on_load=True) for _ in cfgs]
         ent = default_entropy(cfg.env, a) if cfg.agent.target_entropy is None else cfg.agent.target_entropy
         self.agent = SAC(o, a, cfg.agent, target_entropy=ent, device=dev, seeds=len(cfgs), graphs=cfg.cuda_graphs)
         self.behaviours = [Behaviour(a, cfg.warmup_steps, cfg.init, cfg.env, (o, a), g) for g in self.gens]

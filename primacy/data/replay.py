@@ -33,18 +33,22 @@ class ReplayBuffer:
         capacity: physical capacity (the largest logical capacity ever used).
         device: where the tensors live (the training device).
         chunk_rows: rows per chunk; default :data:`CHUNK_BYTES` worth of transitions.
+        grow_on_load: a loaded state of a smaller capacity that has not wrapped takes this one (D_env: a run
+            resumed with a larger ``total_steps`` keeps every transition, as a run started with it does);
+            without it a loaded state keeps its own capacity (D_model, resized by its owner).
 
     Shapes: ``obs``/``next_obs`` ``[N, obs_dim]``, ``act`` ``[N, act_dim]``, ``rew`` and
     ``done`` ``[N]`` (float32; ``done`` is 1.0 for a true termination, not a time limit).
     """
 
     def __init__(self, obs_dim: int, act_dim: int, capacity: int, device: torch.device | str = "cpu",
-                 chunk_rows: int | None = None):
+                 chunk_rows: int | None = None, grow_on_load: bool = False):
         if capacity <= 0:
             raise ValueError(f"capacity must be positive, got {capacity}")
         self.device = torch.device(device)
         self.max_capacity = capacity
         self.capacity = capacity
+        self.grow_on_load = grow_on_load
         self.widths = {"obs": obs_dim, "act": act_dim, "rew": 0, "next_obs": obs_dim, "done": 0}
         row_bytes = 4 * (2 * obs_dim + act_dim + 2)
         self.chunk_rows = int(chunk_rows or max(1, CHUNK_BYTES // row_bytes))
@@ -242,3 +246,5 @@ class ReplayBuffer:
         self.size, self.ptr = int(state["size"]), int(state["ptr"])
         if at != self.size:
             raise ValueError(f"buffer state holds {at} rows but says size {self.size}")
+        if self.grow_on_load and self.capacity < self.max_capacity and self.ptr == self.size % self.capacity:
+            self.capacity, self.ptr = self.max_capacity, self.size  # not wrapped: rows 0 .. size-1 in order

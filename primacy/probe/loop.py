@@ -114,7 +114,7 @@ class Probe:
                                + f", each training scored on the next {cfg.diag.window:,} fed")
         self.gens = [sh.seeds["main"] for sh in shells]
         self.diag_gens = [sh.seeds["diag"] for sh in shells]
-        self.env_buffers = [ReplayBuffer(o, a, cfg.total_steps, dev) for _ in cfgs]
+        self.env_buffers = [ReplayBuffer(o, a, cfg.total_steps, dev, grow_on_load=True) for _ in cfgs]
         self.model_learner = ModelLearner(o, a, cfg.model, shells, self.gens, counters_key="probe_counters",
                                           resets=0)  # the name and counts its checkpoints have always had
         self.model = self.model_learner.model

@@ -273,3 +273,22 @@ def test_a_checkpoint_written_before_every_network_had_a_seed_axis_resumes_exact
     events = (fixture / "uninterrupted" / "reset_events.jsonl").read_text().splitlines(keepends=True)
     assert '"env_step": 600' in events[-1]
     assert (run_dir / "reset_events.jsonl").read_text() == "".join(events[:-1])
+
+
+def test_a_run_resumed_with_a_larger_budget_keeps_every_transition_as_if_started_with_it(tmp_path):
+    """``primacy resume RUN total_steps=N`` past a finished run: D_env grows to N (no transition dropped), and
+    the run's rows and saved D_env are those of a run started with total_steps=N."""
+    from primacy import api
+    from primacy.data.replay_file import load_replay
+
+    settings = ["env=InvertedPendulum-v5", "overlay=tiny", "replay.save=true", "run.tensorboard=false"]
+    [straight] = api.train("sac", [*settings, "total_steps=600", f"run.dir={tmp_path}/straight"])
+    [grown] = api.train("sac", [*settings, "total_steps=400", f"run.dir={tmp_path}/grown"])
+    api.resume(grown, ["total_steps=600"])
+
+    def rows(d):
+        return [{k: v for k, v in r.items() if k != "wall_s"} for r in read_metrics(d / "metrics.csv")]
+
+    assert rows(grown) == rows(straight) and len(rows(grown)) == 3
+    (mine, _), (theirs, _) = load_replay(grown / "replay.npz"), load_replay(straight / "replay.npz")
+    assert mine["obs"].shape[0] == 600 and all(torch.equal(mine[k], theirs[k]) for k in theirs)

@@ -1,7 +1,7 @@
-description: "The premise with controls, first arm (model-only probe): a higher model UTD with the same data, and the reset, when the UTD multiplies gradient steps exactly. A dynamics ensemble fed a shifting Hopper stream (SAC from about 100 to above 1,000 return) with a fixed budget of 100 gradient steps per training and no early stopping, at 1x and 10x, with and without the reset; 3 seeds, a pilot that sizes the next arms"
+description: "The premise with controls, first arm (model-only probe): a higher model UTD with the same data, and the reset, when the UTD multiplies gradient steps exactly. A dynamics ensemble fed a shifting Hopper stream (SAC from about 100 to above 2,000 return) with a fixed budget of 100 gradient steps per training and no early stopping, at 1x and 10x, with and without the reset; 3 seeds, a pilot that sizes the next arms"
 # Fixed before the runs:
 # - score: a run's mean model MSE on the next 1,000 fed transitions (model_mse_new, never trained on) over its
-#   last 24 rows (steps 24,500-36,000: two whole reset cycles, each from just after a reset to just before the
+#   last 28 rows (steps 14,500-28,000: two whole reset cycles, each from just after a reset to just before the
 #   next, so neither one row nor the reset phase dominates); the curves show every row.
 # - test: paired over seeds (the same stream and seed in each arm): the mean difference of the scores with a
 #   Student-t 95% interval, the t test's p and the exact sign-flip test's p. Comparisons: 10x vs 1x without reset
@@ -11,26 +11,26 @@ description: "The premise with controls, first arm (model-only probe): a higher 
 #   differences with 80% power at 5% ((t_.975,2 + t_.8,2) / sqrt(3)). This run estimates those standard
 #   deviations to size the next runs (6 pairs reach p = 0.031 by sign flips).
 # - why not the paper's model: 7 x 4x200 costs about 45 ms a gradient step on one core here (5 x 3x128: about
-#   6 ms), and the 10x arm takes 124,000 steps a run.
+#   6 ms), and the 10x arm takes 92,000 steps a run.
 seeds: [0, 1, 2]
 tasks: [Hopper-v5]
 groups:
-  stream:         # the stream: SAC (2x256, UTD 1) on Hopper for 120k steps, its D_env in order (replay.save)
+  stream:         # the stream: SAC (2x256, UTD 1) on Hopper for 60k steps, its D_env in order (replay.save)
     algo: sac
     seeds: [0]
-    settings: [total_steps=120000, warmup_steps=5000, "agent.hidden=[256,256]", agent.utd=1, agent.precision=fp32,
+    settings: [total_steps=60000, warmup_steps=5000, "agent.hidden=[256,256]", agent.utd=1, agent.precision=fp32,
                eval.every=2000, eval.episodes=3, replay.save=true, run.checkpoint_every=5000]
-  fixed:          # every 3rd transition of the stream fed (36k of its first 108k: the whole of SAC's climb), a
+  fixed:          # every 2nd transition of the stream fed (28k of its first 56k: SAC's climb past 2,000), a
     algo: probe   # training at 5k then every 250 / utd_mult fed steps, each exactly 100 gradient steps from the
-    after: [stream]   # last weights (no early stopping, no best-epoch restore); a reset every 6k fed steps
-    settings: {stream: "{sweep}/runs/stream-{task}-s0", stride: 3, total_steps: 36000, warmup_steps: 5000,
+    after: [stream]   # last weights (no early stopping, no best-epoch restore); a reset every 7k fed steps
+    settings: {stream: "{sweep}/runs/stream-{task}-s0", stride: 2, total_steps: 28000, warmup_steps: 5000,
                model.members: 5, model.elites: 3, model.hidden: [128, 128, 128], model.precision: fp32,
-               model.early_stopping: false, model.max_updates: 100, reset.interval: 6000, diag.every: 500,
+               model.early_stopping: false, model.max_updates: 100, reset.interval: 7000, diag.every: 500,
                diag.window: 1000}
     axes:
       model.utd_mult: [1, 10]
       reset.target: [none, model]
-score_last: 24
+score_last: 28
 labels:
   stream: "SAC (the recorded stream)"
   fixed: "fixed compute, model {model.utd_mult}× dUTD{reset.target}"

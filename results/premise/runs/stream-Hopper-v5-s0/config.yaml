@@ -2,7 +2,7 @@ env: Hopper-v5
 seed: 0
 seeds: []
 device: auto
-total_steps: 120000
+total_steps: 60000
 warmup_steps: 5000
 max_episode_steps: 1000
 cuda_graphs: false
@@ -27,7 +27,7 @@ reset:
 eval:
   every: 2000
   episodes: 3
-  before_reset: false
+  before_reset: true
 diag:
   batch: 1000
   plasticity: true
@@ -39,8 +39,8 @@ init:
   steps: 0
   deterministic: false
 run:
-  dir: /work/exp/stream-hopper-s0
+  dir: /work/main/results/premise/runs/stream-Hopper-v5-s0
   checkpoint_every: 5000
   threads: 1
   progress: false
-  tensorboard: false
+  tensorboard: true
