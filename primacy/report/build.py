@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from primacy.drivers.sweep.sweepdir import DEFAULT_SCORE_LAST
-from primacy.report.figures import curve_figure, panel_figure, settings_by_task
+from primacy.report.figures import compute_figure, curve_figure, panel_figure, settings_by_task
 from primacy.report.load import RunData, load_runs
 from primacy.report.paper import human_normalised, paper_aggregate, paper_cell, paper_note, utd_axes
 from primacy.report.stats import (
@@ -250,6 +250,11 @@ def _model_only_figures(model_only: list[RunData], out: Path) -> list[tuple[str,
                                   log_y=score.log_scale):
                 if p.suffix == ".png":
                     figures.append((f"{task}: {name}", p))
+        col, name = score.drawn()[0]
+        stem = out / "curves" / f"{task.replace('/', '_')}-{col[6:]}-by-compute"
+        for p in compute_figure(task, settings, col, name, stem, log_y=score.log_scale):
+            if p.suffix == ".png":
+                figures.append((f"{task}: {name}, against the model's gradient steps", p))
     return figures
 
 

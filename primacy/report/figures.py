@@ -1,4 +1,5 @@
-"""Report figures: learning curves and model-error curves per task, mean and 95% CI over seeds."""
+"""Report figures: learning curves and model-error curves per task: the mean over seeds, with a 95% bootstrap
+band from :data:`~primacy.report.stats.FEW_SEEDS` seeds on and the range of the seeds (min to max) below."""
 
 from __future__ import annotations
 
@@ -8,9 +9,9 @@ from pathlib import Path
 import numpy as np
 
 from primacy.report.load import RunData
-from primacy.report.stats import curve_band
+from primacy.report.stats import FEW_SEEDS, curve_band
 
-__all__ = ["curve_figure", "panel_figure", "settings_by_task"]
+__all__ = ["compute_figure", "curve_figure", "panel_figure", "settings_by_task"]
 
 
 def settings_by_task(runs: list[RunData]) -> dict[str, dict[str, list[RunData]]]:
@@ -35,16 +36,19 @@ def _aligned(runs: list[RunData], column: str) -> tuple[np.ndarray, np.ndarray] 
 
 
 def _draw(ax, settings: dict[str, list[RunData]], column: str) -> int:
-    """One line (mean) and band (95% CI over seeds) per setting that logged ``column``, with a ▼ on the
-    line at each row where its first seed logged a reset (and one legend entry for the marks); how many."""
+    """One line (mean) and band per setting that logged ``column`` (a 95% bootstrap band over seeds, or below
+    FEW_SEEDS seeds their range), with a ▼ on the line at each row where its first seed logged a reset (and one
+    legend entry for the marks); how many."""
     drawn, marked = 0, False
     for label, runs in settings.items():
         aligned = _aligned(runs, column)
         if aligned is None:
             continue
         steps, values = aligned
-        mean, lo, hi = curve_band(values)
-        (line,) = ax.plot(steps, mean, label=f"{label} (n={len(runs)})", lw=1.6)
+        few = len(runs) < FEW_SEEDS
+        mean, lo, hi = (values.mean(0), values.min(0), values.max(0)) if few else curve_band(values)
+        band = "range" if few else "95% CI"
+        (line,) = ax.plot(steps, mean, label=f"{label} (n={len(runs)}, band: {band})", lw=1.6)
         ax.fill_between(steps, lo, hi, color=line.get_color(), alpha=0.2, lw=0)
         marks = [s for s in runs[0].resets if steps[0] <= s <= steps[-1]]
         if marks:
@@ -89,6 +93,38 @@ def curve_figure(task: str, settings: dict[str, list[RunData]], column: str, yla
         from matplotlib.ticker import MaxNLocator
 
         ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    ax.set_ylabel(ylabel)
+    if log_y:
+        ax.set_yscale("log")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, frameon=False)
+    return _save(fig, out)
+
+
+def compute_figure(task: str, settings: dict[str, list[RunData]], column: str, ylabel: str, out: Path,
+                   x_column: str = "model_updates_total", log_y: bool = False) -> list[Path]:
+    """Plot ``column`` against cumulative compute (``x_column``, e.g. the model's gradient steps so far), one
+    thin line per run, a colour per setting; PNG and SVG ([] when no run logged both)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.0), dpi=120)
+    drawn = 0
+    for i, (label, runs) in enumerate(settings.items()):
+        for j, r in enumerate(runs):
+            x, y = r.col(x_column), r.col(column)
+            ok = np.isfinite(x) & np.isfinite(y) if x.size and y.size else np.array([], bool)
+            if ok.any():
+                ax.plot(x[ok], y[ok], color=f"C{i}", lw=0.9, alpha=0.8, label=f"{label} (n={len(runs)})" if j == 0
+                        else None)
+                drawn += 1
+    if not drawn:
+        plt.close(fig)
+        return []
+    ax.set_title(task)
+    ax.set_xlabel("model gradient steps so far")
     ax.set_ylabel(ylabel)
     if log_y:
         ax.set_yscale("log")
