@@ -139,6 +139,8 @@ def cmd_sweep(args: argparse.Namespace) -> None:
                            reuse=not args.no_reuse, seed_axis=args.seed_axis)
     except (ConfigError, DirectoryBusy) as exc:
         _fail(str(exc))
+    except RunError as exc:
+        _fail(str(exc), code=1)
     except KeyboardInterrupt:
         print(f"\nsweep interrupted; run the same command again to continue (finished runs are skipped, "
               f"interrupted ones resume from their checkpoints): status in {SweepDir(sweep_dir).status}",

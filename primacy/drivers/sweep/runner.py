@@ -15,6 +15,7 @@ marked failed without starting.
 from __future__ import annotations
 
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -29,6 +30,7 @@ from primacy.algos import algorithm
 from primacy.config import ConfigError, build_config, run_path_keys
 from primacy.drivers.sweep.spec import RunSpec, SweepSpec
 from primacy.drivers.sweep.sweepdir import SweepDir
+from primacy.errors import RunError
 from primacy.run.algorithm import Algorithm
 from primacy.run.rundir import RunDir, result_key
 
@@ -233,6 +235,56 @@ def _execute(args: list[str], threads: int, log_path: str) -> tuple[int, str]:
     return code, last
 
 
+def kept_only(sweep_dir: Path, run: RunSpec) -> bool:
+    """Whether ``run`` finished but its directory holds only its kept small files (a fresh clone of a
+    repository that commits them: no checkpoint, no buffers)."""
+    d = RunDir(run_dir(sweep_dir, run))
+    return d.state() == "done" and not (d.path / RunDir.CHECKPOINTS).exists()
+
+
+def _rows(path: Path) -> list[dict[str, str]]:
+    from primacy.run.logger import read_metrics
+
+    return [{k: v for k, v in r.items() if k != "wall_s"} for r in read_metrics(path)]
+
+
+def rerecord(sweep_dir: Path, run: RunSpec, threads: int, echo: Callable[[str], None] = print) -> None:
+    """Train a kept-only finished ``run`` again (its files beyond the kept ones, e.g. a recorded stream, are
+    what later runs read) into a sibling directory, check that every ``metrics.csv`` row (``wall_s`` aside)
+    equals the kept one, and move the new files into the run's directory. ``RunError`` when the rows differ:
+    the same seed on another machine kind (or another version) gave another run, so the later runs would read
+    another stream than the one the kept runs read."""
+    kept = run_dir(sweep_dir, run)
+    fresh = kept.with_name(kept.name + ".rerecord")
+    if fresh.exists():
+        shutil.rmtree(fresh)
+    args = ["train", run.algo, *run.settings, f"run.dir={fresh}", f"run.threads={threads}", "run.progress=false"]
+    echo(f"[sweep] record {run.name} again: later runs read its files, which are not kept")
+    code, last = _execute(args, threads, str(kept / RunDir.LOG))
+    if code != 0:
+        raise RunError(f"re-recording {run.name} failed (exit {code}): {last}")
+    mine, theirs = _rows(fresh / RunDir.METRICS), _rows(kept / RunDir.METRICS)
+    if mine != theirs:
+        row = next((i for i, (a, b) in enumerate(zip(mine, theirs, strict=False)) if a != b), min(len(mine),
+                                                                                                len(theirs)))
+        raise RunError(f"re-recording {run.name} gave other metrics than its kept ones (row {row + 1} of "
+                       f"{len(theirs)}; kept in {fresh}): not the machine or version that ran it")
+    for item in fresh.iterdir():
+        target = kept / item.name
+        if not target.exists():
+            shutil.move(str(item), target)
+    shutil.rmtree(fresh)
+    echo(f"[sweep] recorded {run.name} again: its {len(theirs)} rows equal the kept ones")
+
+
+def _rerecord_needed(spec: SweepSpec, sweep_dir: Path, threads: int, echo: Callable[[str], None]) -> None:
+    """:func:`rerecord` every kept-only finished run of a group that a run still to do waits for."""
+    waiting = {g for r in spec.runs if state_of(sweep_dir, r) != "done" for g in r.after}
+    for r in spec.runs:
+        if r.group in waiting and kept_only(sweep_dir, r):
+            rerecord(sweep_dir, r, threads, echo)
+
+
 def _stop_running() -> None:
     """Interrupt every local run in flight (each exits as after Ctrl-C; its last checkpoint stays)."""
     with _LOCK:
@@ -381,6 +433,7 @@ def run_sweep(
     total, finished, trained, started = len(spec.runs), 0, 0, time.monotonic()
     index = finished_runs(sweep_dir) if reuse else {}
     try:
+        _rerecord_needed(spec, sweep_dir, threads, echo)
         for stage in _stages(spec.runs):
             batch = []
             for r in stage:

@@ -15,6 +15,7 @@ from primacy.cli import main
 from primacy.config import ConfigError
 from primacy.drivers.sweep.runner import run_sweep
 from primacy.drivers.sweep.spec import expand, list_presets
+from primacy.errors import RunError
 
 PAPER = ["fig2", "fig3", "fig4", "sec42", "table9", "table11", "table12", "table13", "table14"]
 
@@ -382,3 +383,48 @@ def test_a_finished_run_prints_the_sweeps_elapsed_time_and_what_is_left():
 
     assert _eta(100.0, 2, 3) == ", 0:01:40 elapsed, about 0:02:30 left"  # 50 s a run so far, 3 runs left
     assert _eta(3725.0, 4, 0) == ", 1:02:05 elapsed"
+
+
+KEPT = ("config.yaml", "metrics.csv", "reset_events.jsonl", "done.json", "meta.json", "manifest.json", "status.json")
+
+
+def _kept_copy(src: Path, dst: Path) -> None:
+    """What a fresh clone holds of a sweep directory whose small files are committed (.gitignore's results/)."""
+    for f in src.rglob("*"):
+        if f.is_file() and f.name in KEPT:
+            (dst / f.relative_to(src)).parent.mkdir(parents=True, exist_ok=True)
+            (dst / f.relative_to(src)).write_bytes(f.read_bytes())
+
+
+def test_a_kept_sweep_continues_in_a_fresh_clone_recording_its_stream_again(tmp_path):
+    """A sweep whose small files alone were kept continues: finished runs are skipped, a finished dependency
+    whose files later runs read (the stream) is trained again and checked row by row against its kept
+    metrics, and a dependency that trains differently now is refused in one error."""
+    from primacy.drivers.sweep.runner import kept_only
+
+    first = tmp_path / "first"
+    spec = expand("premise-smoke", sweep_dir=first)
+    assert all(st["state"] == "done" for st in run_sweep(spec, first, jobs=2, threads=1, echo=lambda s: None).values())
+    clone = tmp_path / "clone"
+    _kept_copy(first, clone)
+    left = next(r for r in spec.runs if r.group == "fixed")
+    for f in (clone / "runs" / left.name).iterdir():  # one run not finished when the files were committed
+        f.unlink()
+    stream = next(r for r in spec.runs if r.group == "stream")
+    lines: list[str] = []
+    spec = expand("premise-smoke", sweep_dir=clone)
+    assert kept_only(clone, stream)
+    status = run_sweep(spec, clone, jobs=2, threads=1, echo=lines.append)
+    assert all(st["state"] == "done" for st in status.values())
+    assert any("recorded stream-Hopper-v5-s0 again: its 2 rows equal the kept ones" in s for s in lines), lines
+    assert (clone / "runs" / stream.name / "replay.npz").exists()
+    assert sum(s.startswith("[sweep] done") for s in lines) == 1  # only the run that was left; the rest skipped
+    drift = tmp_path / "drift"
+    _kept_copy(first, drift)
+    for f in (drift / "runs" / left.name).iterdir():
+        f.unlink()
+    metrics = drift / "runs" / stream.name / "metrics.csv"
+    rows = metrics.read_text().splitlines()
+    metrics.write_text("\n".join([rows[0], rows[1].replace(",", ",1", 1), *rows[2:]]) + "\n")  # another number
+    with pytest.raises(RunError, match="gave other metrics than its kept ones"):
+        run_sweep(expand("premise-smoke", sweep_dir=drift), drift, jobs=2, threads=1, echo=lambda s: None)
