@@ -247,7 +247,7 @@ def _model_only_figures(model_only: list[RunData], out: Path) -> list[tuple[str,
         score = next(iter(settings.values()))[0].score
         for col, name in score.drawn():  # as the registry entry declares them
             for p in curve_figure(task, settings, col, name, out / "curves" / f"{task.replace('/', '_')}-{col[6:]}",
-                                  log_y=score.log_scale):
+                                  log_y=score.log_scale, xlabel=score.x_label):
                 if p.suffix == ".png":
                     figures.append((f"{task}: {name}", p))
         col, name = score.drawn()[0]
@@ -319,7 +319,8 @@ def write_report(paths: list[str | Path], out: str | Path, last: int | None = No
     try:
         matches = {r.setting: r.match for r in runs}
         agg_md, agg = _aggregates(finals, resamples, matches, runs[0].preset or "")
-        agg_md = paired_lines(finals, seeds, table.tasks) + "\n" + agg_md
+        paired = paired_lines(finals, seeds, table.tasks)
+        agg_md = (paired + "\n" if paired else "") + agg_md
     except ImportError:
         agg_md, agg = "Aggregates need rliable and scipy: pip install 'primacy[report]'\n", {}
     if model_only:  # runs of the world model alone beside runs with returns (a recorded stream's own run)
@@ -362,7 +363,7 @@ def paired_lines(finals: dict[str, dict[str, list[float]]], seeds: dict[str, dic
             a, b = (finals[y][task], finals[x][task]) if lower else (finals[x][task], finals[y][task])
             share = f"{pair_fraction(a, b):.2f} ({len(finals[x][task])} × {len(finals[y][task])} runs)"
             lines.append(f"| {task} | {x} | {y} | {diff} | {share} |")
-    return "\n".join(lines) + "\n"
+    return "\n".join(lines) + "\n" if len(lines) > 4 else ""  # no pair: no table
 
 
 def _model_only_tables(model_only: list[RunData], last: int | None, resamples: int
