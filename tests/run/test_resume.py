@@ -258,7 +258,10 @@ def test_a_checkpoint_written_before_every_network_had_a_seed_axis_resumes_exact
     shutil.copytree(fixture / "interrupted", run_dir)
     api.resume(run_dir, ["run.progress=false"])
     mine, theirs = _metrics(run_dir), _metrics(fixture / "uninterrupted")
-    assert len(mine) == len(theirs) == 6 and all(r.keys() == t.keys() for r, t in zip(mine, theirs, strict=True))
+    assert len(mine) == len(theirs) == 6
+    added = {"model_updates_total"}  # a column added since (the model's cumulative gradient steps)
+    assert all(r.keys() == t.keys() | added for r, t in zip(mine, theirs, strict=True))
+    mine = [{k: v for k, v in r.items() if k not in added} for r in mine]
     after_last_reset = {"model_dormant", "model_param_norm", "model_srank", "reset_count", "reset_events"}
     assert int(mine[-1]["reset_count"]) == int(theirs[-1]["reset_count"]) - 1
     for r, t in zip(mine, theirs, strict=True):
