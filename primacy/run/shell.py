@@ -237,7 +237,10 @@ def end_steps(shells: list[RunShell], metrics: list[Metrics | None], evaluate: C
         shell.record(m)
     if row:
         for s, shell in enumerate(shells):
-            shell.record(evaluated[s] if evaluated is not None else evaluate(s))
+            if evaluated is None:
+                shell.record(evaluate(s))
+            else:  # made before the step's last change: what the step itself reported wins (a reset's count)
+                shell.record({k: v for k, v in evaluated[s].items() if k not in (metrics[s] or {})})
             shell.write_row()
     if save:
         for shell in shells:  # every member checked before any saves

@@ -38,3 +38,13 @@ def test_a_run_started_before_a_setting_existed_resumes_with_its_before_value():
     assert build_config("sac", check=False).eval.before_reset
     kept = {"env": "InvertedPendulum-v5", "eval": {"every": 200, "before_reset": True}}
     assert build_config("sac", base=kept, check=False).eval.before_reset
+
+
+def test_the_row_of_a_reset_step_counts_that_reset(tmp_path):
+    """The evaluation comes first, but the row's counters are the step's own: ``reset_count`` at the reset
+    step already counts it, as it did when the evaluation came after the reset."""
+    [first] = api.train("sac", [*SETTINGS, "reset.target=agent", f"run.dir={tmp_path}/first"])
+    [after] = api.train("sac", [*SETTINGS, "reset.target=agent", "eval.before_reset=false",
+                                f"run.dir={tmp_path}/after"])
+    counts = [[int(r["reset_count"]) for r in read_metrics(d / "metrics.csv")] for d in (first, after)]
+    assert counts[0] == counts[1] == [0, 1, 1]
