@@ -87,12 +87,17 @@ def curve_figure(task: str, settings: dict[str, list[RunData]], column: str, yla
     if not _draw(ax, settings, column):
         plt.close(fig)
         return []
-    ax.set_title(task)
-    ax.set_xlabel(xlabel)
     if xlabel != "env steps":  # stages, iterations: counts, so whole-number ticks
         from matplotlib.ticker import MaxNLocator
 
         ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    return _finish(fig, ax, task, xlabel, ylabel, log_y, out)
+
+
+def _finish(fig, ax, task: str, xlabel: str, ylabel: str, log_y: bool, out: Path) -> list[Path]:
+    """Title, axis labels, log scale, grid and legend of a one-panel figure; then :func:`_save`."""
+    ax.set_title(task)
+    ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     if log_y:
         ax.set_yscale("log")
@@ -123,14 +128,7 @@ def compute_figure(task: str, settings: dict[str, list[RunData]], column: str, y
     if not drawn:
         plt.close(fig)
         return []
-    ax.set_title(task)
-    ax.set_xlabel("model gradient steps so far")
-    ax.set_ylabel(ylabel)
-    if log_y:
-        ax.set_yscale("log")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, frameon=False)
-    return _save(fig, out)
+    return _finish(fig, ax, task, "model gradient steps so far", ylabel, log_y, out)
 
 
 def panel_figure(by_task: dict[str, dict[str, list[RunData]]], column: str, ylabel: str, out: Path) -> list[Path]:
