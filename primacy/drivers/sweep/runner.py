@@ -277,9 +277,14 @@ def rerecord(sweep_dir: Path, run: RunSpec, threads: int, echo: Callable[[str], 
     echo(f"[sweep] recorded {run.name} again: its {len(theirs)} rows equal the kept ones")
 
 
+def _waited_for(spec: SweepSpec, sweep_dir: Path) -> set[str]:
+    """The groups that a run still to do waits for (``after``)."""
+    return {g for r in spec.runs if state_of(sweep_dir, r) != "done" for g in r.after}
+
+
 def _rerecord_needed(spec: SweepSpec, sweep_dir: Path, threads: int, echo: Callable[[str], None]) -> None:
     """:func:`rerecord` every kept-only finished run of a group that a run still to do waits for."""
-    waiting = {g for r in spec.runs if state_of(sweep_dir, r) != "done" for g in r.after}
+    waiting = _waited_for(spec, sweep_dir)
     for r in spec.runs:
         if r.group in waiting and kept_only(sweep_dir, r):
             rerecord(sweep_dir, r, threads, echo)
@@ -434,6 +439,7 @@ def run_sweep(
     index = finished_runs(sweep_dir) if reuse else {}
     try:
         _rerecord_needed(spec, sweep_dir, threads, echo)
+        waiting = _waited_for(spec, sweep_dir)
         for stage in _stages(spec.runs):
             batch = []
             for r in stage:
@@ -453,6 +459,8 @@ def run_sweep(
                     finished += 1
                     status.set(r.name, state="done", note=f"reused {other} (identical config and seed)")
                     echo(f"[sweep] reuse  {r.name} <- {other} (identical config and seed)")
+                    if r.group in waiting and kept_only(sweep_dir, r):  # a committed sibling's small files only:
+                        rerecord(sweep_dir, r, threads, echo)           # its stream (etc.) is recorded again there
                     continue
                 batch.append((r, state))
             jobs_ = seed_jobs(sweep_dir, launch_order(batch), group_new=seed_axis, lookup=lookup)

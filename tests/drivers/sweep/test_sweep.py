@@ -428,3 +428,19 @@ def test_a_kept_sweep_continues_in_a_fresh_clone_recording_its_stream_again(tmp_
     metrics.write_text("\n".join([rows[0], rows[1].replace(",", ",1", 1), *rows[2:]]) + "\n")  # another number
     with pytest.raises(RunError, match="gave other metrics than its kept ones"):
         run_sweep(expand("premise-smoke", sweep_dir=drift), drift, jobs=2, threads=1, echo=lambda s: None)
+
+
+def test_a_kept_only_stream_reused_from_a_sibling_sweep_is_recorded_again_for_the_runs_that_read_it(tmp_path):
+    """A new sweep that reuses a committed sibling's stream (its small files only) records it again, row by row
+    against the kept metrics, before its own runs read it."""
+    first = tmp_path / "a" / "first"
+    assert all(st["state"] == "done" for st in run_sweep(expand("premise-smoke", sweep_dir=first), first, jobs=2,
+                                                         threads=1, echo=lambda s: None).values())
+    kept, new = tmp_path / "b" / "kept", tmp_path / "b" / "new"
+    _kept_copy(first, kept)
+    lines: list[str] = []
+    status = run_sweep(expand("premise-smoke", sweep_dir=new), new, jobs=2, threads=1, echo=lines.append)
+    assert all(st["state"] == "done" for st in status.values()), status
+    assert any(s.startswith("[sweep] reuse  stream-Hopper-v5-s0") for s in lines), lines
+    assert any("recorded stream-Hopper-v5-s0 again: its 2 rows equal the kept ones" in s for s in lines), lines
+    assert (kept / "runs" / "stream-Hopper-v5-s0" / "replay.npz").exists()
