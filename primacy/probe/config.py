@@ -20,7 +20,7 @@ from primacy.metrics.config import PlasticityDiagConfig
 from primacy.nn.reset_config import SpecResetConfig
 from primacy.run.config import RunConfig, RunSettings
 
-__all__ = ["ProbeConfig", "ProbeDiagConfig", "ProbeResetConfig", "ProbeResetTarget"]
+__all__ = ["ProbeConfig", "ProbeDiagConfig", "ProbeRefitConfig", "ProbeResetConfig", "ProbeResetTarget"]
 
 
 class ProbeResetTarget(str, Enum):
@@ -53,6 +53,23 @@ class ProbeDiagConfig(PlasticityDiagConfig):
 
 
 @dataclass(frozen=True)
+class ProbeRefitConfig:
+    """The plasticity test (``refit.*``): at each fed step of ``at``, after that step's training and before its
+    reset, a copy of the run's model (with its optimizer state) and a freshly initialised one train on the same
+    D_env, with the same holdout split and minibatches, until early stopping; both are scored on the next window
+    and the holdout. The run itself goes on untouched (its own generators are not drawn from)."""
+
+    at: list[int] = setting([], "fed steps at which to run the test (each at or after warmup_steps); empty: none")
+    patience: int = setting(20, "epochs without a 1% holdout gain before each model's training stops")
+    max_updates: int = setting(20_000, "cap on the gradient steps of each model's training")
+
+    def __post_init__(self) -> None:
+        positive("refit.patience", self.patience)
+        positive("refit.max_updates", self.max_updates)
+        need(list(self.at) == sorted(set(self.at)), f"refit.at must be increasing fed steps, got {list(self.at)}")
+
+
+@dataclass(frozen=True)
 class ProbeConfig(RunSettings):
     """A dynamics ensemble trained on a recorded stream of env transitions, as MBPO trains it.
 
@@ -73,6 +90,7 @@ class ProbeConfig(RunSettings):
     model: DynamicsConfig = field(default_factory=DynamicsConfig)
     reset: ProbeResetConfig = field(default_factory=ProbeResetConfig)
     diag: ProbeDiagConfig = field(default_factory=ProbeDiagConfig)
+    refit: ProbeRefitConfig = field(default_factory=ProbeRefitConfig)
     run: RunConfig = field(default_factory=RunConfig)
 
     def __post_init__(self) -> None:
@@ -81,6 +99,9 @@ class ProbeConfig(RunSettings):
         at_least("stride", self.stride, 1)
         need(self.warmup_steps <= self.total_steps,
              f"warmup_steps={self.warmup_steps} is past total_steps={self.total_steps}: the model would never train")
+        outside = [t for t in self.refit.at if not self.warmup_steps <= t <= self.total_steps]
+        need(not outside, f"refit.at={outside} is outside the trained fed steps "
+                          f"[warmup_steps={self.warmup_steps}, total_steps={self.total_steps}]")
         if self.reset.target is ProbeResetTarget.model:
             try:
                 self.reset.check(num_layers=len(self.model.hidden), num_members=self.model.members)

@@ -12,7 +12,10 @@ and after every training measures, per seed:
 - ``model_mse_buffer`` / ``model_mmse_buffer``: on ``diag.batch`` uniform D_env transitions;
 - ``model_mse_reserved`` / ``model_mmse_reserved``: on ``diag.batch`` fixed transitions of
   ``diag.reserved_buffer`` (the paper's near-optimal buffer, Sec. 4.2), when given;
-- the model's plasticity (dormant units, parameter norm, srank) on the uniform batch.
+- the model's plasticity (dormant units, parameter norm, srank) on the uniform batch;
+- at the fed steps of ``refit.at``, the plasticity test (:meth:`Probe.refit`): the run's model and a fresh one
+  trained apart from the run on the same D_env until early stopping, each scored on the next window and the
+  holdout (``refit_*``; ``refit_step`` says which test a row's numbers are from).
 
 ``mse`` is the squared error of each member's mean next state, averaged over members (no sampling
 noise); ``mmse`` is the paper's MMSE (Appendix A: each member samples). Rows of ``metrics.csv``
@@ -23,7 +26,9 @@ is the step.
 
 from __future__ import annotations
 
+import copy
 import math
+from dataclasses import replace
 from typing import Any
 
 import torch
@@ -32,7 +37,9 @@ from primacy.data.replay import ReplayBuffer
 from primacy.data.replay_file import fixed_subset, load_replay
 from primacy.errors import ArtifactError, ConfigError
 from primacy.mbpo.cadence import Cadence
+from primacy.mbpo.dynamics import ProbabilisticEnsemble
 from primacy.mbpo.model_learner import MODEL_METRICS, ModelLearner
+from primacy.mbpo.trainer import make_optimizer, train_ensemble
 from primacy.metrics.model_error import mmse, sample_next_obs
 from primacy.metrics.plasticity import plasticity_metrics
 from primacy.probe.config import ProbeConfig
@@ -41,7 +48,7 @@ from primacy.run.rundir import RunDir
 from primacy.run.seeding import init_per_seed, same_but_seed
 from primacy.run.shell import end_steps, group_shells, start_shells
 
-__all__ = ["METRICS", "Probe", "check_probe", "train"]
+__all__ = ["METRICS", "REFIT_METRICS", "Probe", "check_probe", "train"]
 
 _WHERE = {"new": "the next diag.window transitions of the stream (not trained on)",
           "buffer": "diag.batch uniform D_env transitions",
@@ -56,6 +63,18 @@ METRICS = [
     *plasticity_metrics("model", "on standardised inputs of a uniform D_env batch"),
     Metric("reset_count", "resets so far"),
 ]
+
+REFIT_METRICS = [
+    Metric("refit_step", "fed step of the latest plasticity test (refit.at); the refit_* numbers are from then"),
+    *[Metric(f"refit_{who}_{name}", f"{what}, {whose}")
+      for who, whose in (("continued", "the run's model trained on (with its optimizer state)"),
+                         ("fresh", "a freshly initialised model"))
+      for name, what in (("mse_new", "squared error of the members' mean next state on the next diag.window "
+                                     "transitions, mean over members"),
+                         ("holdout_mse", "holdout MSE of the mean prediction, mean over the elites"),
+                         ("updates", "gradient steps of its training to early stopping"))],
+]
+"""The plasticity test's columns (only in a run with ``refit.at``)."""
 
 
 def check_probe(cfg: ProbeConfig) -> None:
@@ -84,6 +103,8 @@ def train(run: Probe) -> None:
         step = run.step
         if when.model(step):
             metrics |= run.train_model()  # MBPO's training rule on all of D_env, then the measurements
+        if step in run.cfg.refit.at:
+            metrics |= run.refit()  # the plasticity test, apart from the run
         if when.reset(step, run.counters[0].resets):  # never at the last step
             metrics |= run.reset()  # the paper's world model reset, last, as in MBPO's loop
         end_steps(run.shells, metrics, lambda s: {})
@@ -104,11 +125,12 @@ class Probe:
         self.cfgs, self.cfg = cfgs, cfgs[0]
         cfg = cfgs[0]
         check_probe(cfg)
-        self.shells = shells = group_shells(run_dirs, cfgs, METRICS, cfg.diag.every, checkpoints)
+        self.shells = shells = group_shells(run_dirs, cfgs, METRICS + (REFIT_METRICS if cfg.refit.at else []),
+                                            cfg.diag.every, checkpoints)
         dev = shells[0].device
         stream, meta = load_replay(cfg.stream, cfg.env, device=dev)
         self.stream = {k: v[:: cfg.stride] for k, v in stream.items()}  # what is fed, in order
-        o, a = meta["obs_dim"], meta["act_dim"]
+        o, a = self.dims = meta["obs_dim"], meta["act_dim"]
         shells[0].notes.append(f"stream: {meta['path']} ({meta['size']:,} transitions of {meta['env']}); feeding "
                                f"{cfg.total_steps:,}" + (f" (every {cfg.stride}th)" if cfg.stride > 1 else "")
                                + f", each training scored on the next {cfg.diag.window:,} fed")
@@ -162,14 +184,53 @@ class Probe:
         out: dict[str, float] = {}
         for name, batch in batches.items():
             mean, logvar = self.model(batch["obs"], batch["act"], seed=s)
-            pred = batch["obs"].unsqueeze(0) + mean[..., 1:]
-            out[f"model_mse_{name}"] = float(mmse(pred, batch["next_obs"]))
+            out[f"model_mse_{name}"] = _mean_mse(batch, mean)
             out[f"model_mmse_{name}"] = float(mmse(sample_next_obs(batch["obs"], mean, logvar, gen),
                                                    batch["next_obs"]))
         if cfg.diag.plasticity:
             out.update(self.model_learner.plasticity(s, uniform, cfg.diag.dormant_threshold))
         self.shells[s].scalars(out)
         return out
+
+    def refit(self) -> PerSeed:
+        """The plasticity test at this step (``refit.*``): does the model trained on since the start still fit
+        its data as well as a new one can? A copy of each seed's ensemble (with its optimizer state) and a
+        fresh one (initial weights from a generator of its own) train on the seed's D_env with MBPO's rule,
+        patience ``refit.patience``, until early stopping or ``refit.max_updates`` steps, with the same holdout
+        split, bootstraps and minibatches (one generator seeded by seed and step, drawn anew for each); both are
+        scored on the next window and on that holdout. Nothing of the run changes: not its model, optimizer or
+        generators (the fresh one is built under a forked global RNG)."""
+        cfg, step, dev = self.cfg, self.step, self.shells[0].device
+        rule = replace(cfg.model, early_stopping=True, patience=cfg.refit.patience,
+                       max_updates=cfg.refit.max_updates, max_epochs=0)
+        seeds = [c.seed for c in self.cfgs]
+
+        def generators(k: int) -> list[torch.Generator]:
+            return [torch.Generator(device=dev).manual_seed((seed * 1_000_003 + step) * 2 + k) for seed in seeds]
+
+        continued = copy.deepcopy(self.model)
+        continued_optim = make_optimizer(continued, rule)
+        continued_optim.load_state_dict(copy.deepcopy(self.model_learner.optim.state_dict()))  # else shared
+        with torch.random.fork_rng(devices=[]):
+            fresh = ProbabilisticEnsemble(*self.dims, rule, seeds=len(seeds)).to(dev)
+        for s, gen in enumerate(generators(1)):
+            fresh.init_seed(s, gen)
+        data = [buffer.all() for buffer in self.env_buffers]
+        new = {k: v[step: step + cfg.diag.window] for k, v in self.stream.items()}
+        out = [{"refit_step": float(step)} for _ in seeds]
+        for who, model, optim in (("continued", continued, continued_optim),
+                                  ("fresh", fresh, make_optimizer(fresh, rule))):
+            stats = train_ensemble(model, optim, data, rule, generators(0))
+            with torch.no_grad():
+                for s, (st, row) in enumerate(zip(stats, out, strict=True)):
+                    row[f"refit_{who}_mse_new"] = _mean_mse(new, model(new["obs"], new["act"], seed=s)[0])
+                    row[f"refit_{who}_holdout_mse"] = float(st["holdout_mse"])
+                    row[f"refit_{who}_updates"] = float(st["updates"])
+        for shell, row in zip(self.shells, out, strict=True):
+            shell.scalars(row)
+            shell.say(f"plasticity test: next-window MSE of the model trained on {row['refit_continued_mse_new']:.4g}, "
+                      f"of a fresh one {row['refit_fresh_mse_new']:.4g}")
+        return PerSeed(out)
 
     def reset(self) -> PerSeed:
         """The paper's world model reset of every seed's ensemble (``reset.*``: layers, members, alpha, optimizer)."""
@@ -186,3 +247,8 @@ class Probe:
         if not math.isfinite(new):  # a row before the first training (warmup_steps)
             return f"model not trained yet (first training at step {self.cfg.warmup_steps}) | resets 0"
         return f"model mse new {new:.4g} | buffer {buffer:.4g} | resets {row.get('reset_count', 0)}"
+
+
+def _mean_mse(batch: dict[str, torch.Tensor], mean: torch.Tensor) -> float:
+    """Squared error of each member's mean next state (``obs`` + its predicted change), mean over members."""
+    return float(mmse(batch["obs"].unsqueeze(0) + mean[..., 1:], batch["next_obs"]))

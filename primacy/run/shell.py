@@ -162,6 +162,11 @@ class RunShell:
         self.log.event(self.step, what=what, **fields)
         self.log.print(f"[step {self.step}] {fields.get('target', '')} reset #{fields.get('count', '')}: {what}")
 
+    def say(self, line: str) -> None:
+        """One line on the run's log (stderr and its log file), at this step."""
+        assert self.log is not None, "the shell has not started"
+        self.log.print(f"[step {self.step}] {line}")
+
     def check_finite(self) -> None:
         """Raise :class:`DivergenceError` if a recorded tensor or a watched parameter is NaN/inf."""
         for k, v in self.latest.items():

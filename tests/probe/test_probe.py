@@ -190,3 +190,55 @@ def test_a_strided_probe_feeds_every_kth_transition_and_windows_count_fed_ones(t
     assert all(torch.equal(fed[k], data[k][:500:2]) for k in ("obs", "act", "next_obs"))
     with pytest.raises(ConfigError, match="at stride=3 need"):
         build_config("probe", [*TINY, f"stream={stream}", "stride=3", "total_steps=250", "diag.window=25"])
+
+
+def _rows(run_dir, prefix: str = "model_") -> list[dict[str, str]]:
+    return [{k: v for k, v in r.items() if k.startswith(prefix) or k == "env_step"}
+            for r in read_metrics(run_dir / "metrics.csv")]
+
+
+def test_the_plasticity_test_leaves_the_run_as_it_is_and_scores_the_model_trained_on_and_a_fresh_one(tmp_path,
+                                                                                                    stream):
+    """``refit.at``: at those fed steps a copy of the run's model and a fresh one train apart from the run (the
+    run's rows and final weights are those of a run without the test); the copy starts from the run's weights
+    (after one gradient step its error is the run's, the fresh one's is not); each stops at the cap; the same
+    run again gives the same numbers."""
+    fit = ["reset.target=model", "model.max_epochs=30"]  # a model that has learnt something by step 200
+    plain = _probe(tmp_path / "plain", stream, *fit)
+    tested = _probe(tmp_path / "tested", stream, *fit, "refit.at=[200,300]", "refit.max_updates=1")
+    assert _rows(tmp_path / "plain") == _rows(tmp_path / "tested")
+    assert all(torch.equal(a, b) for a, b in zip(plain.model.state_dict().values(),
+                                                  tested.model.state_dict().values(), strict=True))
+    rows = {int(r["env_step"]): r for r in read_metrics(tmp_path / "tested" / "metrics.csv")}
+    assert "refit_step" not in read_metrics(tmp_path / "plain" / "metrics.csv")[0]
+    for step in (200, 300):
+        row = rows[step]
+        assert float(row["refit_step"]) == step
+        assert float(row["refit_continued_updates"]) == float(row["refit_fresh_updates"]) == 1
+        run_error, continued, fresh = (float(row[k]) for k in ("model_mse_new", "refit_continued_mse_new",
+                                                                "refit_fresh_mse_new"))
+        assert abs(continued - run_error) < 0.1 * abs(fresh - run_error), (run_error, continued, fresh)
+    assert float(rows[400]["refit_step"]) == 300  # the latest test's numbers, said which
+    again = _probe(tmp_path / "again", stream, *fit, "refit.at=[200,300]", "refit.max_updates=1")
+    assert _rows(tmp_path / "again", "refit_") == _rows(tmp_path / "tested", "refit_")
+    assert again.cfg.refit.at == [200, 300]
+
+
+def test_the_plasticity_test_trains_each_model_to_early_stopping(tmp_path, stream):
+    """Without a binding cap each model trains until ``refit.patience`` epochs without a holdout gain: many
+    epochs, where the run's own trainings stop at the tiny overlay's 3, so both end well below the run's error."""
+    _probe(tmp_path, stream, "refit.at=[400]", "refit.patience=3")
+    row = read_metrics(tmp_path / "metrics.csv")[-1]
+    epoch = 0.8 * 400 / 64  # one epoch of the tiny model on 400 fed transitions (holdout 20%), about 5 steps
+    for who in ("continued", "fresh"):
+        assert float(row[f"refit_{who}_updates"]) > 10 * epoch
+        assert float(row[f"refit_{who}_mse_new"]) < 0.5 * float(row["model_mse_new"]), row
+    assert float(row["refit_fresh_holdout_mse"]) > 0 and float(row["refit_continued_holdout_mse"]) > 0
+
+
+@pytest.mark.parametrize("bad, match", [("refit.at=[50]", "outside the trained fed steps"),
+                                        ("refit.at=[300,200]", "increasing"),
+                                        ("refit.patience=0", "refit.patience")])
+def test_bad_plasticity_tests_are_refused(stream, bad, match):
+    with pytest.raises(ConfigError, match=match):
+        build_config("probe", [*TINY, f"stream={stream}", bad])
