@@ -29,12 +29,14 @@ from primacy.drivers.sweep.sweepdir import DEFAULT_SCORE_LAST
 from primacy.report.figures import compute_figure, curve_figure, panel_figure, settings_by_task
 from primacy.report.load import RunData, load_runs
 from primacy.report.paper import human_normalised, paper_aggregate, paper_cell, paper_note, utd_axes
+from primacy.report.refit_table import plasticity_lines
 from primacy.report.stats import (
     FEW_SEEDS,
     RESAMPLES,
     aggregate,
     bootstrap_ci,
     final_score,
+    minimum_detectable_effect,
     pair_fraction,
     paired_test,
     probability_of_improvement,
@@ -319,8 +321,9 @@ def write_report(paths: list[str | Path], out: str | Path, last: int | None = No
     try:
         matches = {r.setting: r.match for r in runs}
         agg_md, agg = _aggregates(finals, resamples, matches, runs[0].preset or "")
-        paired = paired_lines(finals, seeds, table.tasks)
-        agg_md = (paired + "\n" if paired else "") + agg_md
+        plan = next((r.plan for r in runs if r.plan), None)
+        paired = paired_lines(finals, seeds, table.tasks, pairs=_planned_pairs(plan, list(finals)))
+        agg_md = (plan_lines(plan, runs[0].preset) + paired + "\n" if paired else "") + agg_md
     except ImportError:
         agg_md, agg = "Aggregates need rliable and scipy: pip install 'primacy[report]'\n", {}
     if model_only:  # runs of the world model alone beside runs with returns (a recorded stream's own run)
@@ -344,25 +347,56 @@ def write_report(paths: list[str | Path], out: str | Path, last: int | None = No
     return write_html(out / "index.html", runs + model_only, figures, md, agg_md, rule, resamples)
 
 
+def _planned_pairs(plan: dict[str, Any] | None, labels: list[str]) -> list[tuple[str, str]] | None:
+    """The plan's pairs as the report's labels name them (a label may carry its sweep's overlay suffix);
+    ``None`` without a plan: every pair."""
+    if not plan:
+        return None
+
+    def find(label: str) -> str | None:
+        return next((k for k in labels if k == label or k.startswith(label + " (overlay=")), None)
+
+    pairs = [(find(x), find(y)) for x, y in plan.get("compare", [])]
+    return [(x, y) for x, y in pairs if x is not None and y is not None]
+
+
+def plan_lines(plan: dict[str, Any] | None, preset: str) -> str:
+    """The plan a sweep preset fixed before its runs (``plan:``), as the report prints it above the tests."""
+    if not plan:
+        return ""
+    return (f"**Plan** (sweep preset {preset}, fixed before the runs). Score: {plan['score']} Test: {plan['test']} "
+            f"Power: {plan['power']}\n\n")
+
+
 def paired_lines(finals: dict[str, dict[str, list[float]]], seeds: dict[str, dict[str, list[int]]],
-                 tasks: list[str], fmt: str = ".0f", lower: bool = False) -> str:
-    """Each pair of settings on each task compared on the seeds both ran: the paired difference X − Y with
-    its t interval and p values (:func:`~primacy.report.stats.paired_test`), and the share of run pairs in
-    which X is better, with its n and no interval (``report/stats.py``: why)."""
+                 tasks: list[str], fmt: str = ".0f", lower: bool = False,
+                 pairs: list[tuple[str, str]] | None = None) -> str:
+    """The pairs of settings (``pairs``: as a sweep's plan lists them; ``None``: every pair) on each task,
+    compared on the seeds both ran: the paired difference X − Y with its t interval and p values
+    (:func:`~primacy.report.stats.paired_test`), the smallest difference a paired t test over those pairs
+    detects with 80% power at 5% given their spread, and the share of run pairs in which X is better, with its
+    n and no interval (``report/stats.py``: why)."""
     better = "lower" if lower else "higher"
-    lines = [f"**Paired comparisons** (X − Y over the seeds both ran; P(X better) the share of run pairs in which "
-             f"X is {better})", "", "| task | X | Y | X − Y | P(X better) |", "|---|---|---|---|---|"]
+    lines = [f"**Paired comparisons** (X − Y over the seeds both ran; detectable: the smallest true difference a "
+             f"paired t test over these pairs detects with 80% power at 5%, from their spread; P(X better) the "
+             f"share of run pairs in which X is {better})", "",
+             "| task | X | Y | X − Y | detectable | P(X better) |", "|---|---|---|---|---|---|"]
     for task in tasks:
         labels = [label for label in finals if task in finals[label]]
-        for x, y in itertools.combinations(labels, 2):
+        chosen = itertools.combinations(labels, 2) if pairs is None else [
+            (x, y) for x, y in pairs if x in labels and y in labels]
+        for x, y in chosen:
             sx = dict(zip(seeds[x][task], finals[x][task], strict=True))
             sy = dict(zip(seeds[y][task], finals[y][task], strict=True))
             common = sorted(sx.keys() & sy.keys())
             test = paired_test([sx[s] for s in common], [sy[s] for s in common]) if common else None
             diff = test.text(fmt) if test else "no common seeds"
+            sd = float(np.std([sx[s] - sy[s] for s in common], ddof=1)) if len(common) > 1 else float("nan")
+            mde = minimum_detectable_effect(sd, len(common)) if len(common) > 1 else float("inf")
+            detectable = f"{mde:{fmt}}" if np.isfinite(mde) else "n/a"
             a, b = (finals[y][task], finals[x][task]) if lower else (finals[x][task], finals[y][task])
             share = f"{pair_fraction(a, b):.2f} ({len(finals[x][task])} × {len(finals[y][task])} runs)"
-            lines.append(f"| {task} | {x} | {y} | {diff} | {share} |")
+            lines.append(f"| {task} | {x} | {y} | {diff} | {detectable} | {share} |")
     return "\n".join(lines) + "\n" if len(lines) > 4 else ""  # no pair: no table
 
 
@@ -389,7 +423,11 @@ def _model_only_tables(model_only: list[RunData], last: int | None, resamples: i
                   list(by_task), rows)
     table.mark_best(lowest=not score.higher_is_better)
     try:
-        agg_md = paired_lines(finals, seeds, list(by_task), fmt=".3g", lower=not score.higher_is_better)
+        plan = next((r.plan for r in model_only if r.plan), None)
+        agg_md = plan_lines(plan, model_only[0].preset) + paired_lines(
+            finals, seeds, list(by_task), fmt=".3g", lower=not score.higher_is_better,
+            pairs=_planned_pairs(plan, list(finals)))
+        agg_md += ("\n" if agg_md else "") + plasticity_lines(model_only)
     except ImportError:
         agg_md = "Paired comparisons need scipy: pip install 'primacy[report]'\n"
     summary = {"definitions": {"final": f"{score.column}: {rule}"},

@@ -40,6 +40,7 @@ class RunData:
     score_last: int | None = None  # its sweep preset's scoring rule (None: a loose run dir or an older sweep)
     resets: list[int] = field(default_factory=list)  # env steps of the rows that logged a reset
     score: Score = RETURN  # what its algorithm's registry entry declares it is judged by
+    plan: dict[str, Any] | None = None  # its sweep preset's plan (``plan:``: score, test, power, compare), if any
 
     def col(self, name: str) -> np.ndarray:
         return self.columns.get(name, np.array([]))
@@ -106,7 +107,8 @@ def _from_sweep(sweep_dir: Path, only: set[str] | None = None) -> list[RunData]:
         label = (r.get("display") or r["group"] + "".join(f" {k}={v}" for k, v in r["axes"].items())) + suffix
         match = {"group": r["group"], **{k: str(v) for k, v in r["axes"].items()}}
         runs.append(RunData(r["name"], label, r["task"], int(r["seed"]), d, cols, match, manifest.get("preset", ""),
-                            (d / RunDir.DONE).exists(), manifest.get("score_last"), resets, _score(r.get("algo", ""))))
+                            (d / RunDir.DONE).exists(), manifest.get("score_last"), resets, _score(r.get("algo", "")),
+                            manifest.get("plan")))
     return runs
 
 

@@ -191,3 +191,53 @@ def test_the_atari_sweep_is_scored_by_its_declared_rule_and_the_report_says_so(t
     assert "(--last 5)" in (tmp_path / "r5" / "tables.md").read_text()
     write_report([_atari_sweep(tmp_path / "old", None)], tmp_path / "r0", resamples=200)
     assert "the mean of the last 5 evaluations of each run (the default)" in (tmp_path / "r0" / "tables.md").read_text()
+
+
+def test_a_sweeps_plan_is_printed_and_only_its_pairs_are_tested_in_its_order(tmp_path):
+    """A manifest's plan (the preset's ``plan:``) is printed above the paired table, which tests its pairs as
+    X − Y in the plan's order (here the reset first: +100, not the −100 of every pair) with the detectable
+    effect at n beside it."""
+    sweep = _sweep(tmp_path / "sweep")
+    manifest = json.loads((sweep / "manifest.json").read_text())
+    manifest["plan"] = {"score": "the mean of the last 3.", "test": "paired t and sign flips.",
+                        "power": "3 pairs detect 3.1 sd.",
+                        "compare": [["mbpo model.utd_mult=10 reset.target=model",
+                                     "mbpo model.utd_mult=10 reset.target=none"]]}
+    (sweep / "manifest.json").write_text(json.dumps(manifest))
+    main(["report", str(sweep), "-o", str(tmp_path / "out"), "--last", "3", "--resamples", "200"])
+    agg = (tmp_path / "out" / "aggregates.md").read_text()
+    assert ("**Plan** (sweep preset table9-smoke, fixed before the runs). Score: the mean of the last 3. Test: "
+            "paired t and sign flips. Power: 3 pairs detect 3.1 sd.") in agg
+    rows = [ln for ln in agg.splitlines() if ln.startswith("| Hopper-v5 | mbpo")]
+    assert len(rows) == 1 and rows[0].startswith(
+        "| Hopper-v5 | mbpo model.utd_mult=10 reset.target=model | mbpo model.utd_mult=10 reset.target=none | +100 ")
+    assert "| 0 | 1.00 (3 × 3 runs) |" in rows[0]  # every difference 100: no spread, any effect detectable
+
+
+def test_the_plasticity_test_is_tabled_per_step_and_paired_over_seeds(tmp_path):
+    """Runs with the probe's ``refit_*`` columns get a table: per test step the continued and the fresh model's
+    error (each seed's value) and continued − fresh paired over seeds; then the mean over the steps."""
+    root = tmp_path / "sweep"
+    runs = []
+    for seed in (0, 1, 2):
+        name = f"fixed-Hopper-v5-model.utd_mult=10-s{seed}"
+        d = root / "runs" / name
+        d.mkdir(parents=True)
+        lines = ["env_step,model_mse_new,refit_step,refit_continued_mse_new,refit_fresh_mse_new,"
+                 "refit_continued_holdout_mse,refit_fresh_holdout_mse"]
+        for step in (100, 200, 300, 400):
+            tested = step if step in (200, 400) else 200  # the row after a test repeats its numbers
+            lines.append(f"{step},{1.0},{tested},{0.5 + tested / 1000 + seed / 100},{0.4 + seed / 100},0.2,0.1")
+        (d / "metrics.csv").write_text("\n".join(lines) + "\n")
+        (d / "done.json").write_text("{}")
+        runs.append({"name": name, "group": "fixed", "algo": "probe", "task": "Hopper-v5", "seed": seed,
+                     "axes": {"model.utd_mult": 10}, "settings": [], "after": []})
+    (root / "manifest.json").write_text(json.dumps({"preset": "toy", "runs": runs, "overrides": []}))
+    main(["report", str(root), "-o", str(tmp_path / "out"), "--resamples", "200"])
+    agg = (tmp_path / "out" / "aggregates.md").read_text()
+    assert "**Plasticity test: MSE on the next window**" in agg and "**Plasticity test: holdout MSE (D_env)**" in agg
+    assert "| Hopper-v5 | fixed model.utd_mult=10 | 200 | 0.71 (0.7 / 0.71 / 0.72) | 0.41 (0.4 / 0.41 / 0.42) | +0.3 " \
+        in agg, agg
+    assert "| Hopper-v5 | fixed model.utd_mult=10 | 400 | 0.91 (0.9 / 0.91 / 0.92) |" in agg
+    assert "| Hopper-v5 | fixed model.utd_mult=10 | mean of the 2 | 0.81 (0.8 / 0.81 / 0.82) | 0.41 " in agg
+    assert "0.250 (sign-flip; its floor at n = 3: 0.250)" in agg

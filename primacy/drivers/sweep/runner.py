@@ -324,7 +324,8 @@ def _write_manifest(spec: SweepSpec, sweep_dir: Path, overrides: list[str]) -> N
         if [r["name"] for r in old["runs"]] != [r["name"] for r in runs] or old.get("overrides") != overrides:
             other = " ".join([old.get("preset", "?"), *old.get("overrides", [])])
             raise ConfigError(f"{sweep_dir} holds another sweep ({other}); pass --dir for a new one")
-    sweep.write_manifest(spec.name, spec.description, overrides, runs, spec.score_last)
+    sweep.write_manifest(spec.name, spec.description, overrides, runs, spec.score_last,
+                         spec.plan.to_json() if spec.plan else None)
 
 
 Job = list[RunSpec]  # one process: a run, or the seeds of a seed group (its output in the first one's log)

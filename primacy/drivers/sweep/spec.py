@@ -18,6 +18,12 @@ A preset (``primacy/presets/sweeps/<name>.yaml``) looks like::
       model_utd: "Ours {model.utd_mult}× dUTD{reset.target}"   # per group: {axis} is the axis value's text
       reset.target: {none: "", model: " + reset"}               # per axis: value -> text (default: the value)
     score_last: 1                         # a run's score: mean of its last K evaluations (default 5)
+    plan:                                 # a comparison fixed before its runs (optional; printed by the report)
+      score: the mean of the last evaluation of each run
+      test: paired over seeds, t interval and sign-flip p
+      power: 5 pairs detect 1.6 sd of the paired differences (80%, 5%)
+      compare:                            # the pairs the report tests, X - Y, by their labels
+        - ["Ours 10× dUTD + reset", "Ours 10× dUTD"]
     smoke:                                # the `<name>-smoke` variant: tiny budgets
       seeds: [0, 1]
       settings: [overlay=tiny]
@@ -45,7 +51,7 @@ import yaml
 from primacy.algos import DEFAULT_ALGORITHM
 from primacy.config import ConfigError
 
-__all__ = ["RunSpec", "SweepSpec", "expand", "list_presets", "load_preset"]
+__all__ = ["Plan", "RunSpec", "SweepSpec", "expand", "list_presets", "load_preset"]
 
 SMOKE_SUFFIX = "-smoke"
 
@@ -74,12 +80,28 @@ class RunSpec:
                 **({"display": self.display} if self.display else {})}
 
 
+@dataclass(frozen=True)
+class Plan:
+    """A comparison as its preset fixed it before the runs (``plan:``): the score, the test, the power at its
+    n, and the pairs of settings (by label) the report tests as X − Y; the report prints it beside the result."""
+
+    score: str
+    test: str
+    power: str
+    compare: list[tuple[str, str]]
+
+    def to_json(self) -> dict[str, Any]:
+        return {"score": self.score, "test": self.test, "power": self.power,
+                "compare": [list(pair) for pair in self.compare]}
+
+
 @dataclass
 class SweepSpec:
     name: str
     description: str
     runs: list[RunSpec]
     score_last: int | None = None  # the preset's scoring rule (mean of a run's last K evaluations); None: not declared
+    plan: Plan | None = None  # the preset's plan: (what it compares, and how), if it declares one
 
 
 def _preset_dir() -> Path:
@@ -213,6 +235,32 @@ def _display(labels: dict[str, Any], group: str, axes: dict[str, list], name: st
     return label
 
 
+def _plan(data: Any, runs: list[RunSpec], name: str, smoke: bool) -> Plan | None:
+    """The preset's ``plan:`` checked: three texts and pairs of labels its runs have (a smoke variant keeps
+    the pairs its smaller grid has)."""
+    if data is None:
+        return None
+    where = f"sweep preset {name!r}: plan"
+    if not isinstance(data, dict) or set(data) != {"score", "test", "power", "compare"}:
+        raise ConfigError(f"{where} needs exactly score, test, power and compare")
+    for key in ("score", "test", "power"):
+        if not isinstance(data[key], str) or not data[key].strip():
+            raise ConfigError(f"{where}.{key} must be a non-empty text")
+    pairs = data["compare"]
+    if not (isinstance(pairs, list) and pairs and all(isinstance(p, list) and len(p) == 2 for p in pairs)):
+        raise ConfigError(f"{where}.compare must be a non-empty list of [X, Y] pairs of setting labels")
+    labels = {r.display or r.label() for r in runs}
+    compare = []
+    for x, y in pairs:
+        missing = [str(v) for v in (x, y) if v not in labels]
+        if missing and not smoke:
+            raise ConfigError(f"{where}.compare names {missing[0]!r}, which is no setting's label; the labels are: "
+                              + "; ".join(sorted(labels)))
+        if not missing:
+            compare.append((str(x), str(y)))
+    return Plan(data["score"].strip(), data["test"].strip(), data["power"].strip(), compare)
+
+
 def _check_overrides(overrides: list[str]) -> None:
     for item in overrides:
         if item.split("=", 1)[0] in ("env", "seed", "run.dir"):
@@ -265,4 +313,5 @@ def expand(name: str, overrides: list[str] | None = None, sweep_dir: str | Path 
     score_last = data.get("score_last")
     if score_last is not None and (isinstance(score_last, bool) or not isinstance(score_last, int) or score_last < 1):
         raise ConfigError(f"sweep preset {name!r}: score_last must be a positive integer, got {score_last!r}")
-    return SweepSpec(name, str(data.get("description", "")), runs, score_last)
+    plan = _plan(data.get("plan"), runs, name, smoke)
+    return SweepSpec(name, str(data.get("description", "")), runs, score_last, plan)

@@ -78,13 +78,16 @@ class SweepDir:
         return json.loads(self.manifest.read_text())
 
     def write_manifest(self, preset: str, description: str, overrides: list[str], runs: list[dict[str, Any]],
-                       score_last: int | None = None) -> None:
+                       score_last: int | None = None, plan: dict[str, Any] | None = None) -> None:
         """Write ``manifest.json`` atomically (the directory is made if missing), stamped now; ``score_last``:
-        the preset's scoring rule (evaluations averaged into a run's score)."""
-        manifest = {"preset": preset, "description": description, "overrides": overrides, "runs": runs,
-                    "created": time.strftime("%Y-%m-%dT%H:%M:%S")}
+        the preset's scoring rule (evaluations averaged into a run's score); ``plan``: its plan (score, test,
+        power, the pairs compared)."""
+        manifest: dict[str, Any] = {"preset": preset, "description": description, "overrides": overrides,
+                                    "runs": runs, "created": time.strftime("%Y-%m-%dT%H:%M:%S")}
         if score_last is not None:
             manifest["score_last"] = int(score_last)
+        if plan is not None:
+            manifest["plan"] = plan
         self.path.mkdir(parents=True, exist_ok=True)
         atomic_write_text(self.manifest, json.dumps(manifest, indent=1))
 

@@ -31,6 +31,14 @@ groups:
       model.utd_mult: [1, 10]
       reset.target: [none, model]
 score_last: 28
+plan:             # the comments above, as the report prints them (written before the runs; this key after them)
+  score: "a run's mean model MSE on the next 1,000 fed transitions (model_mse_new, never trained on) over its last 28 rows (fed steps 14,500-28,000: two whole reset cycles)."
+  test: "paired over seeds 0-2 (the same stream and seed in each arm): the mean difference X - Y with a Student-t 95% interval, the t test's p and the exact sign-flip p."
+  power: "3 pairs: the sign-flip test cannot go below p = 0.25 (2 / 2^3); a paired t test detects 3.1 standard deviations of the paired differences with 80% power at 5%."
+  compare:
+    - ["fixed compute, model 10× dUTD", "fixed compute, model 1× dUTD"]
+    - ["fixed compute, model 10× dUTD + reset", "fixed compute, model 10× dUTD"]
+    - ["fixed compute, model 1× dUTD + reset", "fixed compute, model 1× dUTD"]
 labels:
   stream: "SAC (the recorded stream)"
   fixed: "fixed compute, model {model.utd_mult}× dUTD{reset.target}"

@@ -79,8 +79,14 @@ def test_bad_sweeps_are_refused(tmp_path):
            "yaml.yaml": "groups: [unclosed\n",
            "seeds.yaml": "seeds: 3\ngroups:\n  a: {}\n",
            "placeholder.yaml": "groups:\n  a: {settings: ['init.policy={nope}']}\n",
-           "linked.yaml": "groups:\n  a: {axes: {model.members+model.elites: ['3+2']}}\n"}
-    messages = ["circular `after`", "not valid YAML", "seeds must be", "unknown placeholder", "list of 2 values"]
+           "linked.yaml": "groups:\n  a: {axes: {model.members+model.elites: ['3+2']}}\n",
+           "plan_keys.yaml": "groups:\n  a: {}\nplan: {score: s, test: t}\n",
+           "plan_label.yaml": "groups:\n  a: {axes: {agent.utd: [1, 2]}}\nplan: {score: s, test: t, power: p, "
+                              "compare: [[a agent.utd=1, a agent.utd=3]]}\n"}
+    messages = ["circular `after`", "not valid YAML", "seeds must be", "unknown placeholder", "list of 2 values",
+                "plan needs exactly score, test, power and compare",
+                "plan.compare names 'a agent.utd=3', which is no setting's label; the labels are: a agent.utd=1; "
+                "a agent.utd=2"]
     for (name, text), message in zip(bad.items(), messages, strict=True):
         (tmp_path / name).write_text(text)
         with pytest.raises(ConfigError, match=message):
@@ -405,6 +411,8 @@ def test_a_kept_sweep_continues_in_a_fresh_clone_recording_its_stream_again(tmp_
     first = tmp_path / "first"
     spec = expand("premise-smoke", sweep_dir=first)
     assert all(st["state"] == "done" for st in run_sweep(spec, first, jobs=2, threads=1, echo=lambda s: None).values())
+    plan = json.loads((first / "manifest.json").read_text())["plan"]  # the preset's plan, kept with the runs
+    assert plan["compare"][0] == ["fixed compute, model 10× dUTD", "fixed compute, model 1× dUTD"]
     clone = tmp_path / "clone"
     _kept_copy(first, clone)
     left = next(r for r in spec.runs if r.group == "fixed")
