@@ -35,6 +35,13 @@ groups:
     axes:
       model.utd_mult: [1, 10]
 score_last: 28
+plan:
+  score: "the plasticity test: at each test step and as the mean over the four, continued minus fresh of the next-window MSE (refit_*_mse_new) and of the holdout MSE; beside it each run's mean model MSE on the next 1,000 fed transitions over its last 28 rows, as in premise-rules."
+  test: "paired over seeds 0-2: the mean difference with a Student-t 95% interval, the t test's p and the exact sign-flip p."
+  power: "3 pairs: the sign-flip test cannot go below p = 0.25; a paired t test detects 3.1 standard deviations of the paired differences with 80% power at 5%."
+  compare:
+    - ["fixed compute, model 10× dUTD", "fixed compute, model 1× dUTD"]
+    - ["early stopping, model 10× dUTD", "early stopping, model 1× dUTD"]
 labels:
   stream: "SAC (the recorded stream)"
   fixed: "fixed compute, model {model.utd_mult}× dUTD"
