@@ -242,3 +242,16 @@ def test_the_plasticity_test_trains_each_model_to_early_stopping(tmp_path, strea
 def test_bad_plasticity_tests_are_refused(stream, bad, match):
     with pytest.raises(ConfigError, match=match):
         build_config("probe", [*TINY, f"stream={stream}", bad])
+
+
+def test_the_probes_paper_code_overlay_is_mbpos_for_the_model_and_its_reset(stream):
+    """``overlay=paper_code`` trains and resets the probe's model as MBPO's overlay does (the same items)."""
+    mbpo = build_config("mbpo", ["env=Humanoid-v5", "overlay=paper_code", "reset.target=model"], check=False)
+    probe = build_config("probe", ["env=Humanoid-v5", "overlay=paper_code", "reset.target=model"], check=False)
+    assert probe.model == mbpo.model
+    assert probe.model.utd_rule.value == "repeat" and probe.model.interval == 1000
+    for key in ("layers", "init", "optimizer", "members", "alpha"):
+        assert getattr(probe.reset, key) == getattr(mbpo.reset, key), key
+    assert (probe.reset.layers, probe.reset.init) == ("last:1+head", "torch_default")
+    plain = build_config("probe", ["env=Hopper-v5", "overlay=paper_code"], check=False)
+    assert plain.reset.layers == build_config("probe", ["env=Hopper-v5"], check=False).reset.layers
