@@ -110,7 +110,8 @@ def test_the_reserved_buffer_is_scored_on_the_same_fixed_transitions_every_row(t
 
 def test_a_killed_probe_resumes_bit_identically(tmp_path, stream):
     ref = tmp_path / "ref"
-    settings = [*TINY, f"stream={stream}", "reset.target=model", "seeds=0,1", "run.checkpoint_every=100"]
+    settings = [*TINY, f"stream={stream}", "reset.target=model", "seeds=0,1", "run.checkpoint_every=100",
+                "refit.at=[200,300]", "refit.max_updates=20"]  # the plasticity test too, on the seed axis
     api.train("probe", [*settings, f"run.dir={ref}/s{{seed}}"])
     run_dir = tmp_path / "run"
     cmd = [sys.executable, "-m", "primacy.cli", "train", "probe", *settings, f"run.dir={run_dir}/s{{seed}}"]
@@ -127,6 +128,7 @@ def test_a_killed_probe_resumes_bit_identically(tmp_path, stream):
         mine = [{k: v for k, v in r.items() if k != "wall_s"} for r in read_metrics(run_dir / f"s{s}" / "metrics.csv")]
         theirs = [{k: v for k, v in r.items() if k != "wall_s"} for r in read_metrics(ref / f"s{s}" / "metrics.csv")]
         assert mine == theirs and len(mine) == 4, s
+        assert float(mine[-1]["refit_step"]) == 300 and float(mine[-1]["refit_fresh_updates"]) > 0
         assert (run_dir / f"s{s}" / "reset_events.jsonl").read_text() == (ref / f"s{s}" / "reset_events.jsonl"
                                                                            ).read_text()
     assert json.loads((run_dir / "s0" / "done.json").read_text())
