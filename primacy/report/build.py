@@ -243,15 +243,22 @@ def _paper_name(cell: dict[str, Any]) -> str:
 
 
 def _model_only_figures(model_only: list[RunData], out: Path) -> list[tuple[str, Path]]:
-    """The error curves of runs of the world model alone (log scale), one figure per task and column."""
+    """The error curves of runs of the world model alone (log scale), one figure per task and column (and per
+    sweep group, where a sweep has several: a figure per training rule, not ten lines in one), and one figure
+    of every setting against the model's gradient steps."""
     figures = []
     for task, settings in settings_by_task(model_only).items():
         score = next(iter(settings.values()))[0].score
+        groups: dict[str, dict[str, list[RunData]]] = {}
+        for label, runs in settings.items():
+            groups.setdefault(runs[0].match.get("group", ""), {})[label] = runs
+        parts = [("", settings)] if len(groups) == 1 else [(f"-{g}", part) for g, part in groups.items()]
         for col, name in score.drawn():  # as the registry entry declares them
-            for p in curve_figure(task, settings, col, name, out / "curves" / f"{task.replace('/', '_')}-{col[6:]}",
-                                  log_y=score.log_scale, xlabel=score.x_label):
-                if p.suffix == ".png":
-                    figures.append((f"{task}: {name}", p))
+            for suffix, part in parts:
+                stem = out / "curves" / f"{task.replace('/', '_')}-{col[6:]}{suffix}"
+                for p in curve_figure(task, part, col, name, stem, log_y=score.log_scale, xlabel=score.x_label):
+                    if p.suffix == ".png":
+                        figures.append((f"{task}: {name}{suffix.replace('-', ', ')}", p))
         col, name = score.drawn()[0]
         stem = out / "curves" / f"{task.replace('/', '_')}-{col[6:]}-by-compute"
         for p in compute_figure(task, settings, col, name, stem, log_y=score.log_scale):

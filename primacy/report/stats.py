@@ -163,6 +163,8 @@ class PairedTest:
     p_floor: float  # the smallest p the sign-flip test can give at this n: 2 / 2**n
 
     def text(self, fmt: str = ".0f") -> str:
+        if self.n < 2:
+            return f"{self.mean:+{fmt}}, n = {self.n} pair: no interval, no test"
         return (f"{self.mean:+{fmt}} (t 95%: {self.lo:+{fmt}}, {self.hi:+{fmt}}), n = {self.n} pairs, "
                 f"p = {self.p_t:.2f} (t), {self.p_exact:.3f} (sign-flip; its floor at n = {self.n}: "
                 f"{self.p_floor:.3f})")

@@ -114,3 +114,9 @@ def test_the_share_of_better_run_pairs_has_no_interval_and_counts_ties_half():
 
     assert pair_fraction([3.0, 4.0, 5.0], [1.0, 2.0, 3.0]) == pytest.approx(8.5 / 9)
     assert pair_fraction([1.0], [2.0]) == 0.0
+
+
+def test_one_pair_has_no_interval_and_no_test():
+    from primacy.report.stats import paired_test
+
+    assert paired_test([1.0], [0.5]).text(".2f") == "+0.50, n = 1 pair: no interval, no test"
