@@ -241,3 +241,23 @@ def test_the_plasticity_test_is_tabled_per_step_and_paired_over_seeds(tmp_path):
     assert "| Hopper-v5 | fixed model.utd_mult=10 | 400 | 0.91 (0.9 / 0.91 / 0.92) |" in agg
     assert "| Hopper-v5 | fixed model.utd_mult=10 | mean of the 2 | 0.81 (0.8 / 0.81 / 0.82) | 0.41 " in agg
     assert "0.250 (sign-flip; its floor at n = 3: 0.250)" in agg
+
+
+def test_probe_runs_of_several_groups_get_a_figure_per_group_and_one_against_compute(tmp_path):
+    root = tmp_path / "sweep"
+    runs = []
+    for group in ("fixed", "early"):
+        for seed in (0, 1):
+            name = f"{group}-Hopper-v5-model.utd_mult=10-s{seed}"
+            d = root / "runs" / name
+            d.mkdir(parents=True)
+            rows = [f"{s},{1.0 / s + seed},{s * 10}" for s in (100, 200, 300)]
+            (d / "metrics.csv").write_text("env_step,model_mse_new,model_updates_total\n" + "\n".join(rows) + "\n")
+            (d / "done.json").write_text("{}")
+            runs.append({"name": name, "group": group, "algo": "probe", "task": "Hopper-v5", "seed": seed,
+                         "axes": {"model.utd_mult": 10}, "settings": [], "after": []})
+    (root / "manifest.json").write_text(json.dumps({"preset": "toy", "runs": runs, "overrides": []}))
+    main(["report", str(root), "-o", str(tmp_path / "out"), "--resamples", "200"])
+    drawn = {p.name for p in (tmp_path / "out" / "curves").glob("*.png")}
+    assert {"Hopper-v5-mse_new-fixed.png", "Hopper-v5-mse_new-early.png", "Hopper-v5-mse_new-by-compute.png"} <= drawn
+    assert "Hopper-v5-mse_new.png" not in drawn
