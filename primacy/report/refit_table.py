@@ -1,4 +1,4 @@
-"""The plasticity test's table (the probe's ``refit.*``): at each test step, the model trained on since the start
+"""The plasticity test's table (``refit.*`` of a world-model run): at each test step, the model trained on since the start
 against a fresh one, each trained to early stopping on the same D_env, paired over seeds.
 
 A run that ran the test has a ``refit_step`` column; its row at fed step ``t`` (``refit_step == t``) holds the
