@@ -177,7 +177,8 @@ def test_the_probe_sweep_records_its_stream_and_reports_error_curves_and_a_table
     agg = (tmp_path / "report" / "aggregates.md").read_text()
     assert agg.count("| Hopper-v5 |") == 15  # every pair of the 6 settings
     curves = {p.name for p in (tmp_path / "report" / "curves").iterdir()}
-    assert {"Hopper-v5-mse_new.png", "Hopper-v5-mse_buffer.png"} <= curves
+    per_group = {f"Hopper-v5-{col}-{group}.png" for col in ("mse_new", "mse_buffer") for group in ("probe", "variant")}
+    assert per_group | {"Hopper-v5-mse_new-by-compute.png"} <= curves, curves  # a figure per group, one by compute
     page = (tmp_path / "report" / "index.html").read_text()
     assert "Final model MSE on the next window" in page and "13 runs" in page
 
