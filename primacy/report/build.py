@@ -111,6 +111,9 @@ def _final_table(runs: list[RunData], ks: dict[str, int], rule: str, resamples: 
     return table, finals, seeds
 
 
+BY_BEST = "scores divided by the best setting's mean score on each task"
+
+
 def _normalised(finals: dict[str, dict[str, list[float]]]) -> tuple[dict[str, np.ndarray], str, bool]:
     """setting → ``[runs, tasks]`` scores for aggregation: human-normalised on Atari, raw returns on DMC
     (0-1000, as the paper aggregates them), else divided by the best setting's mean on each task. The flag
@@ -134,7 +137,7 @@ def _normalised(finals: dict[str, dict[str, list[float]]]) -> tuple[dict[str, np
             cols.append(s)
         out[label] = np.stack(cols, axis=1)
     how = ("human-normalised scores ((score - random) / (human - random))" if atari else
-           "raw DMC returns (0-1000)" if dmc else "scores divided by the best setting's mean score on each task")
+           "raw DMC returns (0-1000)" if dmc else BY_BEST)
     return out, how, dmc and not atari
 
 
@@ -180,10 +183,18 @@ def _best_over_utd(finals: dict[str, dict[str, list[float]]], matches: dict[str,
     return out, keys
 
 
+def _intervals(scores: dict[str, np.ndarray]) -> str:
+    """What the aggregate table's intervals are: rliable's stratified bootstrap from FEW_SEEDS runs a task on,
+    none below (a bootstrap over fewer runs is no 95% interval; ``report/stats.py``)."""
+    n = min(len(s) for s in scores.values())
+    return "stratified bootstrap 95% CIs" if n >= FEW_SEEDS else f"n = {n} runs a task: no intervals below {FEW_SEEDS}"
+
+
 def _aggregate_lines(scores: dict[str, np.ndarray], resamples: int, raw: bool, paper: dict[str, dict] | None
                      ) -> tuple[list[str], dict[str, Any]]:
     agg = aggregate(scores, resamples=min(resamples, 2_000))
-    fmt = "{:.0f} ({:.0f}, {:.0f})" if raw else "{:.3f} ({:.3f}, {:.3f})"
+    few = min(len(s) for s in scores.values()) < FEW_SEEDS  # runs a task: a bootstrap over them is no 95% CI
+    fmt = ("{:.0f}" if raw else "{:.3f}") if few else "{:.0f} ({:.0f}, {:.0f})" if raw else "{:.3f} ({:.3f}, {:.3f})"
     head = "| setting | IQM | Median | Mean |" + (" paper IQM | paper Median | paper Mean |" if paper else "")
     lines = [head, "|---|---|---|---|" + ("---|---|---|" if paper else "")]
     for label, m in agg.items():
@@ -199,11 +210,11 @@ def _aggregate_lines(scores: dict[str, np.ndarray], resamples: int, raw: bool, p
 def _aggregates(finals: dict[str, dict[str, list[float]]], resamples: int, matches: dict[str, dict[str, str]],
                 preset: str) -> tuple[str, dict[str, Any]]:
     scores, how, raw = _normalised(finals)
-    if not scores:
-        return "", {}
+    if not scores or (len(scores) < 2 and how == BY_BEST):
+        return "", {}  # one setting divided by its own mean is 1 everywhere: nothing to aggregate
     per_utd = {label: paper_aggregate(preset, "per_utd", matches.get(label, {})) for label in scores}
     per_utd = {k: v for k, v in per_utd.items() if v}
-    lines = [f"**Aggregates over tasks** ({how}; rliable, stratified bootstrap 95% CIs)", ""]
+    lines = [f"**Aggregates over tasks** ({how}; rliable, {_intervals(scores)})", ""]
     if per_utd:
         lines[0] += "; beside it the paper's " + _paper_name(next(iter(per_utd.values())))
     rows, agg = _aggregate_lines(scores, resamples, raw, per_utd or None)
@@ -225,9 +236,9 @@ def _aggregates(finals: dict[str, dict[str, list[float]]], resamples: int, match
     if best_scores:
         paper = {label: paper_aggregate(preset, "best_utd", keys[label]) for label in best_scores}
         paper = {k: v for k, v in paper.items() if v}
+        beside = "; beside it the paper's " + _paper_name(next(iter(paper.values()))) if paper else ""
         lines += ["", "**Best over model UTD ratios** (on each task the ratio with the best mean, as the paper's "
-                  "DMC table reports)" + ("; beside it the paper's " + _paper_name(next(iter(paper.values())))
-                                          if paper else ""), ""]
+                  f"DMC table reports; {_intervals(best_scores)}){beside}", ""]
         rows, best_agg = _aggregate_lines(best_scores, resamples, raw, paper or None)
         lines += rows
         out["aggregates_best_over_utd"] = best_agg

@@ -8,11 +8,13 @@ from primacy.cli import main
 TASKS = ("Hopper-v5", "Walker2d-v5")
 
 
-def _sweep(root, preset="table9-smoke"):
+def _sweep(root, preset="table9-smoke", seeds=(0, 1, 2), targets=("none", "model")):
     runs = []
     for task in TASKS:
         for target, bonus in (("none", 0.0), ("model", 100.0)):
-            for seed in (0, 1, 2):
+            if target not in targets:
+                continue
+            for seed in seeds:
                 name = f"mbpo-{task}-model.utd_mult=10,reset.target={target}-s{seed}"
                 d = root / "runs" / name
                 d.mkdir(parents=True)
@@ -57,6 +59,23 @@ def test_report_writes_curves_tables_aggregates_and_html(tmp_path, capsys):
     assert "<b>710 [700–720] n=3: 700 / 710 / 720</b>" in page
     assert (out / "curves" / "panels-return.png").stat().st_size > 1000  # one panel per task (as Fig. 15)
 
+
+
+def test_aggregates_print_intervals_from_five_runs_a_task_and_no_block_for_one_setting(tmp_path):
+    """Below 5 runs a task the aggregate table prints no interval (a bootstrap over fewer is no 95% CI); from 5 on
+    rliable's intervals; one setting divided by its own mean is 1 everywhere, so it gets no aggregate block."""
+    few = tmp_path / "few"
+    main(["report", str(_sweep(tmp_path / "s3")), "-o", str(few), "--resamples", "200"])
+    agg = (few / "aggregates.md").read_text()
+    assert "n = 3 runs a task: no intervals below 5" in agg
+    assert re.search(r"reset.target=none \| [0-9.]+ \| [0-9.]+ \| [0-9.]+ \|", agg), agg
+    many = tmp_path / "many"
+    main(["report", str(_sweep(tmp_path / "s5", seeds=range(5))), "-o", str(many), "--resamples", "200"])
+    agg = (many / "aggregates.md").read_text()
+    assert "stratified bootstrap 95% CIs" in agg and re.search(r"reset.target=none \| [0-9.]+ \([0-9.]+, ", agg)
+    one = tmp_path / "one"
+    main(["report", str(_sweep(tmp_path / "s1", targets=("none",))), "-o", str(one), "--resamples", "200"])
+    assert "Aggregates over tasks" not in (one / "aggregates.md").read_text()
 
 def test_unfinished_runs_are_left_out_unless_partial(tmp_path):
     from primacy.report.build import write_report
@@ -124,11 +143,13 @@ def test_dmc_report_has_raw_aggregates_the_best_over_utd_view_and_the_papers_num
     write_report([root], tmp_path / "report", last=2, resamples=200)
     agg = (tmp_path / "report" / "aggregates.md").read_text()
     assert "raw DMC returns" in agg
+    # 3 runs a task: our aggregates are printed without an interval (the paper's keep theirs)
+    assert agg.count("n = 3 runs a task: no intervals below 5") == 2, agg
     # per ratio, with the paper's Table 10 beside: 1x without reset is 687 (669, 720) there
-    assert re.search(r"\| dreamer utd_mult=1 reset.target=none \| 501 \(500, 502\) .*\| 687 \(669, 720\) \|", agg), agg
+    assert re.search(r"\| dreamer utd_mult=1 reset.target=none \| 501 \| .*\| 687 \(669, 720\) \|", agg), agg
     # best over ratios: without reset 1x (500s), with reset 5x (600s); the paper's main-text DMC table beside
-    assert re.search(r"\| dreamer reset.target=none \(best utd_mult\) \| 501 \(500, 502\) .*\| 762 \(716, 796\)", agg)
-    assert re.search(r"\| dreamer reset.target=model \(best utd_mult\) \| 601 \(600, 602\) .*\| 783 \(732, 805\)", agg)
+    assert re.search(r"\| dreamer reset.target=none \(best utd_mult\) \| 501 \| .*\| 762 \(716, 796\)", agg)
+    assert re.search(r"\| dreamer reset.target=model \(best utd_mult\) \| 601 \| .*\| 783 \(732, 805\)", agg)
     assert "disagree" in agg
 
 
