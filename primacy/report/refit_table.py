@@ -1,5 +1,5 @@
-"""The plasticity test's table (``refit.*`` of a world-model run): at each test step, the model trained on since the start
-against a fresh one, each trained to early stopping on the same D_env, paired over seeds.
+"""The plasticity test's table (``refit.*`` of a world-model run): at each test step, the model trained on since
+the start against a fresh one, each trained to early stopping on the same D_env, paired over seeds.
 
 A run that ran the test has a ``refit_step`` column; its row at fed step ``t`` (``refit_step == t``) holds the
 test's numbers at ``t``. The table gives, per setting and test step, each model's mean error over seeds and

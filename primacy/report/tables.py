@@ -28,6 +28,8 @@ class Cell:
         if math.isnan(self.mean):
             return "–"
         f = self.fmt
+        if self.seeds == 1 and len(self.values) == 1:
+            return f"{self.mean:{f}} n=1"  # one seed: no spread to show
         if self.seeds < FEW_SEEDS and self.values:
             each = " / ".join(f"{v:{f}}" for v in self.values)
             return f"{self.mean:{f}} [{min(self.values):{f}}–{max(self.values):{f}}] n={self.seeds}: {each}"

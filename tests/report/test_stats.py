@@ -69,6 +69,7 @@ def test_a_bootstrap_over_three_seeds_is_the_range_so_a_cell_shows_the_seeds():
     assert (lo, hi) == (250.0, 385.0)
     few = Cell(mean, lo, hi, 3, values=tuple(values)).text()
     assert few == "312 [250–385] n=3: 250 / 301 / 385" and "(" not in few
+    assert Cell(301.0, 301.0, 301.0, 1, values=(301.0,)).text() == "301 n=1"  # one seed: no range to show
     five = [250.0, 301.0, 385.0, 280.0, 330.0]
     assert Cell(*bootstrap_ci(five), 5, values=tuple(five)).text().endswith(" n=5") and "(" in Cell(
         *bootstrap_ci(five), 5, values=tuple(five)).text()
