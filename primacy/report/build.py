@@ -30,6 +30,7 @@ from primacy.report.figures import compute_figure, curve_figure, panel_figure, s
 from primacy.report.load import RunData, load_runs
 from primacy.report.paper import human_normalised, paper_aggregate, paper_cell, paper_note, utd_axes
 from primacy.report.refit_table import plasticity_lines
+from primacy.report.secondary import secondary_lines
 from primacy.report.stats import (
     FEW_SEEDS,
     RESAMPLES,
@@ -445,6 +446,10 @@ def _model_only_tables(model_only: list[RunData], last: int | None, resamples: i
         agg_md = plan_lines(plan, model_only[0].preset) + paired_lines(
             finals, seeds, list(by_task), fmt=".3g", lower=not score.higher_is_better,
             pairs=_planned_pairs(plan, list(finals)))
+        pairs = _planned_pairs(plan, list(finals))
+        secondary = secondary_lines(model_only, score.secondary, ks,
+                                    pairs if pairs is not None else list(itertools.combinations(finals, 2)))
+        agg_md += ("\n" if agg_md and secondary else "") + secondary
         agg_md += ("\n" if agg_md else "") + plasticity_lines(model_only)
     except ImportError:
         agg_md = "Paired comparisons need scipy: pip install 'primacy[report]'\n"

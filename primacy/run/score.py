@@ -34,6 +34,8 @@ class Score:
         report: the part of a report that tables it.
         curves: the ``(column, title)`` curves a report draws for it (the score's own first); empty: the
             score alone.
+        secondary: other ``(column, title)`` errors a report compares on the score's pairs and rows, labelled
+            as not the score (``report/secondary.py``).
     """
 
     column: str = "eval_return"
@@ -44,6 +46,7 @@ class Score:
     log_scale: bool = False
     report: Report = Report.returns
     curves: tuple[tuple[str, str], ...] = ()
+    secondary: tuple[tuple[str, str], ...] = ()
 
     @property
     def better(self) -> str:

@@ -175,7 +175,9 @@ def test_the_probe_sweep_records_its_stream_and_reports_error_curves_and_a_table
     for label in labels:
         assert f"| {label} |" in md, md
     agg = (tmp_path / "report" / "aggregates.md").read_text()
-    assert agg.count("| Hopper-v5 |") == 15  # every pair of the 6 settings
+    paired, _, secondary = agg.partition("**Secondary errors**")
+    assert paired.count("| Hopper-v5 |") == 15  # every pair of the 6 settings
+    assert secondary.count("| Hopper-v5 |") == 15 and "sampled MMSE on D_env (Fig. 7): X − Y" in secondary
     curves = {p.name for p in (tmp_path / "report" / "curves").iterdir()}
     per_group = {f"Hopper-v5-{col}-{group}.png" for col in ("mse_new", "mse_buffer") for group in ("probe", "variant")}
     assert per_group | {"Hopper-v5-mse_new-by-compute.png"} <= curves, curves  # a figure per group, one by compute

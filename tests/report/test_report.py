@@ -282,3 +282,37 @@ def test_probe_runs_of_several_groups_get_a_figure_per_group_and_one_against_com
     drawn = {p.name for p in (tmp_path / "out" / "curves").glob("*.png")}
     assert {"Hopper-v5-mse_new-fixed.png", "Hopper-v5-mse_new-early.png", "Hopper-v5-mse_new-by-compute.png"} <= drawn
     assert "Hopper-v5-mse_new.png" not in drawn
+
+
+def test_runs_of_the_model_alone_get_their_secondary_errors_on_the_plans_pairs(tmp_path):
+    """The probe's other errors (sampled MMSE, the error on D_env) are compared on the plan's pairs and the
+    score's rows, labelled as not the score; a column no run logged gets no column in the table."""
+    root = tmp_path / "sweep"
+    runs = []
+    for target, shift in (("none", 0.0), ("model", 0.1)):
+        for seed in (0, 1, 2):
+            name = f"fixed-Hopper-v5-reset.target={target}-s{seed}"
+            d = root / "runs" / name
+            d.mkdir(parents=True)
+            lines = ["env_step,model_mse_new,model_mmse_new,model_mse_buffer,model_mmse_buffer,model_mse_reserved"]
+            for step in (100, 200, 300):
+                # the last 2 rows are scored (the first is far off): there the reset arm's mmse_buffer is 0.1 above
+                lines.append(f"{step},1.0,2.0,0.5,{0.3 + (shift + seed / 100 if step > 100 else 5.0)},")
+            (d / "metrics.csv").write_text("\n".join(lines) + "\n")
+            (d / "done.json").write_text("{}")
+            runs.append({"name": name, "group": "fixed", "algo": "probe", "task": "Hopper-v5", "seed": seed,
+                         "axes": {"reset.target": target}, "settings": [], "after": []})
+    plan = {"score": "s.", "test": "t.", "power": "p.",
+            "compare": [["fixed reset.target=model", "fixed reset.target=none"]]}
+    (root / "manifest.json").write_text(json.dumps({"preset": "toy", "runs": runs, "overrides": [], "plan": plan,
+                                                    "score_last": 2}))
+    main(["report", str(root), "-o", str(tmp_path / "out"), "--last", "2", "--resamples", "200"])
+    agg = (tmp_path / "out" / "aggregates.md").read_text()
+    assert "**Secondary errors** (not the plan's score" in agg, agg
+    head = next(ln for ln in agg.splitlines() if ln.startswith("| task | X | Y | sampled MMSE"))
+    assert "sampled MMSE on D_env (Fig. 7): X − Y" in head and "reserved" not in head  # never logged
+    row = next(ln for ln in agg.splitlines() if ln.startswith("| Hopper-v5 | fixed reset.target=model |")
+               and "n = 3, p =" in ln)
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    assert cells[3] == "+0 (+0, +0), n = 3, p = 1.00 / 1.000"  # sampled MMSE on the next window: equal
+    assert cells[5].startswith("+0.1 (+0.1, +0.1), n = 3, p = 0.00 / 0.250"), cells  # the scored rows only
