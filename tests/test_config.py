@@ -36,6 +36,7 @@ def test_overrides_and_overlays_apply_in_order():
         ("model.elites=9", "model.elites"),
         ("device=tpu", "device"),
         ("env=Ant-v4", "termination=never"),
+        ("diag.reserved_last=-1", "diag.reserved_last must be >= 0"),
     ],
 )
 def test_bad_settings_raise_one_line_errors(override, needle):

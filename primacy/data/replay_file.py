@@ -95,10 +95,12 @@ def load_replay(
 
 
 def fixed_subset(path: str | Path, env: str, dims: tuple[int, int], seed: int, n: int,
-                 device: str | torch.device = "cpu") -> dict[str, torch.Tensor]:
+                 device: str | torch.device = "cpu", last: int = 0) -> dict[str, torch.Tensor]:
     """``n`` transitions of a saved buffer (all when it holds fewer), drawn once from the run's ``seed`` with a
-    generator of their own, so every measurement of a run is on the same states (a reserved buffer, Sec. 4.2)."""
+    generator of their own, so every measurement of a run is on the same states (a reserved buffer, Sec. 4.2).
+    ``last`` > 0 draws them from the buffer's newest ``last`` transitions only (a run's near-optimal end)."""
     data, meta = load_replay(path, env, dims)
+    start = meta["size"] - last if 0 < last < meta["size"] else 0
     gen = torch.Generator().manual_seed(seed + 7919)
-    idx = torch.randperm(meta["size"], generator=gen)[:min(n, meta["size"])]
+    idx = start + torch.randperm(meta["size"] - start, generator=gen)[:min(n, meta["size"] - start)]
     return {k: v[idx].to(device) for k, v in data.items()}

@@ -15,7 +15,7 @@ from primacy.data.replay_file import ReplayConfig
 from primacy.envs.stepper import EvalConfig
 from primacy.envs.user_termination import is_function_spec
 from primacy.errors import ConfigError
-from primacy.fields import in_range, need, setting
+from primacy.fields import at_least, in_range, need, setting
 from primacy.mbpo.dynamics import DynamicsConfig
 from primacy.mbpo.learned_termination import TERMINATION_LEARNED, TerminationConfig
 from primacy.mbpo.rollout import RolloutConfig
@@ -61,6 +61,12 @@ class MBPODiagConfig(PlasticityDiagConfig):
     reserved_buffer: str = setting(
         "", "replay.npz (or a run dir holding one) of another run of the same env: MMSE/VME on it too (Sec. 4.2)",
         run_path=True)
+    reserved_last: int = setting(
+        0, "draw the reserved transitions from that buffer's last N only (0: all): the near-optimal end of a run")
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        at_least("diag.reserved_last", self.reserved_last, 0)
 
 
 @dataclass(frozen=True)

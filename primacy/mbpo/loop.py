@@ -142,7 +142,8 @@ class MBPO:
             self.term_fns = [fn] * seeds
         self.mixers = [BatchMixer(env, model, cfg.real_ratio, cfg.agent.batch_size)
                        for env, model in zip(learner.env_buffers, self.model_buffers, strict=True)]
-        self.reserved = [fixed_subset(c.diag.reserved_buffer, c.env, (o, a), c.seed, c.diag.batch, dev)
+        self.reserved = [fixed_subset(c.diag.reserved_buffer, c.env, (o, a), c.seed, c.diag.batch, dev,
+                                     c.diag.reserved_last)
                          if cfg.diag.reserved_buffer else None for c in cfgs]
         for shell, buffer in zip(shells, self.model_buffers, strict=True):
             shell.declare(model_buffer=buffer)

@@ -28,4 +28,6 @@ def check_mbpo(cfg: MBPOConfig, longest_rollout: int = 0) -> None:
     elif cfg.termination not in (TERMINATION_NEVER, TERMINATION_LEARNED):
         check_termination(load_termination(cfg.termination), cfg.termination, cfg.env, cfg.seed)
     if cfg.diag.reserved_buffer:
-        replay_meta(cfg.diag.reserved_buffer, env=cfg.env, dims=dims)
+        reserved = replay_meta(cfg.diag.reserved_buffer, env=cfg.env, dims=dims)
+        need(cfg.diag.reserved_last <= reserved["size"], f"diag.reserved_last={cfg.diag.reserved_last:,} is more "
+             f"than the {reserved['size']:,} transitions of {reserved['path']}")

@@ -45,9 +45,12 @@ class ProbeDiagConfig(PlasticityDiagConfig):
     reserved_buffer: str = setting(
         "", "replay.npz (or a run dir holding one) of a near-optimal run of the same env: error on it too (Sec. 4.2)",
         run_path=True)
+    reserved_last: int = setting(
+        0, "draw the reserved transitions from that buffer's last N only (0: all): the near-optimal end of a run")
 
     def __post_init__(self) -> None:
         super().__post_init__()
+        at_least("diag.reserved_last", self.reserved_last, 0)
         positive("diag.every", self.every)
         positive("diag.window", self.window)
 

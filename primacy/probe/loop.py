@@ -86,7 +86,10 @@ def check_probe(cfg: ProbeConfig) -> None:
     try:
         meta = replay_meta(cfg.stream, cfg.env)
         if cfg.diag.reserved_buffer:
-            replay_meta(cfg.diag.reserved_buffer, cfg.env, (meta["obs_dim"], meta["act_dim"]))
+            reserved = replay_meta(cfg.diag.reserved_buffer, cfg.env, (meta["obs_dim"], meta["act_dim"]))
+            if cfg.diag.reserved_last > reserved["size"]:
+                raise ConfigError(f"diag.reserved_last={cfg.diag.reserved_last:,} is more than the "
+                                  f"{reserved['size']:,} transitions of {reserved['path']}")
     except ArtifactError as exc:
         raise ConfigError(str(exc)) from None
     need = cfg.stride * (cfg.total_steps + cfg.diag.window)
@@ -142,7 +145,8 @@ class Probe:
         self.model = self.model_learner.model
         init_per_seed([c.seed for c in cfgs], self.model_learner.init_seed)
         self.cadence = Cadence.build(cfg.warmup_steps, cfg.model.interval, 0, cfg.reset.every, cfg.total_steps)
-        self.reserved = [fixed_subset(c.diag.reserved_buffer, c.env, (o, a), c.seed, c.diag.batch, dev)
+        self.reserved = [fixed_subset(c.diag.reserved_buffer, c.env, (o, a), c.seed, c.diag.batch, dev,
+                                     c.diag.reserved_last)
                          if cfg.diag.reserved_buffer else None for c in cfgs]
         self.counters = self.model_learner.counters
         for shell, buffer in zip(shells, self.env_buffers, strict=True):

@@ -108,6 +108,35 @@ def test_the_reserved_buffer_is_scored_on_the_same_fixed_transitions_every_row(t
     assert {r.get("model_mse_reserved", "") for r in read_metrics(tmp_path / "without" / "metrics.csv")} == {""}
 
 
+def test_the_reserved_buffer_can_be_its_runs_last_transitions_only(tmp_path, stream, capsys):
+    """diag.reserved_last=N draws the reserved transitions from the buffer's newest N only (a run's near-optimal
+    end), scored as such; more than the buffer holds is refused with one line before anything runs."""
+    from primacy.data.replay_file import fixed_subset, load_replay
+
+    data, _ = load_replay(stream)
+    tail = fixed_subset(stream.parent, "Hopper-v5", (11, 3), 0, 50, last=100)
+    newest = {tuple(o.tolist()) for o in data["obs"][-100:]}
+    assert len(tail["obs"]) == 50 and all(tuple(o.tolist()) in newest for o in tail["obs"])
+    assert len(fixed_subset(stream.parent, "Hopper-v5", (11, 3), 0, 500, last=100)["obs"]) == 100
+    run = _probe(tmp_path / "tail", stream, "total_steps=200", f"diag.reserved_buffer={stream.parent}",
+                 "diag.reserved_last=100")
+    fixed = fixed_subset(stream.parent, "Hopper-v5", (11, 3), run.cfg.seed, run.cfg.diag.batch, last=100)
+    with torch.no_grad():
+        mean, _ = run.model(fixed["obs"], fixed["act"], seed=0)
+    expected = (fixed["obs"].unsqueeze(0) + mean[..., 1:] - fixed["next_obs"]).square().sum(-1).mean()
+    assert float(read_metrics(tmp_path / "tail" / "metrics.csv")[-1]["model_mse_reserved"]) == pytest.approx(
+        float(expected), rel=1e-6)
+    from primacy.cli import main
+
+    capsys.readouterr()  # the run's own lines
+    with pytest.raises(SystemExit) as exc:
+        main(["train", "probe", *TINY, f"stream={stream}", "total_steps=200", f"diag.reserved_buffer={stream.parent}",
+              "diag.reserved_last=601", f"run.dir={tmp_path / 'never'}"])
+    err = capsys.readouterr().err.strip()
+    assert exc.value.code == 2 and "diag.reserved_last=601 is more than the 600 transitions" in err, err
+    assert len(err.splitlines()) == 1 and not (tmp_path / "never").exists()
+
+
 def test_a_killed_probe_resumes_bit_identically(tmp_path, stream):
     ref = tmp_path / "ref"
     settings = [*TINY, f"stream={stream}", "reset.target=model", "seeds=0,1", "run.checkpoint_every=100",
