@@ -107,7 +107,8 @@ def _from_sweep(sweep_dir: Path, only: set[str] | None = None) -> list[RunData]:
         label = (r.get("display") or r["group"] + "".join(f" {k}={v}" for k, v in r["axes"].items())) + suffix
         match = {"group": r["group"], **{k: str(v) for k, v in r["axes"].items()}}
         runs.append(RunData(r["name"], label, r["task"], int(r["seed"]), d, cols, match, manifest.get("preset", ""),
-                            (d / RunDir.DONE).exists(), manifest.get("score_last"), resets, _score(r.get("algo", "")),
+                            (d / RunDir.DONE).exists(), manifest.get("score_last"), resets,
+                            _score(r.get("algo", "")).scored_by((manifest.get("plan") or {}).get("column", "")),
                             manifest.get("plan")))
     return runs
 

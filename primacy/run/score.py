@@ -6,7 +6,7 @@ score from the entry instead of guessing it from which metrics a run happens to 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from enum import Enum
 
 __all__ = ["RETURN", "Report", "Score"]
@@ -56,6 +56,22 @@ class Score:
     def drawn(self) -> tuple[tuple[str, str], ...]:
         """The curves a report draws: :attr:`curves`, else the score itself."""
         return self.curves or ((self.column, self.label),)
+
+    def columns(self) -> dict[str, str]:
+        """column → title of every column this score knows: its own, its curves and its secondary errors."""
+        return {self.column: self.label, **dict(self.curves), **dict(self.secondary)}
+
+    def scored_by(self, column: str) -> Score:
+        """The same score read on another of its :meth:`columns` (a sweep plan's ``column``): that column first
+        among the curves, the score's own column among the secondary errors."""
+        if not column or column == self.column:
+            return self
+        known = self.columns()
+        title = dict(self.secondary).get(column) or known[column]
+        own = (self.column, dict(self.curves).get(self.column, self.label))
+        curves = tuple(c for c in self.curves if c[0] == column) + tuple(c for c in self.curves if c[0] != column)
+        secondary = (own, *(c for c in self.secondary if c[0] != column))
+        return replace(self, column=column, label=title, curves=curves, secondary=secondary)
 
 
 RETURN = Score()

@@ -3,6 +3,8 @@
 import json
 import re
 
+import pytest
+
 from primacy.cli import main
 
 TASKS = ("Hopper-v5", "Walker2d-v5")
@@ -316,3 +318,44 @@ def test_runs_of_the_model_alone_get_their_secondary_errors_on_the_plans_pairs(t
     cells = [c.strip() for c in row.strip("|").split("|")]
     assert cells[3] == "+0 (+0, +0), n = 3, p = 1.00 / 1.000"  # sampled MMSE on the next window: equal
     assert cells[5].startswith("+0.1 (+0.1, +0.1), n = 3, p = 0.00 / 0.250"), cells  # the scored rows only
+
+
+def test_a_plan_may_score_another_error_of_its_runs(tmp_path):
+    """``plan.column`` scores the plan's pairs on another logged error (here the reserved buffer's): the table and
+    the paired comparison read that column, and the algorithm's own score becomes a secondary error."""
+    root = tmp_path / "sweep"
+    runs = []
+    for target, shift in (("none", 0.0), ("model", -0.2)):
+        for seed in (0, 1, 2):
+            name = f"fixed-Hopper-v5-reset.target={target}-s{seed}"
+            d = root / "runs" / name
+            d.mkdir(parents=True)
+            rows = [f"{step},1.0,{0.9 + shift + seed / 100}" for step in (100, 200)]
+            (d / "metrics.csv").write_text("env_step,model_mse_new,model_mse_reserved\n" + "\n".join(rows) + "\n")
+            (d / "done.json").write_text("{}")
+            runs.append({"name": name, "group": "fixed", "algo": "probe", "task": "Hopper-v5", "seed": seed,
+                         "axes": {"reset.target": target}, "settings": [], "after": []})
+    plan = {"column": "model_mse_reserved", "score": "s.", "test": "t.", "power": "p.",
+            "compare": [["fixed reset.target=model", "fixed reset.target=none"]]}
+    (root / "manifest.json").write_text(json.dumps({"preset": "toy", "runs": runs, "overrides": [], "plan": plan}))
+    main(["report", str(root), "-o", str(tmp_path / "out"), "--last", "2", "--resamples", "200"])
+    md = (tmp_path / "out" / "tables.md").read_text()
+    assert "**Final MSE on the reserved buffer (lower is better)" in md, md
+    assert "| fixed reset.target=model | **0.71 [0.7–0.72] n=3: 0.7 / 0.71 / 0.72** |" in md, md
+    agg = (tmp_path / "out" / "aggregates.md").read_text()
+    paired = next(ln for ln in agg.splitlines() if ln.startswith("| Hopper-v5 | fixed reset.target=model |"))
+    assert paired.split("|")[4].strip().startswith("-0.2 (t 95%: -0.2, -0.2), n = 3 pairs"), paired
+    head = next(ln for ln in agg.splitlines() if ln.startswith("| task | X | Y |") and "X − Y |" in ln
+                and "MSE on the next window" in ln)
+    assert "reserved" not in head  # the score is not among its own secondary errors
+
+
+def test_a_plan_column_no_run_logs_is_refused(tmp_path):
+    from primacy.drivers.sweep.spec import expand
+    from primacy.errors import ConfigError
+
+    preset = tmp_path / "toy.yaml"
+    preset.write_text("seeds: [0]\ntasks: [Hopper-v5]\ngroups:\n  fixed:\n    algo: probe\n"
+                      "plan: {column: eval_return, score: s, test: t, power: p, compare: [[fixed, fixed]]}\n")
+    with pytest.raises(ConfigError, match="plan.column 'eval_return' is no error its runs' algorithms log"):
+        expand(str(preset), sweep_dir=tmp_path / "x")

@@ -89,10 +89,11 @@ class Plan:
     test: str
     power: str
     compare: list[tuple[str, str]]
+    column: str = ""  # the metrics column scored, where not the algorithm's own score (``Score.scored_by``)
 
     def to_json(self) -> dict[str, Any]:
         return {"score": self.score, "test": self.test, "power": self.power,
-                "compare": [list(pair) for pair in self.compare]}
+                "compare": [list(pair) for pair in self.compare], **({"column": self.column} if self.column else {})}
 
 
 @dataclass
@@ -241,8 +242,12 @@ def _plan(data: Any, runs: list[RunSpec], name: str, smoke: bool) -> Plan | None
     if data is None:
         return None
     where = f"sweep preset {name!r}: plan"
-    if not isinstance(data, dict) or set(data) != {"score", "test", "power", "compare"}:
-        raise ConfigError(f"{where} needs exactly score, test, power and compare")
+    if not isinstance(data, dict) or not {"score", "test", "power", "compare"} <= set(data) <= {
+            "score", "test", "power", "compare", "column"}:
+        raise ConfigError(f"{where} needs exactly score, test, power and compare (and may name its column)")
+    column = data.get("column", "")
+    if not isinstance(column, str) or (column and not _scorable(column, runs)):
+        raise ConfigError(f"{where}.column {column!r} is no error its runs' algorithms log")
     for key in ("score", "test", "power"):
         if not isinstance(data[key], str) or not data[key].strip():
             raise ConfigError(f"{where}.{key} must be a non-empty text")
@@ -258,7 +263,17 @@ def _plan(data: Any, runs: list[RunSpec], name: str, smoke: bool) -> Plan | None
                               + "; ".join(sorted(labels)))
         if not missing:
             compare.append((str(x), str(y)))
-    return Plan(data["score"].strip(), data["test"].strip(), data["power"].strip(), compare)
+    return Plan(data["score"].strip(), data["test"].strip(), data["power"].strip(), compare, column)
+
+
+def _scorable(column: str, runs: list[RunSpec]) -> bool:
+    """Whether every scored run's algorithm declares ``column`` among its score's columns (the runs a plan
+    compares: those of an algorithm whose score has curves or secondary errors)."""
+    from primacy.drivers import programs
+
+    scores = [programs()[r.algo].score for r in runs if r.algo in programs()]
+    scores = [sc for sc in scores if sc.secondary]
+    return bool(scores) and all(column in sc.columns() for sc in scores)
 
 
 def _check_overrides(overrides: list[str]) -> None:

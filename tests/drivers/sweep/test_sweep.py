@@ -306,8 +306,8 @@ def test_sec42_measures_model_error_on_the_10x_runs():
 def test_every_sweep_preset_accepts_the_paper_code_overlay():
     from primacy.drivers.sweep.runner import validate_runs
 
-    for name in [*PAPER, "probe", "premise", "premise-rules", "premise-plasticity",
-                               "premise-walker"]:  # the probe's too
+    for name in [*PAPER, "probe", "premise", "premise-rules", "premise-plasticity", "premise-walker",
+                 "premise-reserved"]:  # the probe's too
         spec = expand(f"{name}-smoke", ["overlay=paper_code"])
         validate_runs(spec)
         assert all("overlay=paper_code" in r.settings for r in spec.runs), name
