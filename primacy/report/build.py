@@ -450,7 +450,7 @@ def _model_only_tables(model_only: list[RunData], last: int | None, resamples: i
         secondary = secondary_lines(model_only, score.secondary, ks,
                                     pairs if pairs is not None else list(itertools.combinations(finals, 2)))
         agg_md += ("\n" if agg_md and secondary else "") + secondary
-        agg_md += ("\n" if agg_md else "") + plasticity_lines(model_only)
+        agg_md += ("\n" if agg_md else "") + plasticity_lines(model_only, pairs)
     except ImportError:
         agg_md = "Paired comparisons need scipy: pip install 'primacy[report]'\n"
     summary = {"definitions": {"final": f"{score.column}: {rule}"},

@@ -359,3 +359,33 @@ def test_a_plan_column_no_run_logs_is_refused(tmp_path):
                       "plan: {column: eval_return, score: s, test: t, power: p, compare: [[fixed, fixed]]}\n")
     with pytest.raises(ConfigError, match="plan.column 'eval_return' is no error its runs' algorithms log"):
         expand(str(preset), sweep_dir=tmp_path / "x")
+
+
+def test_the_plasticity_tests_gap_is_compared_across_the_plans_pairs(tmp_path):
+    """Under each plasticity table, for the plan's pairs, X's continued − fresh minus Y's per seed (each run's mean
+    over its test steps), paired over seeds: here 10x's gap is 0.1 below 1x's on every seed."""
+    root = tmp_path / "sweep"
+    runs = []
+    for utd, gap in ((1, 0.0), (10, -0.1)):
+        for seed in (0, 1, 2):
+            name = f"fixed-Hopper-v5-model.utd_mult={utd}-s{seed}"
+            d = root / "runs" / name
+            d.mkdir(parents=True)
+            lines = ["env_step,model_mse_new,refit_step,refit_continued_mse_new,refit_fresh_mse_new,"
+                     "refit_continued_holdout_mse,refit_fresh_holdout_mse"]
+            for step in (200, 400):
+                lines.append(f"{step},1.0,{step},{0.5 + gap + seed / 100},0.5,0.2,0.2")
+            (d / "metrics.csv").write_text("\n".join(lines) + "\n")
+            (d / "done.json").write_text("{}")
+            runs.append({"name": name, "group": "fixed", "algo": "probe", "task": "Hopper-v5", "seed": seed,
+                         "axes": {"model.utd_mult": utd}, "settings": [], "after": []})
+    plan = {"score": "s.", "test": "t.", "power": "p.",
+            "compare": [["fixed model.utd_mult=10", "fixed model.utd_mult=1"]]}
+    (root / "manifest.json").write_text(json.dumps({"preset": "toy", "runs": runs, "overrides": [], "plan": plan}))
+    main(["report", str(root), "-o", str(tmp_path / "out"), "--resamples", "200"])
+    agg = (tmp_path / "out" / "aggregates.md").read_text()
+    pair = "| Hopper-v5 | fixed model.utd_mult=10 | fixed model.utd_mult=1 |"
+    rows = [ln for ln in agg.splitlines() if ln.startswith(pair) and "n = 3 pairs" in ln and ln.count("|") == 5]
+    assert len(rows) == 2, agg  # one under each measure's table
+    assert rows[0].split("|")[4].strip().startswith("-0.1 (t 95%: -0.1, -0.1), n = 3 pairs"), rows[0]
+    assert rows[1].split("|")[4].strip().startswith("+0 "), rows[1]  # the holdout gaps are equal
