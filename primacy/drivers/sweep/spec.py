@@ -25,7 +25,7 @@ A preset (``primacy/presets/sweeps/<name>.yaml``) looks like::
       compare:                            # the pairs the report tests, X - Y, by their labels
         - ["Ours 10× dUTD + reset", "Ours 10× dUTD"]
     smoke:                                # the `<name>-smoke` variant: tiny budgets
-      seeds: [0, 1]
+      seeds: [0, 1]                       # also cuts a group's own seeds to these
       settings: [overlay=tiny]
       axes: {model.utd_mult: [1, 10]}     # optional: a smaller grid
 
@@ -311,6 +311,8 @@ def expand(name: str, overrides: list[str] | None = None, sweep_dir: str | Path 
         if smoke:
             group_settings += _settings((smoke_cfg.get("groups") or {}).get(group), f"smoke.groups.{group}")
         group_seeds = _seeds(g.get("seeds", seeds), f"groups.{group}.seeds")
+        if smoke and "seeds" in g:  # a group's own seeds, cut to the smoke's (or its first, when none is one)
+            group_seeds = [s for s in group_seeds if s in seeds] or group_seeds[:1]
         display = _display(data.get("labels") or {}, group, axes, name)
         for task, combo, seed in itertools.product(tasks, itertools.product(*axes.values()), group_seeds):
             point = {k: ("+".join(map(_fmt, v)) if "+" in k else v) for k, v in zip(axes, combo, strict=True)}

@@ -303,11 +303,33 @@ def test_sec42_measures_model_error_on_the_10x_runs():
     assert build_config("mbpo", settings, check=False).model.interval == 25
 
 
+def test_rl_compare_pairs_15_seeds_and_resets_the_agent_as_the_authors_code_does():
+    from primacy.config import build_config
+
+    spec = expand("rl-compare", sweep_dir="/x")
+    by_label: dict[str, set[int]] = {}
+    for r in spec.runs:
+        by_label.setdefault(r.display, set()).add(r.seed)
+    assert by_label == {"MBPO 1× dUTD": set(range(15)), "MBPO 10× dUTD": set(range(15)),
+                        "MBPO 10× dUTD + reset": set(range(15)), "MBPO 10× dUTD + agent reset": set(range(8))}
+    assert spec.plan is not None and [tuple(p) for p in spec.plan.compare][0] == ("MBPO 10× dUTD + reset",
+                                                                                  "MBPO 10× dUTD")
+    for r in spec.runs:
+        cfg = build_config("mbpo", r.settings, check=False)
+        assert cfg.eval.before_reset  # a reset step's evaluation measures the agent before the reset
+        assert cfg.model.interval == (250 if "MBPO 1×" in r.display else 25)
+        assert cfg.reset.target == {"MBPO 10× dUTD + reset": "model", "MBPO 10× dUTD + agent reset": "agent"}.get(
+            r.display, "none")
+        assert cfg.reset.agent_parts == ("networks" if r.display.endswith("agent reset") else "all")
+    smoke = expand("rl-compare-smoke", sweep_dir="/x")  # the smoke cuts a group's own seeds to its own
+    assert {r.seed for r in smoke.runs} == {0, 1} and len(smoke.runs) == 8
+
+
 def test_every_sweep_preset_accepts_the_paper_code_overlay():
     from primacy.drivers.sweep.runner import validate_runs
 
     for name in [*PAPER, "probe", "premise", "premise-rules", "premise-plasticity", "premise-walker",
-                 "premise-reserved"]:  # the probe's too
+                 "premise-reserved", "rl-compare"]:  # the probe's too
         spec = expand(f"{name}-smoke", ["overlay=paper_code"])
         validate_runs(spec)
         assert all("overlay=paper_code" in r.settings for r in spec.runs), name
