@@ -329,7 +329,7 @@ def test_every_sweep_preset_accepts_the_paper_code_overlay():
     from primacy.drivers.sweep.runner import validate_runs
 
     for name in [*PAPER, "probe", "premise", "premise-rules", "premise-plasticity", "premise-walker",
-                 "premise-reserved", "premise-size", "rl-compare"]:  # the probe's too
+                 "premise-reserved", "premise-size", "premise-interval", "rl-compare"]:  # the probe's too
         spec = expand(f"{name}-smoke", ["overlay=paper_code"])
         validate_runs(spec)
         assert all("overlay=paper_code" in r.settings for r in spec.runs), name
