@@ -222,11 +222,37 @@ class RunDir:
         atomic_write_text(self.file(self.DONE), json.dumps(done))
 
 
-def result_key(algo: str, config: dict[str, Any]) -> str:
-    """Content hash of a run's result: its algorithm and resolved config, ``run.*`` and ``device`` left out."""
+def result_key(algo: str, config: dict[str, Any], _depth: int = 0) -> str:
+    """Content hash of a run's result: its algorithm and resolved config, ``run.*`` and ``device`` left out.
+
+    A setting naming a finished run (its directory, or a file in it such as the probe's ``stream``'s
+    ``replay.npz``) counts as that run's own result key, not as its path: two probes fed the same recorded
+    stream through two sweeps' links have one key, so a sweep reuses the other's run."""
     what = {k: v for k, v in config.items() if k not in ("run", "device")}
+    what = _by_content(what, _depth)
     text = json.dumps({"algo": algo, "config": what}, sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()
+
+
+def _by_content(value: Any, depth: int) -> Any:
+    """``value`` with every string naming a finished run's directory (or a file in one) replaced by that
+    run's result key; nested runs are followed a few levels deep at most."""
+    if isinstance(value, dict):
+        return {k: _by_content(v, depth) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_by_content(v, depth) for v in value]
+    if not isinstance(value, str) or os.sep not in value or depth >= 3:
+        return value
+    path = Path(value)
+    for d in (path, path.parent):
+        run = RunDir(d)
+        if run.file(RunDir.DONE).is_file() and run.file(RunDir.CONFIG).is_file():
+            try:
+                inner = result_key(run.read_meta()["algo"], run.read_config(), depth + 1)
+            except ConfigError:
+                return value
+            return {"run": inner, "file": path.name if d != path else ""}
+    return value
 
 
 def _first_line(exc: BaseException) -> str:

@@ -49,3 +49,35 @@ def test_a_driver_log_alone_is_a_run_before_its_start(tmp_path):
 def test_declare_refuses_generic_and_nested_names(name, declared):
     with pytest.raises(ValueError):
         RunDir.declare(name)
+
+
+def _finished(path, config):
+    import json
+
+    import yaml
+
+    path.mkdir(parents=True)
+    (path / RunDir.CONFIG).write_text(yaml.safe_dump(config))
+    (path / RunDir.META).write_text(json.dumps({"algo": "sac"}))
+    (path / RunDir.DONE).write_text(json.dumps({"env_step": 1, "wall_s": 1.0}))
+    return path
+
+
+def test_a_setting_naming_a_finished_run_keys_by_that_runs_result_not_its_path(tmp_path):
+    from primacy.run.rundir import result_key
+
+    stream = _finished(tmp_path / "a" / "runs" / "stream", {"seed": 0, "total_steps": 100})
+    other = _finished(tmp_path / "c" / "runs" / "stream", {"seed": 1, "total_steps": 100})
+    (tmp_path / "b" / "runs").mkdir(parents=True)
+    link = tmp_path / "b" / "runs" / "stream"
+    link.symlink_to(stream)
+    copy = _finished(tmp_path / "d" / "runs" / "stream", {"seed": 0, "total_steps": 100})  # the same run elsewhere
+
+    def key(path):
+        return result_key("probe", {"stream": str(path), "seed": 0, "run": {"dir": "anywhere"}})
+
+    assert key(stream) == key(link) == key(copy)  # one recorded run, whoever's directory names it
+    assert key(stream / "replay.npz") == key(link / "replay.npz") != key(stream)  # a file of it: the file's name too
+    assert key(other) != key(stream)  # another run's result: another key
+    missing = tmp_path / "e" / "runs" / "stream"
+    assert key(missing) != key(stream) and key(missing) == key(missing)  # not a finished run: its path

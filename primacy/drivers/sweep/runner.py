@@ -132,18 +132,34 @@ def _key_of(run: RunSpec, lookup: Lookup = algorithm) -> str | None:
     return result_key(run.algo, yaml.safe_load(to_yaml(cfg)))
 
 
-def finished_runs(sweep_dir: Path) -> dict[str, Path]:
+def finished_runs(sweep_dir: Path, lookup: Lookup = algorithm) -> dict[str, Path]:
     """Result key → directory of every finished run in this sweep or a sibling sweep directory
-    (:meth:`SweepDir.sibling_run_dirs`), e.g. Table 9's 10x reset run that Tables 11-14 share."""
+    (:meth:`SweepDir.sibling_run_dirs`), e.g. Table 9's 10x reset run that Tables 11-14 share. A run's
+    ``config.yaml`` is resolved by this version's settings first, so a setting added since it ran counts
+    at its default (a new setting's default keeps the old behaviour)."""
     index: dict[str, Path] = {}
     for d in SweepDir(sweep_dir).sibling_run_dirs():
         if not (d / RunDir.DONE).exists():
             continue
         d = d.resolve()
-        key = RunDir(d).result_key()
+        key = _stored_key(RunDir(d), lookup)
         if key is not None:
             index.setdefault(key, d)
     return index
+
+
+def _stored_key(run: RunDir, lookup: Lookup) -> str | None:
+    """The result key of a finished run's kept config, resolved by this version (``None`` if unreadable)."""
+    import yaml
+
+    from primacy.config import to_yaml
+
+    try:
+        algo = run.read_meta()["algo"]
+        cfg = build_config(lookup(algo), [], base=run.read_config(), check=False)
+    except (ConfigError, KeyError, TypeError, ValueError):
+        return run.result_key()
+    return result_key(algo, yaml.safe_load(to_yaml(cfg)))
 
 
 def _reuse(sweep_dir: Path, run: RunSpec, index: dict[str, Path], lookup: Lookup = algorithm) -> Path | None:
@@ -437,7 +453,7 @@ def run_sweep(
         raise ConfigError(f"unknown backend {backend!r}; choose local or ray")
     failed_groups: set[str] = set()
     total, finished, trained, started = len(spec.runs), 0, 0, time.monotonic()
-    index = finished_runs(sweep_dir) if reuse else {}
+    index = finished_runs(sweep_dir, lookup) if reuse else {}
     try:
         _rerecord_needed(spec, sweep_dir, threads, echo)
         waiting = _waited_for(spec, sweep_dir)

@@ -8,8 +8,7 @@ description: "Tables 13-14 at probe scale (model-only probe): premise-rules' fix
 # - the feed and rule: premise-rules' fixed-compute group at 10x (the paper's claims are at 10x dUTD): every 4th
 #   transition of the premise stream, 14k fed, a training every 25 fed steps of exactly 100 gradient steps, so every
 #   arm gets the same compute; the reset re-draws the last two hidden layers. The arms with all members every 3,500
-#   and without reset repeat premise-rules' 10x runs in this sweep (a probe's config names its stream's path, so a
-#   run of another sweep is not reused): a check of those runs, whose rows should equal theirs on this machine.
+#   and without reset are premise-rules' 10x runs (the same config and the same stream: reused where finished).
 # - the arms: members 1, 3, all (5) at 3,500 (the paper's 1/3/5/7 of 7 scaled to 5 members); intervals 1,750, 3,500
 #   and 7,000 with all members (half, the default and twice it, as the paper's 1e4/2e4/5e4 bracket its 2e4).
 # - score: a run's mean model MSE on the next 1,000 fed transitions (model_mse_new) over its last 28 rows (fed steps
@@ -18,7 +17,7 @@ description: "Tables 13-14 at probe scale (model-only probe): premise-rules' fix
 #   exact sign-flip p; each arm against all members every 3,500 (the paper's default), that arm against no reset.
 # - power: 3 pairs: the sign-flip test cannot go below p = 0.25; a paired t test detects 3.1 standard deviations of
 #   the paired differences with 80% power at 5%. The four comparisons are not corrected for multiplicity.
-# - cost: 6 arms x 3 seeds of about 10-14 min (a 10x fixed-compute run): about 3.5 core-hours.
+# - cost: 4 new arms x 3 seeds of about 10-14 min (a 10x fixed-compute run): about 2.5 core-hours.
 seeds: [0, 1, 2]
 tasks: [Hopper-v5]
 groups:

@@ -436,7 +436,7 @@ def test_a_kept_sweep_continues_in_a_fresh_clone_recording_its_stream_again(tmp_
     assert all(st["state"] == "done" for st in run_sweep(spec, first, jobs=2, threads=1, echo=lambda s: None).values())
     plan = json.loads((first / "manifest.json").read_text())["plan"]  # the preset's plan, kept with the runs
     assert plan["compare"][0] == ["fixed compute, model 10× dUTD", "fixed compute, model 1× dUTD"]
-    clone = tmp_path / "clone"
+    clone = tmp_path / "elsewhere" / "clone"  # not beside first: its finished runs would be reused
     _kept_copy(first, clone)
     left = next(r for r in spec.runs if r.group == "fixed")
     for f in (clone / "runs" / left.name).iterdir():  # one run not finished when the files were committed
@@ -450,7 +450,7 @@ def test_a_kept_sweep_continues_in_a_fresh_clone_recording_its_stream_again(tmp_
     assert any("recorded stream-Hopper-v5-s0 again: its 2 rows equal the kept ones" in s for s in lines), lines
     assert (clone / "runs" / stream.name / "replay.npz").exists()
     assert sum(s.startswith("[sweep] done") for s in lines) == 1  # only the run that was left; the rest skipped
-    drift = tmp_path / "drift"
+    drift = tmp_path / "apart" / "drift"
     _kept_copy(first, drift)
     for f in (drift / "runs" / left.name).iterdir():
         f.unlink()
@@ -475,3 +475,5 @@ def test_a_kept_only_stream_reused_from_a_sibling_sweep_is_recorded_again_for_th
     assert any(s.startswith("[sweep] reuse  stream-Hopper-v5-s0") for s in lines), lines
     assert any("recorded stream-Hopper-v5-s0 again: its 2 rows equal the kept ones" in s for s in lines), lines
     assert (kept / "runs" / "stream-Hopper-v5-s0" / "replay.npz").exists()
+    probes = [s for s in lines if "fixed-" in s and s.startswith(("[sweep] reuse", "[sweep] start"))]
+    assert probes and all(s.startswith("[sweep] reuse") for s in probes)  # fed the same stream: the kept runs

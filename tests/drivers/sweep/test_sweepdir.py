@@ -74,3 +74,27 @@ def test_settings_naming_another_runs_files_are_declared_by_the_configs():
 
 def test_the_report_asks_the_registry_for_the_model_utd_axes():
     assert utd_axes() == {"model.utd_mult": "1", "utd_mult": "1"}
+
+
+def test_a_kept_config_missing_a_later_setting_is_keyed_at_that_settings_default(tmp_path):
+    import yaml
+
+    from primacy.algos import algorithm
+    from primacy.config import build_config, to_yaml
+    from primacy.drivers.sweep.runner import _key_of
+
+    spec, sweep = _spec(), SweepDir(tmp_path / "old")
+    _write_manifest(spec, sweep.path, [])
+    run = spec.runs[2]
+    again = RunSpec(run.name, "g", "mbpo", "Hopper-v5", 0, run.axes, ["env=Hopper-v5", "model.utd_mult=10", "seed=0"])
+    kept = yaml.safe_load(to_yaml(build_config(algorithm("mbpo"), again.settings, check=False)))
+    del kept["diag"]["reserved_last"]  # a setting added after the run was kept (its default: the old behaviour)
+    d = RunDir(sweep.run_dir(run.name))
+    d.path.mkdir(parents=True)
+    d.write_config(yaml.safe_dump(kept))
+    d.write_meta("mbpo")
+    d.write_done(2000, 1.0)
+    index = finished_runs(tmp_path / "new")  # a sibling sweep's index
+    assert index[_key_of(again)] == d.path.resolve()
+    other = RunSpec(run.name, "g", "mbpo", "Hopper-v5", 0, run.axes, ["env=Hopper-v5", "model.utd_mult=5", "seed=0"])
+    assert _key_of(other) not in index
