@@ -186,7 +186,10 @@ class RunDir:
         atomic_write_text(self.file(self.CONFIG), text)
 
     def write_meta(self, algo: str, **extra: Any) -> None:
-        meta = {"algo": algo, "argv": sys.argv[1:], "created": time.strftime("%Y-%m-%dT%H:%M:%S"), **extra}
+        from primacy.run.machine import machine
+
+        meta = {"algo": algo, "argv": sys.argv[1:], "created": time.strftime("%Y-%m-%dT%H:%M:%S"),
+                "machine": machine(), **extra}
         atomic_write_text(self.file(self.META), json.dumps(meta, indent=1))
 
     def load_checkpoint(self, map_location: Any = "cpu", previous: bool = False) -> dict[str, Any]:

@@ -81,3 +81,12 @@ def test_a_setting_naming_a_finished_run_keys_by_that_runs_result_not_its_path(t
     assert key(other) != key(stream)  # another run's result: another key
     missing = tmp_path / "e" / "runs" / "stream"
     assert key(missing) != key(stream) and key(missing) == key(missing)  # not a finished run: its path
+
+
+def test_meta_names_the_machine_a_run_ran_on(tmp_path):
+    import torch
+
+    d = _ours(tmp_path / "run")
+    machine = d.read_meta()["machine"]
+    assert machine["torch"] == torch.__version__ and machine["cpu"] and machine["cores"] >= 1
+    assert machine["cpu_capability"] == torch.backends.cpu.get_cpu_capability()
