@@ -7,8 +7,10 @@ description: "The premise with controls, the reserved buffer (Sec. 4.2, Fig. 8; 
 #   the last 50,000 steps only (diag.reserved_last=50000: steps 150k-200k, the run's near-optimal end).
 # - the probe: premise-rules' fixed-compute group on the same stream and feed (every 4th transition, 14k fed, a
 #   training every 250 / utd_mult fed steps of exactly 100 gradient steps, a reset of the last two hidden layers
-#   every 3,500 fed), with the reserved buffer measured at every row. Its other columns are premise-rules' runs
-#   again (the reserved draw has its own generator), a check of those runs.
+#   every 3,500 fed), with the reserved buffer measured at every row. Their training and next-window error equal
+#   premise-rules' runs row for row (a check of those runs); their D_env, sampled-MMSE and plasticity columns do not
+#   (found after the first runs: the reserved batch's sampled MMSE draws from the diagnostics' generator, so the
+#   later uniform D_env batches are other draws; the plan's score, a mean prediction on fixed transitions, is not).
 # - why fixed compute only: the reset and no reset get the same gradient steps there, so a difference on the
 #   reserved buffer is the reset's, not more training after it (MBPO's early stopping trains longer after a
 #   reset); an early-stopping 10x run costs about 35 min, four times a fixed one.
