@@ -335,11 +335,18 @@ def test_a_plan_may_score_another_error_of_its_runs(tmp_path):
             (d / "done.json").write_text("{}")
             runs.append({"name": name, "group": "fixed", "algo": "probe", "task": "Hopper-v5", "seed": seed,
                          "axes": {"reset.target": target}, "settings": [], "after": []})
+    stream = root / "runs" / "stream-Hopper-v5-s0"  # a SAC run beside them keeps its own score, the return
+    stream.mkdir(parents=True)
+    (stream / "metrics.csv").write_text("env_step,eval_return\n100,5.0\n200,7.0\n")
+    (stream / "done.json").write_text("{}")
+    runs.append({"name": stream.name, "group": "stream", "algo": "sac", "task": "Hopper-v5", "seed": 0, "axes": {},
+                 "settings": [], "after": []})
     plan = {"column": "model_mse_reserved", "score": "s.", "test": "t.", "power": "p.",
             "compare": [["fixed reset.target=model", "fixed reset.target=none"]]}
     (root / "manifest.json").write_text(json.dumps({"preset": "toy", "runs": runs, "overrides": [], "plan": plan}))
     main(["report", str(root), "-o", str(tmp_path / "out"), "--last", "2", "--resamples", "200"])
     md = (tmp_path / "out" / "tables.md").read_text()
+    assert "| stream | **6 n=1** |" in md, md
     assert "**Final MSE on the reserved buffer (lower is better)" in md, md
     assert "| fixed reset.target=model | **0.71 [0.7–0.72] n=3: 0.7 / 0.71 / 0.72** |" in md, md
     agg = (tmp_path / "out" / "aggregates.md").read_text()
