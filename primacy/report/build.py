@@ -339,8 +339,12 @@ def write_report(paths: list[str | Path], out: str | Path, last: int | None = No
     md, tex = to_markdown(table), to_latex(table)
     try:
         matches = {r.setting: r.match for r in runs}
-        agg_md, agg = _aggregates(finals, resamples, matches, runs[0].preset or "")
         plan = next((r.plan for r in runs if r.plan), None)
+        one_task = len({t for per in finals.values() for t in per}) == 1
+        # a plan on one task: its paired table is the comparison; scores divided by the best setting's on that one
+        # task repeat the table above, and P(X > Y) over every pair would test what the plan did not fix
+        agg_md, agg = ("", {}) if plan and one_task else _aggregates(finals, resamples, matches,
+                                                                      runs[0].preset or "")
         paired = paired_lines(finals, seeds, table.tasks, pairs=_planned_pairs(plan, list(finals)))
         agg_md = (plan_lines(plan, runs[0].preset) + paired + "\n" if paired else "") + agg_md
     except ImportError:
