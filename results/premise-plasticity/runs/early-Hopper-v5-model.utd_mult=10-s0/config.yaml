@@ -56,6 +56,7 @@ diag:
   every: 250
   window: 1000
   reserved_buffer: ''
+  reserved_last: 0
 refit:
   at:
   - 3500
