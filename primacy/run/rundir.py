@@ -228,9 +228,9 @@ class RunDir:
 def result_key(algo: str, config: dict[str, Any], _depth: int = 0) -> str:
     """Content hash of a run's result: its algorithm and resolved config, ``run.*`` and ``device`` left out.
 
-    A setting naming a finished run (its directory, or a file in it such as the probe's ``stream``'s
-    ``replay.npz``) counts as that run's own result key, not as its path: two probes fed the same recorded
-    stream through two sweeps' links have one key, so a sweep reuses the other's run."""
+    A setting naming a finished run (its directory, or a file in it) counts as that run's own result key,
+    not as its path: two runs that read one recorded run through two sweeps' links have one key, so a sweep
+    reuses the other's run."""
     what = {k: v for k, v in config.items() if k not in ("run", "device")}
     what = _by_content(what, _depth)
     text = json.dumps({"algo": algo, "config": what}, sort_keys=True, default=str)

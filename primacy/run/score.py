@@ -64,7 +64,7 @@ class Score:
     def scored_by(self, column: str) -> Score:
         """The same score read on another of its :meth:`columns` (a sweep plan's ``column``): that column first
         among the curves, the score's own column among the secondary errors. A column it does not know leaves
-        it as it is: a sweep's SAC stream keeps its return where the plan scores the probes' reserved error."""
+        it as it is: a sweep's runs that act keep their return where the plan scores another error of others."""
         if not column or column == self.column or column not in self.columns():
             return self
         known = self.columns()
