@@ -328,8 +328,8 @@ def test_rl_compare_pairs_15_seeds_and_resets_the_agent_as_the_authors_code_does
 def test_every_sweep_preset_accepts_the_paper_code_overlay():
     from primacy.drivers.sweep.runner import validate_runs
 
-    for name in [*PAPER, "probe", "premise", "premise-rules", "premise-plasticity", "premise-walker",
-                 "premise-reserved", "premise-size", "premise-interval", "rl-compare"]:  # the probe's too
+    for name in [*PAPER, "probe", "premise", "premise-rules", "premise-plasticity", "premise-walker",  # the probe's
+                 "premise-reserved", "premise-size", "premise-interval", "premise-layers", "rl-compare"]:
         spec = expand(f"{name}-smoke", ["overlay=paper_code"])
         validate_runs(spec)
         assert all("overlay=paper_code" in r.settings for r in spec.runs), name
