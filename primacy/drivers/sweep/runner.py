@@ -344,6 +344,7 @@ def _write_manifest(spec: SweepSpec, sweep_dir: Path, overrides: list[str]) -> N
                          spec.plan.to_json() if spec.plan else None)
 
 
+_REUSED = "[reused]"  # what a job linked at launch to a run finished meanwhile reports as its last line
 Job = list[RunSpec]  # one process: a run, or the seeds of a seed group (its output in the first one's log)
 Submit = Callable[[list[tuple[Job, list[str]]]], Iterable[tuple[Job, int, str]]]
 
@@ -352,8 +353,14 @@ def _names(job: Job) -> str:
     return job[0].name if len(job) == 1 else f"{job[0].name} (+{len(job) - 1} seeds in one process)"
 
 
-def _local_pool(jobs: int, threads: int, sweep_dir: Path, echo: Callable[[str], None]) -> Submit:
+def _local_pool(jobs: int, threads: int, sweep_dir: Path, echo: Callable[[str], None],
+                reused_now: Callable[[Job], Path | None] = lambda job: None) -> Submit:
+    """The local process pool; ``reused_now`` is asked once more as each job's slot frees, so a run that a
+    sweep beside this one has finished meanwhile is linked instead of trained twice."""
     def start(job: Job, cmd: list[str]) -> tuple[int, str]:
+        other = reused_now(job)
+        if other is not None:
+            return 0, f"{_REUSED} {other}"
         echo(f"[sweep] {'resume' if cmd[0] == 'resume' else 'start '} {_names(job)}")
         return _execute(cmd, threads, str(SweepDir(sweep_dir).log(job[0].name)))
 
@@ -404,6 +411,20 @@ def _ray_pool(address: str | None, threads: int, sweep_dir: Path,
     return submit, (ray.shutdown if started else (lambda: None))
 
 
+def _reuse_at_launch(spec: SweepSpec, sweep_dir: Path, lookup: Lookup) -> Callable[[Job], Path | None]:
+    """The check a job's launch makes: a one-run job, new, that no group waits for, is linked to an
+    identical run a sweep beside this one finished after this sweep's start (the start's index missed it)."""
+    waited_on = {g for r in spec.runs for g in r.after}
+
+    def reused_now(job: Job) -> Path | None:
+        r = job[0]
+        if len(job) > 1 or r.group in waited_on or state_of(sweep_dir, r) != "new":
+            return None
+        return _reuse(sweep_dir, r, finished_runs(sweep_dir, lookup), lookup)
+
+    return reused_now
+
+
 def run_sweep(
     spec: SweepSpec,
     sweep_dir: str | Path,
@@ -448,7 +469,8 @@ def run_sweep(
     if backend == "ray":
         submit, close = _ray_pool(address, threads, sweep_dir, echo)
     elif backend == "local":
-        submit, close = _local_pool(jobs, threads, sweep_dir, echo), (lambda: None)
+        later = _reuse_at_launch(spec, sweep_dir, lookup) if reuse else (lambda job: None)
+        submit, close = _local_pool(jobs, threads, sweep_dir, echo, later), (lambda: None)
     else:
         raise ConfigError(f"unknown backend {backend!r}; choose local or ray")
     failed_groups: set[str] = set()
@@ -483,7 +505,7 @@ def run_sweep(
             jobs_ = seed_jobs(sweep_dir, launch_order(batch), group_new=seed_axis, lookup=lookup)
             for job, code, last in submit([(job, job_command(sweep_dir, job, threads, keep_threads))
                                            for job in jobs_]):
-                finished, trained = finished + len(job), trained + len(job)
+                finished, trained = finished + len(job), trained + len(job) * (not last.startswith(_REUSED))
                 progress = f"{finished}/{total}{_eta(time.monotonic() - started, trained, total - finished)}"
                 for r in job:
                     if not _settle(sweep_dir, status, r, code, last, progress, echo):
@@ -512,6 +534,11 @@ def _eta(elapsed: float, trained: int, left: int) -> str:
 def _settle(sweep_dir: Path, status: _Status, r: RunSpec, code: int, last: str, progress: str,
             echo: Callable[[str], None]) -> bool:
     """Record how run ``r`` ended (its process exited with ``code``, ``last`` its last line); True if done."""
+    if code == 0 and last.startswith(_REUSED) and state_of(sweep_dir, r) == "done":
+        other = last[len(_REUSED) + 1:]
+        status.set(r.name, state="done", note=f"reused {other} (identical config and seed, finished meanwhile)")
+        echo(f"[sweep] reuse  {r.name} <- {other} (identical config and seed, finished meanwhile; {progress})")
+        return True
     if code == 0 and state_of(sweep_dir, r) == "done":
         status.set(r.name, state="done")
         echo(f"[sweep] done   {r.name} ({progress})")

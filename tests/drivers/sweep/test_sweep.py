@@ -363,6 +363,32 @@ def test_a_finished_run_with_the_same_config_and_seed_is_reused_across_sweeps(tm
     assert not (root / "again" / "runs" / "shared-InvertedPendulum-v5-s0").is_symlink()
 
 
+def test_a_run_a_sweep_beside_it_finished_after_its_start_is_linked_at_launch_not_trained(tmp_path, monkeypatch):
+    from primacy.drivers.sweep import runner
+
+    base = "seeds: [0]\nsettings: [overlay=tiny, run.tensorboard=false, total_steps=200]\ngroups:\n"
+    first, second = tmp_path / "a.yaml", tmp_path / "b.yaml"
+    first.write_text(base + "  mbpo:\n    algo: sac\n    tasks: [InvertedPendulum-v5]\n")
+    second.write_text(base + "  shared:\n    algo: sac\n    tasks: [InvertedPendulum-v5]\n")
+    root = tmp_path / "sweeps"
+    run_sweep(expand(str(first), sweep_dir=root / "a"), root / "a", jobs=1, threads=1, echo=lambda _: None)
+    real, calls = runner.finished_runs, []
+
+    def as_at_start(sweep_dir, lookup=runner.algorithm):  # the sweep's start saw no finished sibling
+        calls.append(sweep_dir)
+        return {} if len(calls) == 1 else real(sweep_dir, lookup)
+
+    monkeypatch.setattr(runner, "finished_runs", as_at_start)
+    lines: list[str] = []
+    status = run_sweep(expand(str(second), sweep_dir=root / "b"), root / "b", jobs=1, threads=1, echo=lines.append)
+    link = root / "b" / "runs" / "shared-InvertedPendulum-v5-s0"
+    assert len(calls) == 2 and link.is_symlink()
+    assert link.resolve() == (root / "a" / "runs" / "mbpo-InvertedPendulum-v5-s0").resolve()
+    assert status[link.name]["state"] == "done" and "finished meanwhile" in status[link.name]["note"]
+    assert any(ln.startswith("[sweep] reuse  shared-") for ln in lines)
+    assert not any(ln.startswith("[sweep] start  shared-") for ln in lines)
+
+
 SEED_AXIS_PRESET = """
 seeds: [0, 1, 2]
 settings: [overlay=tiny, run.tensorboard=false, total_steps=300]
