@@ -496,8 +496,7 @@ def run_sweep(
                 other = _reuse(sweep_dir, r, index, lookup) if reuse and state == "new" else None
                 if other is not None:
                     finished += 1
-                    status.set(r.name, state="done", note=f"reused {other} (identical config and seed)")
-                    echo(f"[sweep] reuse  {r.name} <- {other} (identical config and seed)")
+                    _mark_reused(status, r, other, "", echo)
                     if r.group in waiting and kept_only(sweep_dir, r):  # a committed sibling's small files only:
                         rerecord(sweep_dir, r, threads, echo)           # its stream (etc.) is recorded again there
                     continue
@@ -531,13 +530,19 @@ def _eta(elapsed: float, trained: int, left: int) -> str:
     return f", {_clock(elapsed)} elapsed, about {_clock(elapsed / trained * left)} left"
 
 
+def _mark_reused(status: _Status, r: RunSpec, other: Path | str, more: str, echo: Callable[[str], None],
+                 progress: str = "") -> None:
+    """Record run ``r`` as done by a link to the finished run ``other`` (``more``: what its note adds)."""
+    why = f"identical config and seed{more}"
+    status.set(r.name, state="done", note=f"reused {other} ({why})")
+    echo(f"[sweep] reuse  {r.name} <- {other} ({why}{progress})")
+
+
 def _settle(sweep_dir: Path, status: _Status, r: RunSpec, code: int, last: str, progress: str,
             echo: Callable[[str], None]) -> bool:
     """Record how run ``r`` ended (its process exited with ``code``, ``last`` its last line); True if done."""
     if code == 0 and last.startswith(_REUSED) and state_of(sweep_dir, r) == "done":
-        other = last[len(_REUSED) + 1:]
-        status.set(r.name, state="done", note=f"reused {other} (identical config and seed, finished meanwhile)")
-        echo(f"[sweep] reuse  {r.name} <- {other} (identical config and seed, finished meanwhile; {progress})")
+        _mark_reused(status, r, last[len(_REUSED) + 1:], ", finished meanwhile", echo, f"; {progress}")
         return True
     if code == 0 and state_of(sweep_dir, r) == "done":
         status.set(r.name, state="done")
