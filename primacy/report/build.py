@@ -254,19 +254,36 @@ def _paper_name(cell: dict[str, Any]) -> str:
     return "DMC table (main text)" if cell["table"] == "dmc" else f"Table {cell['table']}"
 
 
+def figure_parts(settings: dict[str, list[RunData]], plan: dict[str, Any] | None
+                 ) -> list[tuple[str, dict[str, list[RunData]]]]:
+    """The settings of one task split into one figure per sweep group (a file suffix ``-group`` each; one part,
+    no suffix, where the sweep has one group). A group's figure also draws each setting that the plan compares
+    one of the group's settings against (``compare``'s Y of an X in the group), after the group's own: a
+    variant is read beside its baseline in the same axes."""
+    groups: dict[str, dict[str, list[RunData]]] = {}
+    for label, runs in settings.items():
+        groups.setdefault(runs[0].match.get("group", ""), {})[label] = runs
+    if len(groups) == 1:
+        return [("", settings)]
+    pairs = _planned_pairs(plan, list(settings)) or []
+    parts = []
+    for group, part in groups.items():
+        partners = [y for x, y in pairs if x in part and y not in part]
+        parts.append((f"-{group}", {**part, **{y: settings[y] for y in dict.fromkeys(partners)}}))
+    return parts
+
+
 def _model_only_figures(model_only: list[RunData], out: Path) -> list[tuple[str, Path]]:
     """The error curves of runs of the world model alone (log scale), one figure per task and column (and per
-    sweep group, where a sweep has several: a figure per training rule, not ten lines in one), and one figure
-    of every setting against the model's gradient steps."""
+    sweep group, where a sweep has several: a figure per training rule, not ten lines in one, with the baselines
+    the plan compares the group's settings against: :func:`figure_parts`), and one figure of every setting
+    against the model's gradient steps."""
     figures = []
+    plan = next((r.plan for r in model_only if r.plan), None)
     for task, settings in settings_by_task(model_only).items():
         score = next(iter(settings.values()))[0].score
-        groups: dict[str, dict[str, list[RunData]]] = {}
-        for label, runs in settings.items():
-            groups.setdefault(runs[0].match.get("group", ""), {})[label] = runs
-        parts = [("", settings)] if len(groups) == 1 else [(f"-{g}", part) for g, part in groups.items()]
         for col, name in score.drawn():  # as the registry entry declares them
-            for suffix, part in parts:
+            for suffix, part in figure_parts(settings, plan):
                 stem = out / "curves" / f"{task.replace('/', '_')}-{col[6:]}{suffix}"
                 for p in curve_figure(task, part, col, name, stem, log_y=score.log_scale, xlabel=score.x_label):
                     if p.suffix == ".png":

@@ -286,6 +286,35 @@ def test_probe_runs_of_several_groups_get_a_figure_per_group_and_one_against_com
     assert "Hopper-v5-mse_new.png" not in drawn
 
 
+def test_a_groups_figure_draws_the_baselines_its_plan_compares_it_against(tmp_path):
+    """A group whose setting the plan compares against a setting of another group draws that baseline in its own
+    figure too (after its own settings); a group with no such pair draws only itself."""
+    from primacy.report.build import figure_parts
+    from primacy.report.figures import settings_by_task
+    from primacy.report.load import load_runs
+
+    root = tmp_path / "sweep"
+    runs = []
+    for group, target in (("fixed", "none"), ("fixed", "model"), ("layers", "model")):
+        name = f"{group}-Hopper-v5-reset.target={target}-s0"
+        d = root / "runs" / name
+        d.mkdir(parents=True)
+        (d / "metrics.csv").write_text("env_step,model_mse_new\n100,1.0\n200,0.5\n")
+        (d / "done.json").write_text("{}")
+        runs.append({"name": name, "group": group, "algo": "probe", "task": "Hopper-v5", "seed": 0,
+                     "axes": {"reset.target": target}, "settings": [], "after": []})
+    plan = {"score": "s.", "test": "t.", "power": "p.",
+            "compare": [["layers reset.target=model", "fixed reset.target=model"],
+                        ["fixed reset.target=model", "fixed reset.target=none"]]}
+    (root / "manifest.json").write_text(json.dumps({"preset": "toy", "runs": runs, "overrides": [], "plan": plan}))
+    settings = settings_by_task(load_runs([root]))["Hopper-v5"]
+    parts = dict(figure_parts(settings, plan))
+    assert list(parts) == ["-fixed", "-layers"]
+    assert list(parts["-layers"]) == ["layers reset.target=model", "fixed reset.target=model"]
+    assert list(parts["-fixed"]) == ["fixed reset.target=none", "fixed reset.target=model"]
+    assert list(dict(figure_parts(settings, None))["-layers"]) == ["layers reset.target=model"]
+
+
 def test_runs_of_the_model_alone_get_their_secondary_errors_on_the_plans_pairs(tmp_path):
     """The probe's other errors (sampled MMSE, the error on D_env) are compared on the plan's pairs and the
     score's rows, labelled as not the score; a column no run logged gets no column in the table."""
