@@ -282,8 +282,9 @@ def _model_only_figures(model_only: list[RunData], out: Path) -> list[tuple[str,
     plan = next((r.plan for r in model_only if r.plan), None)
     for task, settings in settings_by_task(model_only).items():
         score = next(iter(settings.values()))[0].score
+        parts = figure_parts(settings, plan)
         for col, name in score.drawn():  # as the registry entry declares them
-            for suffix, part in figure_parts(settings, plan):
+            for suffix, part in parts:
                 stem = out / "curves" / f"{task.replace('/', '_')}-{col[6:]}{suffix}"
                 for p in curve_figure(task, part, col, name, stem, log_y=score.log_scale, xlabel=score.x_label):
                     if p.suffix == ".png":
