@@ -6,7 +6,7 @@ Output directory::
     curves/panels-return.{png,svg}     the same, one panel per task in a row (two or more tasks)
     curves/<task>-controller.{png,svg} a controller training (runs of stages): stage score against stages
     curves/<task>-<error>.{png,svg}    MMSE / VME (recent, uniform, reserved) where logged
-    tables.md, tables.tex              final performance mean(lo,hi), best bolded, paper's cell beside
+    tables.md, tables.tex              final performance mean (lo, hi), best bolded, paper's cell beside
     aggregates.md                      IQM / median / mean (stratified bootstrap CIs), P(improvement)
     summary.json                       every number above
     index.html                         all of it in one self-contained page

@@ -1,4 +1,5 @@
-"""Final-performance tables in the paper's ``mean(lo,hi)`` format, best bolded, with the paper's cell beside.
+"""Final-performance tables as ``mean (lo, hi) n=N`` (the paper's ``mean(lo,hi)``, spaced, with n), best
+bolded, with the paper's cell beside.
 
 Every cell states its number of seeds. With fewer than :data:`~primacy.report.stats.FEW_SEEDS` it shows each
 seed's value and their range instead of an interval (``report/stats.py``: why)."""
@@ -33,7 +34,7 @@ class Cell:
         if self.seeds < FEW_SEEDS and self.values:
             each = " / ".join(f"{v:{f}}" for v in self.values)
             return f"{self.mean:{f}} [{min(self.values):{f}}–{max(self.values):{f}}] n={self.seeds}: {each}"
-        return f"{self.mean:{f}}({self.lo:{f}},{self.hi:{f}}) n={self.seeds}"
+        return f"{self.mean:{f}} ({self.lo:{f}}, {self.hi:{f}}) n={self.seeds}"
 
     def paper_text(self) -> str:
         p = self.paper

@@ -71,8 +71,9 @@ def test_a_bootstrap_over_three_seeds_is_the_range_so_a_cell_shows_the_seeds():
     assert few == "312 [250–385] n=3: 250 / 301 / 385" and "(" not in few
     assert Cell(301.0, 301.0, 301.0, 1, values=(301.0,)).text() == "301 n=1"  # one seed: no range to show
     five = [250.0, 301.0, 385.0, 280.0, 330.0]
-    assert Cell(*bootstrap_ci(five), 5, values=tuple(five)).text().endswith(" n=5") and "(" in Cell(
-        *bootstrap_ci(five), 5, values=tuple(five)).text()
+    m5, lo5, hi5 = bootstrap_ci(five)
+    assert lo5 > min(five) and hi5 < max(five)  # from 5 seeds the bootstrap is an interval, not the range
+    assert Cell(m5, lo5, hi5, 5, values=tuple(five)).text() == f"{m5:.0f} ({lo5:.0f}, {hi5:.0f}) n=5"
 
 
 def test_the_paired_test_is_scipys_t_test_and_an_exact_sign_flip_test():
