@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from primacy.report.load import RunData
-from primacy.report.stats import final_score, paired_test
+from primacy.report.stats import final_score, paired_test, small_p
 
 __all__ = ["secondary_lines"]
 
@@ -34,7 +34,7 @@ def _cell(x: dict[int, float], y: dict[int, float], fmt: str) -> str:
     t = paired_test([x[s] for s in common], [y[s] for s in common])
     if t.n < 2:
         return f"{t.mean:+{fmt}} (n = 1)"
-    return f"{t.mean:+{fmt}} ({t.lo:+{fmt}}, {t.hi:+{fmt}}), n = {t.n}, p = {t.p_t:.2f} / {t.p_exact:.3f}"
+    return f"{t.mean:+{fmt}} ({t.lo:+{fmt}}, {t.hi:+{fmt}}), n = {t.n}, p = {t.p_t:.2f} / {small_p(t.p_exact)}"
 
 
 def secondary_lines(runs: list[RunData], columns: tuple[tuple[str, str], ...], ks: dict[str, int],

@@ -166,12 +166,12 @@ class PairedTest:
         if self.n < 2:
             return f"{self.mean:+{fmt}}, n = {self.n} pair: no interval, no test"
         return (f"{self.mean:+{fmt}} (t 95%: {self.lo:+{fmt}}, {self.hi:+{fmt}}), n = {self.n} pairs, "
-                f"p = {self.p_t:.2f} (t), {self.p_exact:.3f} (sign-flip; its floor at n = {self.n}: "
-                f"{_small_p(self.p_floor)})")
+                f"p = {self.p_t:.2f} (t), {small_p(self.p_exact)} (sign-flip; its floor at n = {self.n}: "
+                f"{small_p(self.p_floor)})")
 
 
-def _small_p(p: float) -> str:
-    """Three decimals, or two significant digits below 0.001 (the floor 2/2^15 is 6.1e-05, not "0.000")."""
+def small_p(p: float) -> str:
+    """A p value with three decimals, or two significant digits below 0.001 (2/2^15 is 6.1e-05, not "0.000")."""
     return f"{p:.3f}" if p >= 0.001 else f"{p:.1e}"
 
 

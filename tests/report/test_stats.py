@@ -122,5 +122,5 @@ def test_one_pair_has_no_interval_and_no_test():
     from primacy.report.stats import paired_test
 
     assert paired_test([1.0], [0.5]).text(".2f") == "+0.50, n = 1 pair: no interval, no test"
-    fifteen = paired_test([float(i) + 1.0 for i in range(15)], [float(i) for i in range(15)] * 1)
-    assert "its floor at n = 15: 6.1e-05)" in fifteen.text()  # 2/2^15, not printed as 0.000
+    fifteen = paired_test([2.0 * i + 1.0 + 0.1 * (i % 3) for i in range(15)], [2.0 * i for i in range(15)])
+    assert "6.1e-05 (sign-flip; its floor at n = 15: 6.1e-05)" in fifteen.text()  # all 15 agree: not "0.000"
