@@ -4,6 +4,10 @@ description: "The premise with controls on a second task (model-only probe): a W
 #   250 fed (MBPO's cadence), a reset every 3,500 fed; the model 5 x 3x128 (as in the premise sweeps).
 # - the plasticity test on the no-reset arms at fed steps 3,500, 7,000, 10,500 and 14,000 (patience 20, at most
 #   20,000 gradient steps a model).
+# - cost (estimated before the runs from premise-rules' and premise-plasticity's kept wall times on Hopper, AMD EPYC,
+#   two single-thread runs at a time): the stream about 13 min; a run with the plasticity test 13-30 min; a
+#   fixed-compute 1x run without it about 1 min and 10x about 9; an early-stopped one 5-11 and 20-40 min; about
+#   6.5-7 core-hours for the 25 runs, more than one session here (a stopped sweep continues from what is committed).
 seeds: [0, 1, 2]
 tasks: [Walker2d-v5]
 groups:
